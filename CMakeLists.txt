@@ -53,6 +53,27 @@ if(PROXIMA_INIT_NAN)
   target_compile_definitions(proxima INTERFACE EIGEN_INITIALIZE_MATRICES_BY_NAN)
 endif()
 
+# Optional IPOPT (Debian coinor-libipopt-dev, found by pkg-config): the adapter header
+# proxima/solver/ipopt_adapter.hpp needs it. proxima::ipopt exists in the build tree only; an installed
+# proxima leaves linking IPOPT to the user (pkg-config ipopt).
+set(PROXIMA_HAVE_IPOPT OFF)
+if(PROXIMA_WITH_IPOPT)
+  find_package(PkgConfig QUIET)
+  if(PkgConfig_FOUND)
+    pkg_check_modules(IPOPT QUIET IMPORTED_TARGET ipopt)
+  endif()
+  if(IPOPT_FOUND)
+    set(PROXIMA_HAVE_IPOPT ON)
+    add_library(proxima_ipopt INTERFACE)
+    add_library(proxima::ipopt ALIAS proxima_ipopt)
+    target_link_libraries(proxima_ipopt INTERFACE proxima PkgConfig::IPOPT)
+    target_compile_definitions(proxima_ipopt INTERFACE PROXIMA_HAVE_IPOPT)
+    message(STATUS "IPOPT ${IPOPT_VERSION} found: the IPOPT adapter is built")
+  else()
+    message(STATUS "IPOPT not found: the IPOPT adapter tests and benchmarks are skipped")
+  endif()
+endif()
+
 # Warnings for the project's own binaries (not propagated to users).
 add_library(proxima_warnings INTERFACE)
 target_compile_options(proxima_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
