@@ -58,6 +58,10 @@ class NoMallocScope {
 }  // namespace test
 }  // namespace proxima
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"  // malloc/free pairs by design
+#endif
+
 void* operator new(std::size_t n) {
   ++proxima::test::allocation_counter();
   if (void* p = std::malloc(n ? n : 1)) return p;

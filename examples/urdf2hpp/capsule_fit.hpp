@@ -1,0 +1,143 @@
+// urdf2hpp/capsule_fit.hpp: a bounding capsule of a point set (the collision geometry of a body).
+//
+// For a candidate axis u, the radius r is that of the smallest circle enclosing the points projected
+// on the plane orthogonal to u (Welzl's algorithm, iterative form), centred on the line through that
+// circle's centre along u. The segment [t_lo, t_hi] on that line is the shortest one keeping every
+// point within r of it: a point at axial coordinate t and radial distance rho needs
+// t_lo <= t + sqrt(r^2 - rho^2) and t_hi >= t - sqrt(r^2 - rho^2). When t_lo > t_hi the capsule
+// degenerates to a ball around the midpoint. Candidate axes: the body frame's x, y, z and the three
+// principal axes of the points; the capsule of least volume wins. The result contains every point.
+#pragma once
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "proxima/core/fwd.hpp"
+
+namespace urdf2hpp {
+
+struct FittedCapsule {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  double volume() const {
+    const double pi = 3.14159265358979323846;
+    return pi * radius * radius * (b - a).norm() + 4.0 / 3.0 * pi * radius * radius * radius;
+  }
+};
+
+namespace detail {
+
+struct Circle {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  double r = -1.0;
+  bool contains(const Eigen::Vector2d& p) const { return (p - c).norm() <= r * (1 + 1e-12) + 1e-15; }
+};
+
+inline Circle circle2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return Circle{0.5 * (a + b), 0.5 * (a - b).norm()};
+}
+
+inline Circle circle3(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const Eigen::Vector2d ab = b - a, ac = c - a;
+  const double d = 2.0 * (ab.x() * ac.y() - ab.y() * ac.x());
+  if (std::abs(d) < 1e-18) {  // collinear: the circle on the farthest pair
+    Circle best = circle2(a, b);
+    for (const Circle& k : {circle2(a, c), circle2(b, c)})
+      if (k.r > best.r) best = k;
+    return best;
+  }
+  const double ab2 = ab.squaredNorm(), ac2 = ac.squaredNorm();
+  const Eigen::Vector2d o(ac.y() * ab2 - ab.y() * ac2, ab.x() * ac2 - ac.x() * ab2);
+  const Eigen::Vector2d center = a + o / d;
+  return Circle{center, std::max({(a - center).norm(), (b - center).norm(), (c - center).norm()})};
+}
+
+/// Smallest enclosing circle; `pts` is shuffled deterministically first (expected linear time).
+inline Circle min_enclosing_circle(std::vector<Eigen::Vector2d> pts) {
+  std::uint64_t s = 0x9E3779B97F4A7C15ull;
+  for (std::size_t i = pts.size(); i > 1; --i) {
+    s = s * 6364136223846793005ull + 1442695040888963407ull;
+    std::swap(pts[i - 1], pts[(s >> 33) % i]);
+  }
+  Circle c;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    if (c.r >= 0 && c.contains(pts[i])) continue;
+    c = Circle{pts[i], 0.0};
+    for (std::size_t j = 0; j < i; ++j) {
+      if (c.contains(pts[j])) continue;
+      c = circle2(pts[i], pts[j]);
+      for (std::size_t k = 0; k < j; ++k)
+        if (!c.contains(pts[k])) c = circle3(pts[i], pts[j], pts[k]);
+    }
+  }
+  return c;
+}
+
+inline FittedCapsule fit_along(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& u_) {
+  const Eigen::Vector3d u = u_.normalized();
+  Eigen::Vector3d v = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  v = (v - v.dot(u) * u).normalized();
+  const Eigen::Vector3d w = u.cross(v);
+  std::vector<Eigen::Vector2d> flat;
+  flat.reserve(pts.size());
+  for (const auto& p : pts) flat.emplace_back(p.dot(v), p.dot(w));
+  const Circle circ = min_enclosing_circle(flat);
+  const double r = std::max(circ.r, 0.0);
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    const double t = pts[i].dot(u);
+    const double rho2 = (flat[i] - circ.c).squaredNorm();
+    const double h = std::sqrt(std::max(r * r - rho2, 0.0));
+    lo = std::min(lo, t + h);
+    hi = std::max(hi, t - h);
+  }
+  const Eigen::Vector3d base = circ.c.x() * v + circ.c.y() * w;
+  FittedCapsule cap;
+  if (lo <= hi) {
+    cap.a = base + lo * u;
+    cap.b = base + hi * u;
+    cap.radius = r;
+  } else {
+    const Eigen::Vector3d m = base + 0.5 * (lo + hi) * u;
+    cap.a = cap.b = m;
+    double rr = 0;
+    for (const auto& p : pts) rr = std::max(rr, (p - m).norm());
+    cap.radius = rr;
+  }
+  return cap;
+}
+
+}  // namespace detail
+
+inline FittedCapsule fit_bounding_capsule(const std::vector<Eigen::Vector3d>& pts) {
+  FittedCapsule best;
+  if (pts.empty()) return best;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) mean += p;
+  mean /= double(pts.size());
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  for (int k = 2; k >= 0; --k) {
+    Eigen::Vector3d e = es.eigenvectors().col(k);
+    // A deterministic sign: largest component positive.
+    Eigen::Index i;
+    e.cwiseAbs().maxCoeff(&i);
+    if (e(i) < 0) e = -e;
+    axes.push_back(e);
+  }
+  bool first = true;
+  for (const auto& u : axes) {
+    const FittedCapsule c = detail::fit_along(pts, u);
+    if (first || c.volume() < best.volume() * (1 - 1e-9)) {
+      best = c;
+      first = false;
+    }
+  }
+  return best;
+}
+
+}  // namespace urdf2hpp

@@ -1,0 +1,124 @@
+// proxima/kinematics/com.hpp: whole-body centre of mass, its expression in the end-effector frames,
+// and the Jacobians.
+//
+//   c(q)   = (1/m) sum_b m_b (p_b + R_b c_b)          (c_b: local CoM of body b, fixed children merged)
+//   c_i(q) = R_i^T (c(q) - p_i)                        (CoM in end-effector frame M_i = (R_i, p_i))
+//
+// c_i does not depend on the floating base. Jacobians (v = (v_base, w_base) in the base frame, qdot):
+//   dc/dv: base columns [R_0, -[c - p_0]x R_0]; joint j moving body b with world axis a_j:
+//          a_j x (h_b - M_b p_b) / m, with M_b, h_b the mass and first moment of the subtree of b;
+//   frame Jacobian (LocalWorldAligned: linear velocity of the frame origin and angular velocity, both
+//          in world axes): joint column [a_j x (p_f - p_b); a_j] for the joints supporting the frame;
+//   dc_i/dq_a = R_i^T (J_c - J_v,i + [c - p_i]x J_w,i), restricted to the joint columns.
+#pragma once
+
+#include "proxima/kinematics/forward.hpp"
+
+namespace proxima {
+
+enum class ReferenceFrame {
+  LocalWorldAligned,  ///< at the frame origin, axes of the world
+  Local,              ///< at the frame origin, axes of the frame
+};
+
+/// data.subtree_moment and data.com. Requires forward_kinematics.
+template <class S, class St>
+const Vec3<S>& center_of_mass(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  constexpr int nb = St::nb;
+  for (int b = 0; b < nb; ++b) {
+    data.subtree_moment[b] = model.body_mass[b] * data.p[b];
+    data.subtree_moment[b].noalias() += data.R[b] * model.body_first_moment[b];
+  }
+  for (int b = nb - 1; b > 0; --b) data.subtree_moment[TreeModel<S, St>::parents[b]] += data.subtree_moment[b];
+  data.com = data.subtree_moment[0] / model.mass;
+  return data.com;
+}
+
+/// Forward kinematics then the centre of mass.
+template <class S, class St, class D>
+const Vec3<S>& center_of_mass(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
+  forward_kinematics(model, data, q);
+  return center_of_mass(model, data);
+}
+
+/// data.end_effector_placement and data.com_in_end_effector (c_i for RF, LF, RH, LH).
+/// Requires forward_kinematics and center_of_mass.
+template <class S, class St>
+void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  end_effector_placements(model, data);
+  for (int i = 0; i < 4; ++i) {
+    const SE3<S>& M = data.end_effector_placement[i];
+    data.com_in_end_effector[i].noalias() = M.R.transpose() * (data.com - M.p);
+  }
+}
+
+/// Forward kinematics, centre of mass, and the CoM in the 4 end-effector frames: what the sampler
+/// evaluates for every configuration.
+template <class S, class St, class D>
+void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
+  forward_kinematics(model, data, q);
+  center_of_mass(model, data);
+  com_in_end_effectors(model, data);
+}
+
+/// data.com_jacobian = dc/dv (3 x nv). Requires forward_kinematics and center_of_mass.
+template <class S, class St>
+const Eigen::Matrix<S, 3, St::nv>& com_jacobian(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  auto& J = data.com_jacobian;
+  J.template leftCols<3>() = data.R[0];
+  J.template middleCols<3>(3).noalias() = -skew(data.com - data.p[0]) * data.R[0];
+  for (int b = 1; b < St::nb; ++b) {
+    const int j = b - 1;
+    const Vec3<S> a = data.R[b] * model.joints[j].axis;
+    const Vec3<S> r = data.subtree_moment[b] - model.subtree_mass[b] * data.p[b];
+    J.col(6 + j) = a.cross(r) / model.mass;
+  }
+  return J;
+}
+
+/// Jacobian (6 x nv) of frame f: rows 0-2 linear velocity of its origin, rows 3-5 angular velocity,
+/// in world axes (LocalWorldAligned) or frame axes (Local). Requires forward_kinematics.
+template <class S, class St>
+void frame_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f,
+                    Eigen::Matrix<S, 6, St::nv>& J, ReferenceFrame rf = ReferenceFrame::LocalWorldAligned) {
+  PROXIMA_CHECK(f >= 0 && f < int(model.frames.size()), ValueError,
+                "frame_jacobian: frame index " << f << " out of range [0, " << model.frames.size() << ")");
+  const SE3<S> M = frame_placement(model, data, f);
+  J.setZero();
+  J.template block<3, 3>(0, 0) = data.R[0];
+  J.template block<3, 3>(0, 3).noalias() = -skew(M.p - data.p[0]) * data.R[0];
+  J.template block<3, 3>(3, 3) = data.R[0];
+  for (int b = model.frames[f].body; b > 0; b = TreeModel<S, St>::parents[b]) {
+    const int j = b - 1;
+    const Vec3<S> a = data.R[b] * model.joints[j].axis;
+    J.template block<3, 1>(0, 6 + j) = a.cross(M.p - data.p[b]);
+    J.template block<3, 1>(3, 6 + j) = a;
+  }
+  if (rf == ReferenceFrame::Local) {
+    for (int k = 0; k < St::nv; ++k) {
+      J.template block<3, 1>(0, k) = (M.R.transpose() * J.template block<3, 1>(0, k)).eval();
+      J.template block<3, 1>(3, k) = (M.R.transpose() * J.template block<3, 1>(3, k)).eval();
+    }
+  }
+}
+
+/// data.com_in_end_effector_jacobian[i] = dc_i/dq_a (3 x nj) for RF, LF, RH, LH.
+/// Requires forward_kinematics, center_of_mass and com_in_end_effectors. Also updates com_jacobian.
+template <class S, class St>
+void com_in_end_effector_jacobians(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  com_jacobian(model, data);
+  for (int i = 0; i < 4; ++i) {
+    const int f = model.end_effector_frames[i];
+    const SE3<S>& M = data.end_effector_placement[i];
+    auto& Jf = data.frame_jacobian_tmp;
+    frame_jacobian(model, data, f, Jf);
+    const Mat3<S> Rt = M.R.transpose();
+    const Mat3<S> K = skew(data.com - M.p);
+    auto& Ji = data.com_in_end_effector_jacobian[i];
+    Ji.noalias() = Rt * data.com_jacobian.template rightCols<St::nj>();
+    Ji.noalias() -= Rt * Jf.template block<3, St::nj>(0, 6);
+    Ji.noalias() += (Rt * K) * Jf.template block<3, St::nj>(3, 6);
+  }
+}
+
+}  // namespace proxima

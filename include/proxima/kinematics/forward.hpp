@@ -1,0 +1,87 @@
+// proxima/kinematics/forward.hpp: forward kinematics of a TreeModel.
+//
+//   forward_kinematics(model, data, q)       body placements oM_b = (data.R[b], data.p[b])
+//   update_frame_placements(model, data)     oM_f = oM_body(f) * bM_f for every frame
+//   end_effector_placements(model, data)     the 4 end-effector frames only
+//
+// q = (base position, base quaternion (x, y, z, w), joint angles); the quaternion need not be unit
+// (it is normalised on the fly). Nothing is allocated.
+#pragma once
+
+#include <cmath>
+#include <utility>
+
+#include "proxima/core/exception.hpp"
+#include "proxima/kinematics/tree.hpp"
+
+namespace proxima {
+namespace detail {
+
+template <class Structure, class S, std::size_t NJ, std::size_t NB, std::size_t... K>
+inline void tree_forward(const std::array<JointParams<S>, NJ>& joints, const std::array<S, NJ>& c,
+                         const std::array<S, NJ>& s, std::array<Mat3<S>, NB>& R, std::array<Vec3<S>, NB>& p,
+                         std::index_sequence<K...>) {
+  constexpr auto offsets = Structure::offsets();
+  (chain_forward<offsets[K], std::tuple_element_t<K, typename Structure::chains>>(
+       joints, c, s, R, p,
+       std::make_index_sequence<std::tuple_element_t<K, typename Structure::chains>::size>{}),
+   ...);
+}
+
+template <class Model, class D>
+inline void check_configuration_size(const Model& model, const Eigen::MatrixBase<D>& q, const char* where) {
+  PROXIMA_CHECK(q.size() == Model::nq, DimensionError,
+                where << ": q has size " << q.size() << ", expected model.nq = " << int(Model::nq)
+                      << " (7 for the floating base + " << int(Model::nj) << " joints of '" << model.name
+                      << "')");
+}
+
+}  // namespace detail
+
+/// Sets data.cos_q, data.sin_q and the placement (data.R[b], data.p[b]) of every body.
+template <class S, class St, class D>
+void forward_kinematics(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
+  using std::cos;
+  using std::sin;
+  constexpr int nj = St::nj;
+  detail::check_configuration_size(model, q, "forward_kinematics");
+  data.p[0] = q.template head<3>();
+  data.R[0] = rotation_from_quaternion<S>(q(3), q(4), q(5), q(6));
+  for (int j = 0; j < nj; ++j) {
+    data.cos_q[j] = cos(q(7 + j));
+    data.sin_q[j] = sin(q(7 + j));
+  }
+  detail::tree_forward<St>(model.joints, data.cos_q, data.sin_q, data.R, data.p,
+                           std::make_index_sequence<St::num_chains>{});
+}
+
+/// Placement of frame f in the world. Requires forward_kinematics.
+template <class S, class St>
+SE3<S> frame_placement(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f) {
+  const Frame<S>& fr = model.frames[f];
+  return SE3<S>(data.R[fr.body] * fr.placement.R, data.p[fr.body] + data.R[fr.body] * fr.placement.p);
+}
+
+/// data.frame_placement[f] for every frame. Requires forward_kinematics.
+template <class S, class St>
+void update_frame_placements(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  for (std::size_t f = 0; f < model.frames.size(); ++f) {
+    const Frame<S>& fr = model.frames[f];
+    data.frame_placement[f].R.noalias() = data.R[fr.body] * fr.placement.R;
+    data.frame_placement[f].p = data.p[fr.body];
+    data.frame_placement[f].p.noalias() += data.R[fr.body] * fr.placement.p;
+  }
+}
+
+/// data.end_effector_placement[i] for RF, LF, RH, LH. Requires forward_kinematics.
+template <class S, class St>
+void end_effector_placements(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  for (int i = 0; i < 4; ++i) {
+    const Frame<S>& fr = model.frames[model.end_effector_frames[i]];
+    data.end_effector_placement[i].R.noalias() = data.R[fr.body] * fr.placement.R;
+    data.end_effector_placement[i].p = data.p[fr.body];
+    data.end_effector_placement[i].p.noalias() += data.R[fr.body] * fr.placement.p;
+  }
+}
+
+}  // namespace proxima
