@@ -1,0 +1,1 @@
+proxima_add_test(test_sqp test_sqp.cpp)

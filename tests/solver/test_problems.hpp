@@ -1,0 +1,645 @@
+// tests/solver/test_problems.hpp: small test NLPs with exact derivatives, written for these tests.
+//
+// Hock-Schittkowski problems (W. Hock, K. Schittkowski, "Test Examples for Nonlinear Programming
+// Codes", Lecture Notes in Economics and Mathematical Systems 187, Springer 1981): the problem
+// functions, the standard starting points and the published optimal values and points are transcribed
+// from that collection. The derivatives below are ours (and are checked against central differences in
+// test_nlp.cpp).
+//
+// A DenseProblem holds dense callbacks; DenseNlp exposes it through the sparse Nlp interface with
+// dense patterns (these problems have at most 5 variables). Evaluations allocate: the no-malloc test
+// uses its own allocation-free problem.
+#pragma once
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "proxima/solver/nlp.hpp"
+
+namespace proxima {
+namespace test {
+
+using solver::Vec;
+using Mat = Eigen::MatrixXd;
+
+struct DenseProblem {
+  std::string name;
+  int n = 0, me = 0, mi = 0;
+  Vec x0, xl, xu;
+  double f_star = 0;
+  Vec x_star;  ///< published optimal point (empty if not used)
+  std::function<double(const Vec&)> f;
+  std::function<Vec(const Vec&)> grad;
+  std::function<Vec(const Vec&)> c;   ///< me
+  std::function<Mat(const Vec&)> jc;  ///< me x n
+  std::function<Vec(const Vec&)> g;   ///< mi, g >= 0
+  std::function<Mat(const Vec&)> jg;  ///< mi x n
+  /// full symmetric Hessian of sigma f + y_eq^T c + y_ineq^T g
+  std::function<Mat(const Vec&, double, const Vec&, const Vec&)> hess;
+};
+
+class DenseNlp : public solver::Nlp {
+ public:
+  explicit DenseNlp(DenseProblem p) : p_(std::move(p)) {}
+  const DenseProblem& problem() const { return p_; }
+
+  solver::NlpDims dims() const override { return {p_.n, p_.me, p_.mi}; }
+  void jacobian_eq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(p_.me, p_.n);
+    s.add_block(0, 0, p_.me, p_.n);
+  }
+  void jacobian_ineq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(p_.mi, p_.n);
+    s.add_block(0, 0, p_.mi, p_.n);
+  }
+  void hessian_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(p_.n, p_.n);
+    s.add_lower_block(0, p_.n);
+  }
+  void bounds(solver::VecRef l, solver::VecRef u) const override {
+    l = p_.xl;
+    u = p_.xu;
+  }
+  void initial_point(solver::VecRef w) const override { w = p_.x0; }
+
+  bool objective(const solver::VecCRef& w, double& f) override {
+    f = p_.f(w);
+    return true;
+  }
+  bool gradient(const solver::VecCRef& w, solver::VecRef gr) override {
+    gr = p_.grad(w);
+    return true;
+  }
+  bool constraints_eq(const solver::VecCRef& w, solver::VecRef c) override {
+    if (p_.me) c = p_.c(w);
+    return true;
+  }
+  bool constraints_ineq(const solver::VecCRef& w, solver::VecRef g) override {
+    if (p_.mi) g = p_.g(w);
+    return true;
+  }
+  bool jacobian_eq(const solver::VecCRef& w, solver::VecRef v) override {
+    if (p_.me) solver::write_block(v, 0, p_.jc(w));
+    return true;
+  }
+  bool jacobian_ineq(const solver::VecCRef& w, solver::VecRef v) override {
+    if (p_.mi) solver::write_block(v, 0, p_.jg(w));
+    return true;
+  }
+  bool hessian(const solver::VecCRef& w, double sigma, const solver::VecCRef& ye, const solver::VecCRef& yi,
+               solver::VecRef v) override {
+    solver::write_lower_block(v, 0, p_.hess(w, sigma, ye, yi));
+    return true;
+  }
+
+ private:
+  DenseProblem p_;
+};
+
+inline Vec vec(std::initializer_list<double> l) {
+  Vec v(Eigen::Index(l.size()));
+  Eigen::Index i = 0;
+  for (double x : l) v(i++) = x;
+  return v;
+}
+
+inline Vec inf_vec(int n, double sign) { return Vec::Constant(n, sign * std::numeric_limits<double>::infinity()); }
+
+inline DenseProblem make_base(const std::string& name, int n, int me, int mi) {
+  DenseProblem p;
+  p.name = name;
+  p.n = n;
+  p.me = me;
+  p.mi = mi;
+  p.xl = inf_vec(n, -1);
+  p.xu = inf_vec(n, +1);
+  p.c = [](const Vec&) { return Vec(0); };
+  p.jc = [n](const Vec&) { return Mat(0, n); };
+  p.g = [](const Vec&) { return Vec(0); };
+  p.jg = [n](const Vec&) { return Mat(0, n); };
+  return p;
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Hock-Schittkowski problems
+// ----------------------------------------------------------------------------------------------------
+
+inline DenseProblem hs001() {  // Rosenbrock with a bound
+  DenseProblem p = make_base("HS1", 2, 0, 0);
+  p.x0 = vec({-2, 1});
+  p.xl(1) = -1.5;
+  p.f_star = 0;
+  p.x_star = vec({1, 1});
+  p.f = [](const Vec& x) { return 100 * std::pow(x(1) - x(0) * x(0), 2) + std::pow(1 - x(0), 2); };
+  p.grad = [](const Vec& x) {
+    return vec({-400 * x(0) * (x(1) - x(0) * x(0)) - 2 * (1 - x(0)), 200 * (x(1) - x(0) * x(0))});
+  };
+  p.hess = [](const Vec& x, double s, const Vec&, const Vec&) {
+    Mat H(2, 2);
+    H << 1200 * x(0) * x(0) - 400 * x(1) + 2, -400 * x(0), -400 * x(0), 200;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs006() {
+  DenseProblem p = make_base("HS6", 2, 1, 0);
+  p.x0 = vec({-1.2, 1});
+  p.f_star = 0;
+  p.x_star = vec({1, 1});
+  p.f = [](const Vec& x) { return std::pow(1 - x(0), 2); };
+  p.grad = [](const Vec& x) { return vec({-2 * (1 - x(0)), 0}); };
+  p.c = [](const Vec& x) { return vec({10 * (x(1) - x(0) * x(0))}); };
+  p.jc = [](const Vec& x) {
+    Mat J(1, 2);
+    J << -20 * x(0), 10;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec& y, const Vec&) {
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = 2 * s - 20 * y(0);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs007() {
+  DenseProblem p = make_base("HS7", 2, 1, 0);
+  p.x0 = vec({2, 2});
+  p.f_star = -std::sqrt(3.0);
+  p.x_star = vec({0, std::sqrt(3.0)});
+  p.f = [](const Vec& x) { return std::log(1 + x(0) * x(0)) - x(1); };
+  p.grad = [](const Vec& x) { return vec({2 * x(0) / (1 + x(0) * x(0)), -1}); };
+  p.c = [](const Vec& x) { return vec({std::pow(1 + x(0) * x(0), 2) + x(1) * x(1) - 4}); };
+  p.jc = [](const Vec& x) {
+    Mat J(1, 2);
+    J << 4 * x(0) * (1 + x(0) * x(0)), 2 * x(1);
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec& y, const Vec&) {
+    const double q = 1 + x(0) * x(0);
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = s * 2 * (1 - x(0) * x(0)) / (q * q) + y(0) * (4 + 12 * x(0) * x(0));
+    H(1, 1) = 2 * y(0);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs010() {
+  DenseProblem p = make_base("HS10", 2, 0, 1);
+  p.x0 = vec({-10, 10});
+  p.f_star = -1;
+  p.x_star = vec({0, 1});
+  p.f = [](const Vec& x) { return x(0) - x(1); };
+  p.grad = [](const Vec&) { return vec({1, -1}); };
+  p.g = [](const Vec& x) { return vec({-3 * x(0) * x(0) + 2 * x(0) * x(1) - x(1) * x(1) + 1}); };
+  p.jg = [](const Vec& x) {
+    Mat J(1, 2);
+    J << -6 * x(0) + 2 * x(1), 2 * x(0) - 2 * x(1);
+    return J;
+  };
+  p.hess = [](const Vec&, double, const Vec&, const Vec& y) {
+    Mat H(2, 2);
+    H << -6, 2, 2, -2;
+    return Mat(y(0) * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs011() {
+  DenseProblem p = make_base("HS11", 2, 0, 1);
+  p.x0 = vec({4.9, 0.1});
+  p.f_star = -8.498464223;
+  // x* solves x2 = x1^2, 2 x1^3 + x1 - 5 = 0 (the constraint is active): computed by Newton's method
+  double t = 1.2;
+  for (int i = 0; i < 50; ++i) t -= (2 * t * t * t + t - 5) / (6 * t * t + 1);
+  p.x_star = vec({t, t * t});
+  p.f = [](const Vec& x) { return std::pow(x(0) - 5, 2) + x(1) * x(1) - 25; };
+  p.grad = [](const Vec& x) { return vec({2 * (x(0) - 5), 2 * x(1)}); };
+  p.g = [](const Vec& x) { return vec({-x(0) * x(0) + x(1)}); };
+  p.jg = [](const Vec& x) {
+    Mat J(1, 2);
+    J << -2 * x(0), 1;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = 2 * s - 2 * y(0);
+    H(1, 1) = 2 * s;
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs012() {
+  DenseProblem p = make_base("HS12", 2, 0, 1);
+  p.x0 = vec({0, 0});
+  p.f_star = -30;
+  p.x_star = vec({2, 3});
+  p.f = [](const Vec& x) { return 0.5 * x(0) * x(0) + x(1) * x(1) - x(0) * x(1) - 7 * x(0) - 7 * x(1); };
+  p.grad = [](const Vec& x) { return vec({x(0) - x(1) - 7, 2 * x(1) - x(0) - 7}); };
+  p.g = [](const Vec& x) { return vec({25 - 4 * x(0) * x(0) - x(1) * x(1)}); };
+  p.jg = [](const Vec& x) {
+    Mat J(1, 2);
+    J << -8 * x(0), -2 * x(1);
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    Mat H(2, 2);
+    H << s - 8 * y(0), -s, -s, 2 * s - 2 * y(0);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs014() {
+  DenseProblem p = make_base("HS14", 2, 1, 1);
+  p.x0 = vec({2, 2});
+  const double r7 = std::sqrt(7.0);
+  p.f_star = 9 - 2.875 * r7;
+  p.x_star = vec({0.5 * (r7 - 1), 0.25 * (r7 + 1)});
+  p.f = [](const Vec& x) { return std::pow(x(0) - 2, 2) + std::pow(x(1) - 1, 2); };
+  p.grad = [](const Vec& x) { return vec({2 * (x(0) - 2), 2 * (x(1) - 1)}); };
+  p.c = [](const Vec& x) { return vec({x(0) - 2 * x(1) + 1}); };
+  p.jc = [](const Vec&) {
+    Mat J(1, 2);
+    J << 1, -2;
+    return J;
+  };
+  p.g = [](const Vec& x) { return vec({-0.25 * x(0) * x(0) - x(1) * x(1) + 1}); };
+  p.jg = [](const Vec& x) {
+    Mat J(1, 2);
+    J << -0.5 * x(0), -2 * x(1);
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = 2 * s - 0.5 * y(0);
+    H(1, 1) = 2 * s - 2 * y(0);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs021() {
+  DenseProblem p = make_base("HS21", 2, 0, 1);
+  p.x0 = vec({-1, -1});
+  p.xl = vec({2, -50});
+  p.xu = vec({50, 50});
+  p.f_star = -99.96;
+  p.x_star = vec({2, 0});
+  p.f = [](const Vec& x) { return 0.01 * x(0) * x(0) + x(1) * x(1) - 100; };
+  p.grad = [](const Vec& x) { return vec({0.02 * x(0), 2 * x(1)}); };
+  p.g = [](const Vec& x) { return vec({10 * x(0) - x(1) - 10}); };
+  p.jg = [](const Vec&) {
+    Mat J(1, 2);
+    J << 10, -1;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = 0.02 * s;
+    H(1, 1) = 2 * s;
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs035() {
+  DenseProblem p = make_base("HS35", 3, 0, 1);
+  p.x0 = vec({0.5, 0.5, 0.5});
+  p.xl = Vec::Zero(3);
+  p.f_star = 1.0 / 9.0;
+  p.x_star = vec({4.0 / 3, 7.0 / 9, 4.0 / 9});
+  p.f = [](const Vec& x) {
+    return 9 - 8 * x(0) - 6 * x(1) - 4 * x(2) + 2 * x(0) * x(0) + 2 * x(1) * x(1) + x(2) * x(2) +
+           2 * x(0) * x(1) + 2 * x(0) * x(2);
+  };
+  p.grad = [](const Vec& x) {
+    return vec({-8 + 4 * x(0) + 2 * x(1) + 2 * x(2), -6 + 4 * x(1) + 2 * x(0), -4 + 2 * x(2) + 2 * x(0)});
+  };
+  p.g = [](const Vec& x) { return vec({3 - x(0) - x(1) - 2 * x(2)}); };
+  p.jg = [](const Vec&) {
+    Mat J(1, 3);
+    J << -1, -1, -2;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H(3, 3);
+    H << 4, 2, 2, 2, 4, 0, 2, 0, 2;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs039() {
+  DenseProblem p = make_base("HS39", 4, 2, 0);
+  p.x0 = vec({2, 2, 2, 2});
+  p.f_star = -1;
+  p.x_star = vec({1, 1, 0, 0});
+  p.f = [](const Vec& x) { return -x(0); };
+  p.grad = [](const Vec&) { return vec({-1, 0, 0, 0}); };
+  p.c = [](const Vec& x) {
+    return vec({x(1) - std::pow(x(0), 3) - x(2) * x(2), x(0) * x(0) - x(1) - x(3) * x(3)});
+  };
+  p.jc = [](const Vec& x) {
+    Mat J(2, 4);
+    J << -3 * x(0) * x(0), 1, -2 * x(2), 0, 2 * x(0), -1, 0, -2 * x(3);
+    return J;
+  };
+  p.hess = [](const Vec& x, double, const Vec& y, const Vec&) {
+    Mat H = Mat::Zero(4, 4);
+    H(0, 0) = -6 * x(0) * y(0) + 2 * y(1);
+    H(2, 2) = -2 * y(0);
+    H(3, 3) = -2 * y(1);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs040() {
+  DenseProblem p = make_base("HS40", 4, 3, 0);
+  p.x0 = vec({0.8, 0.8, 0.8, 0.8});
+  p.f_star = -0.25;
+  p.x_star = vec({std::pow(2.0, -1.0 / 3), std::pow(2.0, -0.5), std::pow(2.0, -11.0 / 12), std::pow(2.0, -0.25)});
+  p.f = [](const Vec& x) { return -x(0) * x(1) * x(2) * x(3); };
+  p.grad = [](const Vec& x) {
+    return vec({-x(1) * x(2) * x(3), -x(0) * x(2) * x(3), -x(0) * x(1) * x(3), -x(0) * x(1) * x(2)});
+  };
+  p.c = [](const Vec& x) {
+    return vec({std::pow(x(0), 3) + x(1) * x(1) - 1, x(0) * x(0) * x(3) - x(2), x(3) * x(3) - x(1)});
+  };
+  p.jc = [](const Vec& x) {
+    Mat J(3, 4);
+    J << 3 * x(0) * x(0), 2 * x(1), 0, 0, 2 * x(0) * x(3), 0, -1, x(0) * x(0), 0, -1, 0, 2 * x(3);
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec& y, const Vec&) {
+    Mat H = Mat::Zero(4, 4);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        if (i != j) {
+          double prod = 1;
+          for (int k = 0; k < 4; ++k)
+            if (k != i && k != j) prod *= x(k);
+          H(i, j) = -s * prod;
+        }
+    H(0, 0) += 6 * x(0) * y(0) + 2 * x(3) * y(1);
+    H(1, 1) += 2 * y(0);
+    H(0, 3) += 2 * x(0) * y(1);
+    H(3, 0) += 2 * x(0) * y(1);
+    H(3, 3) += 2 * y(2);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs043() {  // Rosen-Suzuki
+  DenseProblem p = make_base("HS43", 4, 0, 3);
+  p.x0 = Vec::Zero(4);
+  p.f_star = -44;
+  p.x_star = vec({0, 1, 2, -1});
+  p.f = [](const Vec& x) {
+    return x(0) * x(0) + x(1) * x(1) + 2 * x(2) * x(2) + x(3) * x(3) - 5 * x(0) - 5 * x(1) - 21 * x(2) + 7 * x(3);
+  };
+  p.grad = [](const Vec& x) { return vec({2 * x(0) - 5, 2 * x(1) - 5, 4 * x(2) - 21, 2 * x(3) + 7}); };
+  p.g = [](const Vec& x) {
+    return vec({8 - x(0) * x(0) - x(1) * x(1) - x(2) * x(2) - x(3) * x(3) - x(0) + x(1) - x(2) + x(3),
+                10 - x(0) * x(0) - 2 * x(1) * x(1) - x(2) * x(2) - 2 * x(3) * x(3) + x(0) + x(3),
+                5 - 2 * x(0) * x(0) - x(1) * x(1) - x(2) * x(2) - 2 * x(0) + x(1) + x(3)});
+  };
+  p.jg = [](const Vec& x) {
+    Mat J(3, 4);
+    J << -2 * x(0) - 1, -2 * x(1) + 1, -2 * x(2) - 1, -2 * x(3) + 1,  //
+        -2 * x(0) + 1, -4 * x(1), -2 * x(2), -4 * x(3) + 1,            //
+        -4 * x(0) - 2, -2 * x(1) + 1, -2 * x(2), 1;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    Vec d = s * vec({2, 2, 4, 2}) + y(0) * vec({-2, -2, -2, -2}) + y(1) * vec({-2, -4, -2, -4}) +
+            y(2) * vec({-4, -2, -2, 0});
+    return Mat(d.asDiagonal());
+  };
+  return p;
+}
+
+inline DenseProblem hs048() {
+  DenseProblem p = make_base("HS48", 5, 2, 0);
+  p.x0 = vec({3, 5, -3, 2, -2});
+  p.f_star = 0;
+  p.x_star = Vec::Ones(5);
+  p.f = [](const Vec& x) { return std::pow(x(0) - 1, 2) + std::pow(x(1) - x(2), 2) + std::pow(x(3) - x(4), 2); };
+  p.grad = [](const Vec& x) {
+    return vec({2 * (x(0) - 1), 2 * (x(1) - x(2)), -2 * (x(1) - x(2)), 2 * (x(3) - x(4)), -2 * (x(3) - x(4))});
+  };
+  p.c = [](const Vec& x) { return vec({x.sum() - 5, x(2) - 2 * (x(3) + x(4)) + 3}); };
+  p.jc = [](const Vec&) {
+    Mat J(2, 5);
+    J << 1, 1, 1, 1, 1, 0, 0, 1, -2, -2;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H = Mat::Zero(5, 5);
+    H(0, 0) = 2;
+    H.block(1, 1, 2, 2) << 2, -2, -2, 2;
+    H.block(3, 3, 2, 2) << 2, -2, -2, 2;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs065() {
+  DenseProblem p = make_base("HS65", 3, 0, 1);
+  p.x0 = vec({-5, 5, 0});
+  p.xl = vec({-4.5, -4.5, -5});
+  p.xu = vec({4.5, 4.5, 5});
+  p.f_star = 0.9535288567;
+  p.x_star = vec({3.650461821, 3.65046168, 4.6204170507});
+  p.f = [](const Vec& x) {
+    return std::pow(x(0) - x(1), 2) + std::pow(x(0) + x(1) - 10, 2) / 9 + std::pow(x(2) - 5, 2);
+  };
+  p.grad = [](const Vec& x) {
+    const double a = 2 * (x(0) - x(1)), b = 2 * (x(0) + x(1) - 10) / 9;
+    return vec({a + b, -a + b, 2 * (x(2) - 5)});
+  };
+  p.g = [](const Vec& x) { return vec({48 - x.squaredNorm()}); };
+  p.jg = [](const Vec& x) { return Mat(-2 * x.transpose()); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    Mat H(3, 3);
+    H << 2 + 2.0 / 9, -2 + 2.0 / 9, 0, -2 + 2.0 / 9, 2 + 2.0 / 9, 0, 0, 0, 2;
+    return Mat(s * H - 2 * y(0) * Mat::Identity(3, 3));
+  };
+  return p;
+}
+
+inline DenseProblem hs071() {
+  DenseProblem p = make_base("HS71", 4, 1, 1);
+  p.x0 = vec({1, 5, 5, 1});
+  p.xl = Vec::Constant(4, 1);
+  p.xu = Vec::Constant(4, 5);
+  p.f_star = 17.0140173;
+  p.x_star = vec({1, 4.7429994, 3.8211503, 1.3794082});
+  p.f = [](const Vec& x) { return x(0) * x(3) * (x(0) + x(1) + x(2)) + x(2); };
+  p.grad = [](const Vec& x) {
+    return vec({2 * x(0) * x(3) + x(1) * x(3) + x(2) * x(3), x(0) * x(3), x(0) * x(3) + 1,
+                x(0) * (x(0) + x(1) + x(2))});
+  };
+  p.c = [](const Vec& x) { return vec({x.squaredNorm() - 40}); };
+  p.jc = [](const Vec& x) { return Mat(2 * x.transpose()); };
+  p.g = [](const Vec& x) { return vec({x.prod() - 25}); };
+  p.jg = [](const Vec& x) {
+    Mat J(1, 4);
+    J << x(1) * x(2) * x(3), x(0) * x(2) * x(3), x(0) * x(1) * x(3), x(0) * x(1) * x(2);
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec& ye, const Vec& yi) {
+    Mat H = Mat::Zero(4, 4);
+    H(0, 0) = 2 * x(3);
+    H(0, 1) = H(1, 0) = x(3);
+    H(0, 2) = H(2, 0) = x(3);
+    H(0, 3) = H(3, 0) = 2 * x(0) + x(1) + x(2);
+    H(1, 3) = H(3, 1) = x(0);
+    H(2, 3) = H(3, 2) = x(0);
+    H *= s;
+    H += 2 * ye(0) * Mat::Identity(4, 4);
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j)
+        if (i != j) {
+          double prod = 1;
+          for (int k = 0; k < 4; ++k)
+            if (k != i && k != j) prod *= x(k);
+          H(i, j) += yi(0) * prod;
+        }
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs076() {
+  DenseProblem p = make_base("HS76", 4, 0, 3);
+  p.x0 = Vec::Constant(4, 0.5);
+  p.xl = Vec::Zero(4);
+  p.f_star = -4.681818181;
+  p.x_star = vec({3.0 / 11, 23.0 / 11, 0, 6.0 / 11});  // published: 0.2727273, 2.090909, 0, 0.5454545
+  p.f = [](const Vec& x) {
+    return x(0) * x(0) + 0.5 * x(1) * x(1) + x(2) * x(2) + 0.5 * x(3) * x(3) - x(0) * x(2) + x(2) * x(3) - x(0) -
+           3 * x(1) + x(2) - x(3);
+  };
+  p.grad = [](const Vec& x) {
+    return vec({2 * x(0) - x(2) - 1, x(1) - 3, 2 * x(2) - x(0) + x(3) + 1, x(3) + x(2) - 1});
+  };
+  p.g = [](const Vec& x) {
+    return vec({5 - x(0) - 2 * x(1) - x(2) - x(3), 4 - 3 * x(0) - x(1) - 2 * x(2) + x(3), x(1) + 4 * x(2) - 1.5});
+  };
+  p.jg = [](const Vec&) {
+    Mat J(3, 4);
+    J << -1, -2, -1, -1, -3, -1, -2, 1, 0, 1, 4, 0;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H(4, 4);
+    H << 2, 0, -1, 0, 0, 1, 0, 0, -1, 0, 2, 1, 0, 0, 1, 1;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs079() {
+  DenseProblem p = make_base("HS79", 5, 3, 0);
+  p.x0 = Vec::Constant(5, 2);
+  p.f_star = 0.0787768209;
+  p.x_star = vec({1.191127, 1.362603, 1.472818, 1.635017, 1.679081});
+  const double r2 = std::sqrt(2.0);
+  p.f = [](const Vec& x) {
+    return std::pow(x(0) - 1, 2) + std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 2) + std::pow(x(2) - x(3), 4) +
+           std::pow(x(3) - x(4), 4);
+  };
+  p.grad = [](const Vec& x) {
+    const double a = x(2) - x(3), b = x(3) - x(4);
+    return vec({2 * (x(0) - 1) + 2 * (x(0) - x(1)), -2 * (x(0) - x(1)) + 2 * (x(1) - x(2)),
+                -2 * (x(1) - x(2)) + 4 * a * a * a, -4 * a * a * a + 4 * b * b * b, -4 * b * b * b});
+  };
+  p.c = [r2](const Vec& x) {
+    return vec({x(0) + x(1) * x(1) + std::pow(x(2), 3) - 2 - 3 * r2, x(1) - x(2) * x(2) + x(3) + 2 - 2 * r2,
+                x(0) * x(4) - 2});
+  };
+  p.jc = [](const Vec& x) {
+    Mat J(3, 5);
+    J << 1, 2 * x(1), 3 * x(2) * x(2), 0, 0, 0, 1, -2 * x(2), 1, 0, x(4), 0, 0, 0, x(0);
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec& y, const Vec&) {
+    const double a2 = 12 * std::pow(x(2) - x(3), 2), b2 = 12 * std::pow(x(3) - x(4), 2);
+    Mat H = Mat::Zero(5, 5);
+    H(0, 0) = 4;
+    H(0, 1) = H(1, 0) = -2;
+    H(1, 1) = 4;
+    H(1, 2) = H(2, 1) = -2;
+    H(2, 2) = 2 + a2;
+    H(2, 3) = H(3, 2) = -a2;
+    H(3, 3) = a2 + b2;
+    H(3, 4) = H(4, 3) = -b2;
+    H(4, 4) = b2;
+    H *= s;
+    H(1, 1) += 2 * y(0);
+    H(2, 2) += 6 * x(2) * y(0) - 2 * y(1);
+    H(0, 4) += y(2);
+    H(4, 0) += y(2);
+    return H;
+  };
+  return p;
+}
+
+inline std::vector<DenseProblem> hock_schittkowski_set() {
+  return {hs001(), hs006(), hs007(), hs010(), hs011(), hs012(), hs014(), hs021(), hs035(),
+          hs039(), hs040(), hs043(), hs048(), hs065(), hs071(), hs076(), hs079()};
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Other small problems
+// ----------------------------------------------------------------------------------------------------
+
+/// Infeasible: x1^2 + x2^2 = 1 and x1 + x2 >= 3 (the disc's largest x1 + x2 is sqrt 2).
+inline DenseProblem infeasible_circle() {
+  DenseProblem p = make_base("infeasible circle", 2, 1, 1);
+  p.x0 = vec({0.5, 0.2});
+  p.f = [](const Vec& x) { return x(0) * x(0) + 2 * x(1) * x(1); };
+  p.grad = [](const Vec& x) { return vec({2 * x(0), 4 * x(1)}); };
+  p.c = [](const Vec& x) { return vec({x.squaredNorm() - 1}); };
+  p.jc = [](const Vec& x) { return Mat(2 * x.transpose()); };
+  p.g = [](const Vec& x) { return vec({x(0) + x(1) - 3}); };
+  p.jg = [](const Vec&) { return Mat::Ones(1, 2); };
+  p.hess = [](const Vec&, double s, const Vec& y, const Vec&) {
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = 2 * s + 2 * y(0);
+    H(1, 1) = 4 * s + 2 * y(0);
+    return H;
+  };
+  return p;
+}
+
+/// Infeasible linear system: x1 + x2 = 1 with x1 >= 2, x2 >= 0 (bounds).
+inline DenseProblem infeasible_linear() {
+  DenseProblem p = make_base("infeasible linear", 2, 1, 0);
+  p.x0 = vec({3, 1});
+  p.xl = vec({2, 0});
+  p.f = [](const Vec& x) { return x(0) + x(1) * x(1); };
+  p.grad = [](const Vec& x) { return vec({1, 2 * x(1)}); };
+  p.c = [](const Vec& x) { return vec({x(0) + x(1) - 1}); };
+  p.jc = [](const Vec&) { return Mat::Ones(1, 2); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H = Mat::Zero(2, 2);
+    H(1, 1) = 2 * s;
+    return H;
+  };
+  return p;
+}
+
+}  // namespace test
+}  // namespace proxima
