@@ -18,7 +18,9 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
+#include "proxima/core/random.hpp"
 #include "proxima/solver/nlp.hpp"
 
 namespace proxima {
@@ -640,6 +642,234 @@ inline DenseProblem infeasible_linear() {
   };
   return p;
 }
+
+
+// ----------------------------------------------------------------------------------------------------
+// Sparse convex QP: min 1/2 x^T P x + q^T x  s.t.  A x = b,  G x >= h,  lo <= x <= hi
+// ----------------------------------------------------------------------------------------------------
+using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor>;
+
+class QpNlp : public solver::Nlp {
+ public:
+  QpNlp(SpMat P, Vec q, SpMat A, Vec b, SpMat G, Vec h, Vec lo, Vec hi)
+      : P_(std::move(P)), A_(std::move(A)), G_(std::move(G)), q_(std::move(q)), b_(std::move(b)),
+        h_(std::move(h)), lo_(std::move(lo)), hi_(std::move(hi)) {
+    Pl_ = P_.triangularView<Eigen::Lower>();
+  }
+  solver::NlpDims dims() const override { return {P_.cols(), A_.rows(), G_.rows()}; }
+  static void pattern_of(const SpMat& M, solver::SparsityPattern& s) {
+    s = solver::SparsityPattern(M.rows(), M.cols());
+    for (Eigen::Index j = 0; j < M.outerSize(); ++j)
+      for (SpMat::InnerIterator it(M, j); it; ++it) s.add(it.row(), it.col());
+  }
+  static void values_of(const SpMat& M, solver::VecRef v) {
+    Eigen::Index k = 0;
+    for (Eigen::Index j = 0; j < M.outerSize(); ++j)
+      for (SpMat::InnerIterator it(M, j); it; ++it) v(k++) = it.value();
+  }
+  void hessian_pattern(solver::SparsityPattern& s) const override { pattern_of(Pl_, s); }
+  void jacobian_eq_pattern(solver::SparsityPattern& s) const override { pattern_of(A_, s); }
+  void jacobian_ineq_pattern(solver::SparsityPattern& s) const override { pattern_of(G_, s); }
+  void bounds(solver::VecRef l, solver::VecRef u) const override {
+    l = lo_;
+    u = hi_;
+  }
+  bool objective(const solver::VecCRef& x, double& f) override {
+    f = 0.5 * x.dot(P_ * x) + q_.dot(x);
+    return true;
+  }
+  bool gradient(const solver::VecCRef& x, solver::VecRef g) override {
+    g = P_ * x + q_;
+    return true;
+  }
+  bool constraints_eq(const solver::VecCRef& x, solver::VecRef c) override {
+    c = A_ * x - b_;
+    return true;
+  }
+  bool constraints_ineq(const solver::VecCRef& x, solver::VecRef g) override {
+    g = G_ * x - h_;
+    return true;
+  }
+  bool jacobian_eq(const solver::VecCRef&, solver::VecRef v) override {
+    values_of(A_, v);
+    return true;
+  }
+  bool jacobian_ineq(const solver::VecCRef&, solver::VecRef v) override {
+    values_of(G_, v);
+    return true;
+  }
+  bool hessian(const solver::VecCRef&, double s, const solver::VecCRef&, const solver::VecCRef&,
+               solver::VecRef v) override {
+    values_of(Pl_, v);
+    v *= s;
+    return true;
+  }
+  const SpMat& P() const { return P_; }
+  const SpMat& A() const { return A_; }
+  const SpMat& G() const { return G_; }
+  const Vec& q() const { return q_; }
+  const Vec& b() const { return b_; }
+
+ private:
+  SpMat P_, A_, G_, Pl_;
+  Vec q_, b_, h_, lo_, hi_;
+};
+
+/// A random sparse matrix with about `per_col` nonzeros per column, values N(0, 1).
+inline SpMat random_sparse(Eigen::Index rows, Eigen::Index cols, int per_col, Rng& rng) {
+  std::vector<Eigen::Triplet<double>> t;
+  for (Eigen::Index j = 0; j < cols; ++j)
+    for (int k = 0; k < per_col; ++k) t.emplace_back(Eigen::Index(rng.index(std::uint64_t(rows))), j, rng.normal());
+  SpMat M(rows, cols);
+  M.setFromTriplets(t.begin(), t.end());
+  return M;
+}
+
+// ----------------------------------------------------------------------------------------------------
+// Linear-quadratic optimal control, multiple shooting, allocation-free evaluations:
+//   min sum_k 1/2 (x_k^T Q x_k + u_k^T R u_k) + 1/2 x_N^T Qf x_N
+//   s.t. x_0 = xbar,  x_{k+1} = A x_k + B u_k,  optional |u_k|_inf <= umax (bounds) and
+//        optional x_k(0) >= xmin (inequality rows, k = 1..N)
+// ----------------------------------------------------------------------------------------------------
+class LqOcp : public solver::Nlp {
+ public:
+  LqOcp(int N, int nx, int nu, std::uint64_t seed, double umax = std::numeric_limits<double>::infinity(),
+        double xmin = -std::numeric_limits<double>::infinity())
+      : layout_(N, nx, nu), N_(N), nx_(nx), nu_(nu), umax_(umax), xmin_(xmin) {
+    Rng rng(seed);
+    A_ = Mat::Identity(nx, nx);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nx; ++j) A_(i, j) += 0.1 * rng.normal();
+    B_.resize(nx, nu);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nu; ++j) B_(i, j) = 0.5 * rng.normal();
+    Mat M(nx, nx);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nx; ++j) M(i, j) = rng.normal();
+    Q_ = M * M.transpose() / nx + 0.1 * Mat::Identity(nx, nx);
+    Qf_ = 2 * Q_;
+    R_ = Mat::Identity(nu, nu) * 0.5;
+    xbar_.resize(nx);
+    for (int i = 0; i < nx; ++i) xbar_(i) = rng.uniform(-1, 1);
+    has_ineq_ = std::isfinite(xmin);
+    tx_.resize(nx);
+    tu_.resize(nu);
+  }
+  const solver::MultipleShootingLayout& layout() const { return layout_; }
+  const Mat& A() const { return A_; }
+  const Mat& B() const { return B_; }
+  const Mat& Q() const { return Q_; }
+  const Mat& Qf() const { return Qf_; }
+  const Mat& R() const { return R_; }
+  const Vec& xbar() const { return xbar_; }
+
+  solver::NlpDims dims() const override {
+    return {layout_.num_variables(), Eigen::Index(nx_) * (N_ + 1), has_ineq_ ? Eigen::Index(N_) : 0};
+  }
+  std::vector<Eigen::Index> variable_stages() const override { return layout_.variable_stages(); }
+  void hessian_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(layout_.num_variables(), layout_.num_variables());
+    for (int k = 0; k <= N_; ++k) layout_.add_stage_hessian_pattern(s, k);
+  }
+  void jacobian_eq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(dims().m_eq, layout_.num_variables());
+    s.add_diagonal(0, 0, nx_);
+    for (int k = 0; k < N_; ++k) layout_.add_defect_pattern(s, nx_ * (k + 1), k);
+  }
+  void jacobian_ineq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(dims().m_ineq, layout_.num_variables());
+    if (has_ineq_)
+      for (int k = 1; k <= N_; ++k) s.add(k - 1, layout_.x_offset(k));
+  }
+  void bounds(solver::VecRef l, solver::VecRef u) const override {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+    if (std::isfinite(umax_))
+      for (int k = 0; k < N_; ++k) {
+        l.segment(layout_.u_offset(k), nu_).setConstant(-umax_);
+        u.segment(layout_.u_offset(k), nu_).setConstant(umax_);
+      }
+  }
+  bool objective(const solver::VecCRef& w, double& f) override {
+    f = 0;
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(layout_.x_offset(k), nx_);
+      const auto u = w.segment(layout_.u_offset(k), nu_);
+      tx_.noalias() = Q_ * x;
+      tu_.noalias() = R_ * u;
+      f += 0.5 * x.dot(tx_) + 0.5 * u.dot(tu_);
+    }
+    const auto xN = w.segment(layout_.x_offset(N_), nx_);
+    tx_.noalias() = Qf_ * xN;
+    f += 0.5 * xN.dot(tx_);
+    return true;
+  }
+  bool gradient(const solver::VecCRef& w, solver::VecRef g) override {
+    for (int k = 0; k < N_; ++k) {
+      g.segment(layout_.x_offset(k), nx_).noalias() = Q_ * w.segment(layout_.x_offset(k), nx_);
+      g.segment(layout_.u_offset(k), nu_).noalias() = R_ * w.segment(layout_.u_offset(k), nu_);
+    }
+    g.segment(layout_.x_offset(N_), nx_).noalias() = Qf_ * w.segment(layout_.x_offset(N_), nx_);
+    return true;
+  }
+  bool constraints_eq(const solver::VecCRef& w, solver::VecRef c) override {
+    c.head(nx_) = w.head(nx_) - xbar_;
+    for (int k = 0; k < N_; ++k) {
+      auto ck = c.segment(nx_ * (k + 1), nx_);
+      ck = w.segment(layout_.x_offset(k + 1), nx_);
+      ck.noalias() -= A_ * w.segment(layout_.x_offset(k), nx_);
+      ck.noalias() -= B_ * w.segment(layout_.u_offset(k), nu_);
+    }
+    return true;
+  }
+  bool constraints_ineq(const solver::VecCRef& w, solver::VecRef g) override {
+    for (int k = 1; k <= N_ && has_ineq_; ++k) g(k - 1) = w(layout_.x_offset(k)) - xmin_;
+    return true;
+  }
+  bool jacobian_eq(const solver::VecCRef&, solver::VecRef v) override {
+    Eigen::Index off = 0;
+    v.head(nx_).setOnes();
+    off += nx_;
+    for (int k = 0; k < N_; ++k) {
+      Eigen::Map<Mat>(v.data() + off, nx_, nx_) = -A_;
+      off += nx_ * nx_;
+      Eigen::Map<Mat>(v.data() + off, nx_, nu_) = -B_;
+      off += nx_ * nu_;
+      v.segment(off, nx_).setOnes();
+      off += nx_;
+    }
+    return true;
+  }
+  bool jacobian_ineq(const solver::VecCRef&, solver::VecRef v) override {
+    v.setOnes();
+    return true;
+  }
+  bool hessian(const solver::VecCRef&, double s, const solver::VecCRef&, const solver::VecCRef&,
+               solver::VecRef v) override {
+    Eigen::Index off = 0;
+    auto put_lower = [&](const Mat& M, Eigen::Index r0, Eigen::Index len) {  // block-diagonal (x, u) stage
+      for (Eigen::Index j = 0; j < len; ++j)
+        for (Eigen::Index i = j; i < len; ++i) {
+          double val = 0;
+          if (i < nx_ && j < nx_) val = M(i, j);
+          else if (i >= nx_ && j >= nx_) val = R_(i - nx_, j - nx_);
+          v(off++) = s * val;
+        }
+      (void)r0;
+    };
+    for (int k = 0; k < N_; ++k) put_lower(Q_, layout_.x_offset(k), nx_ + nu_);
+    put_lower(Qf_, layout_.x_offset(N_), nx_);
+    return true;
+  }
+
+ private:
+  solver::MultipleShootingLayout layout_;
+  int N_, nx_, nu_;
+  double umax_, xmin_;
+  bool has_ineq_ = false;
+  Mat A_, B_, Q_, Qf_, R_;
+  Vec xbar_, tx_, tu_;
+};
 
 }  // namespace test
 }  // namespace proxima

@@ -36,3 +36,258 @@ INSTANTIATE_TEST_SUITE_P(Set, HockSchittkowski, ::testing::Range(0, int(test::ho
 
 }  // namespace
 }  // namespace proxima
+
+namespace proxima {
+namespace {
+
+using solver::Vec;
+using test::Mat;
+
+// --------------------------------------------------------------------------------------------------
+// Random sparse convex QPs
+// --------------------------------------------------------------------------------------------------
+
+TEST(SqpQp, EqualityConstrainedQpMatchesDenseKktSolve) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    Rng rng(seed);
+    const Eigen::Index n = 40, m = 12;
+    test::SpMat M = test::random_sparse(n, n, 2, rng);
+    test::SpMat I(n, n);
+    I.setIdentity();
+    test::SpMat P = test::SpMat(M.transpose() * M) + 0.1 * I;
+    test::SpMat A = test::random_sparse(m, n, 1, rng);
+    for (Eigen::Index r = 0; r < m; ++r) A.coeffRef(r, r) += 1.0;  // full row rank
+    Vec q(n), b(m);
+    for (Eigen::Index i = 0; i < n; ++i) q(i) = rng.normal();
+    for (Eigen::Index i = 0; i < m; ++i) b(i) = rng.normal();
+    // independent dense solution
+    Mat K = Mat::Zero(n + m, n + m);
+    K.topLeftCorner(n, n) = Mat(P);
+    K.topRightCorner(n, m) = Mat(A).transpose();
+    K.bottomLeftCorner(m, n) = Mat(A);
+    Vec rhs(n + m);
+    rhs << -q, b;
+    const Vec sol = K.fullPivLu().solve(rhs);
+    test::QpNlp qp(P, q, A, b, test::SpMat(0, n), Vec(0), test::inf_vec(int(n), -1), test::inf_vec(int(n), 1));
+    SqpSolver solver(qp);
+    const SqpResult r = solver.solve(Vec::Zero(n));
+    ASSERT_EQ(r.status, SolveStatus::Converged) << "seed " << seed;
+    EXPECT_LT((r.w - sol.head(n)).lpNorm<Eigen::Infinity>(), 1e-8) << "seed " << seed;
+    EXPECT_LT((r.y_eq - sol.tail(m)).lpNorm<Eigen::Infinity>(), 1e-6) << "seed " << seed;
+    EXPECT_LE(r.stats.iterations, 2) << "a QP without inequalities is one Newton step";
+  }
+}
+
+TEST(SqpQp, InequalityQpWithPlantedSolution) {
+  // KKT point planted: x*, active set, multipliers; q, b, h, bounds derived from it.
+  for (std::uint64_t seed = 11; seed <= 16; ++seed) {
+    Rng rng(seed);
+    const Eigen::Index n = 50, m = 10, mi = 20;
+    test::SpMat M = test::random_sparse(n, n, 2, rng);
+    test::SpMat I(n, n);
+    I.setIdentity();
+    test::SpMat P = test::SpMat(M.transpose() * M) + 0.05 * I;
+    test::SpMat A = test::random_sparse(m, n, 1, rng);
+    for (Eigen::Index r = 0; r < m; ++r) A.coeffRef(r, r) += 1.0;
+    test::SpMat G = test::random_sparse(mi, n, 1, rng);
+    for (Eigen::Index r = 0; r < mi; ++r) G.coeffRef(r, m + r) += 1.0;
+    Vec xs(n), ye(m), yi = Vec::Zero(mi), zl = Vec::Zero(n), zu = Vec::Zero(n);
+    for (Eigen::Index i = 0; i < n; ++i) xs(i) = rng.uniform(-1, 1);
+    for (Eigen::Index i = 0; i < m; ++i) ye(i) = rng.normal();
+    Vec h = G * xs;
+    for (Eigen::Index j = 0; j < mi; ++j) {
+      if (j % 2 == 0)
+        yi(j) = -rng.uniform(0.5, 2.0);  // active: g = 0, multiplier < 0 (convention of L = f + y^T g)
+      else
+        h(j) -= rng.uniform(0.5, 2.0);  // inactive
+    }
+    Vec lo = test::inf_vec(int(n), -1), hi = test::inf_vec(int(n), 1);
+    for (Eigen::Index i = n - 6; i < n; ++i) {  // three active lower and three active upper bounds
+      if (i % 2 == 0) {
+        lo(i) = xs(i);
+        zl(i) = rng.uniform(0.5, 2.0);
+        hi(i) = xs(i) + 5;
+      } else {
+        hi(i) = xs(i);
+        zu(i) = rng.uniform(0.5, 2.0);
+      }
+    }
+    const Vec q = -(P * xs) - A.transpose() * ye - G.transpose() * yi + zl - zu;
+    const Vec b = A * xs;
+    test::QpNlp qp(P, q, A, b, G, h, lo, hi);
+    SqpSolver solver(qp);
+    const SqpResult r = solver.solve(Vec::Zero(n));
+    ASSERT_EQ(r.status, SolveStatus::Converged) << "seed " << seed;
+    EXPECT_LT((r.w - xs).lpNorm<Eigen::Infinity>(), 1e-6) << "seed " << seed;
+    EXPECT_LT((r.y_eq - ye).lpNorm<Eigen::Infinity>(), 1e-5) << "seed " << seed;
+    EXPECT_LT((r.y_ineq - yi).lpNorm<Eigen::Infinity>(), 1e-5) << "seed " << seed;
+    EXPECT_LT((r.z_lower - zl).lpNorm<Eigen::Infinity>(), 1e-5) << "seed " << seed;
+    EXPECT_LT((r.z_upper - zu).lpNorm<Eigen::Infinity>(), 1e-5) << "seed " << seed;
+  }
+}
+
+// --------------------------------------------------------------------------------------------------
+// Linear-quadratic optimal control against the Riccati recursion
+// --------------------------------------------------------------------------------------------------
+
+TEST(SqpLqr, MatchesRiccatiSolution) {
+  const int N = 30, nx = 4, nu = 2;
+  test::LqOcp ocp(N, nx, nu, 7);
+  // backward Riccati recursion, then forward rollout
+  std::vector<Mat> Pk(N + 1), Kk(N);
+  Pk[N] = ocp.Qf();
+  for (int k = N - 1; k >= 0; --k) {
+    const Mat& Pn = Pk[std::size_t(k + 1)];
+    Kk[std::size_t(k)] = (ocp.R() + ocp.B().transpose() * Pn * ocp.B()).ldlt().solve(ocp.B().transpose() * Pn * ocp.A());
+    Pk[std::size_t(k)] = ocp.Q() + ocp.A().transpose() * Pn * (ocp.A() - ocp.B() * Kk[std::size_t(k)]);
+  }
+  const auto& L = ocp.layout();
+  Vec w(L.num_variables());
+  Vec x = ocp.xbar();
+  for (int k = 0; k < N; ++k) {
+    const Vec u = -Kk[std::size_t(k)] * x;
+    w.segment(L.x_offset(k), nx) = x;
+    w.segment(L.u_offset(k), nu) = u;
+    x = ocp.A() * x + ocp.B() * u;
+  }
+  w.segment(L.x_offset(N), nx) = x;
+  SqpSolver solver(ocp);
+  EXPECT_EQ(solver.kkt().info().natural.available, true);
+  const SqpResult r = solver.solve(Vec::Zero(L.num_variables()));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_LT((r.w - w).lpNorm<Eigen::Infinity>(), 1e-8);
+  // multiplier of the defect x_{k+1} - A x_k - B u_k = 0 is -P_{k+1} x_{k+1}
+  for (int k = 0; k < N; ++k) {
+    const Vec lam = r.y_eq.segment(nx * (k + 1), nx);
+    const Vec expect = -Pk[std::size_t(k + 1)] * w.segment(L.x_offset(k + 1), nx);
+    EXPECT_LT((lam - expect).lpNorm<Eigen::Infinity>(), 1e-6) << "k = " << k;
+  }
+}
+
+TEST(SqpLqr, BoundsAndStateInequalitiesAreSatisfiedAtTheSolution) {
+  const int N = 25, nx = 3, nu = 2;
+  test::LqOcp ocp(N, nx, nu, 3, 0.3, -0.05);
+  SqpSolver solver(ocp);
+  const SqpResult r = solver.solve(Vec::Zero(ocp.layout().num_variables()));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  const auto& L = ocp.layout();
+  int active = 0;
+  for (int k = 0; k < N; ++k) {
+    const Vec u = r.w.segment(L.u_offset(k), nu);
+    EXPECT_LE(u.lpNorm<Eigen::Infinity>(), 0.3 + 1e-7);
+    active += (u.array().abs() > 0.3 - 1e-6).count();
+    EXPECT_GE(r.w(L.x_offset(k + 1)), -0.05 - 1e-7);
+  }
+  EXPECT_GT(active, 0) << "the bounds should bind for this instance";
+  EXPECT_LE(r.primal_infeasibility, 1e-8);
+}
+
+// --------------------------------------------------------------------------------------------------
+// Failure modes: status, not crash
+// --------------------------------------------------------------------------------------------------
+
+TEST(SqpStatus, InfeasibleProblemsAreReportedInfeasible) {
+  for (const test::DenseProblem& p : {test::infeasible_circle(), test::infeasible_linear()}) {
+    DenseNlp nlp(p);
+    SqpSolver solver(nlp);
+    const SqpResult r = solver.solve();
+    EXPECT_EQ(r.status, SolveStatus::Infeasible) << p.name;
+    EXPECT_GT(r.primal_infeasibility, 1e-3) << p.name;
+  }
+}
+
+/// HS71 whose objective returns NaN from a given evaluation on, or in the region x3 < 3.7.
+class NanNlp : public DenseNlp {
+ public:
+  NanNlp(int nan_after, bool region) : DenseNlp(test::hs071()), nan_after_(nan_after), region_(region) {}
+  bool objective(const solver::VecCRef& w, double& f) override {
+    DenseNlp::objective(w, f);
+    if ((!region_ && ++count_ > nan_after_) || (region_ && w(2) < 3.7)) f = std::nan("");
+    return true;
+  }
+  bool hessian(const solver::VecCRef& w, double s, const solver::VecCRef& ye, const solver::VecCRef& yi,
+               solver::VecRef v) override {
+    DenseNlp::hessian(w, s, ye, yi, v);
+    if (!region_ && count_ > nan_after_) v(0) = std::numeric_limits<double>::infinity();
+    return true;
+  }
+
+ private:
+  int nan_after_, count_ = 0;
+  bool region_;
+};
+
+TEST(SqpStatus, NanFromCallbackGivesStatus) {
+  {
+    NanNlp nlp(0, false);  // NaN at the starting point
+    SqpSolver solver(nlp);
+    EXPECT_EQ(solver.solve().status, SolveStatus::NonFiniteValue);
+  }
+  {
+    NanNlp nlp(4, false);  // NaN from the fifth evaluation on: the iterate cannot be left
+    SqpSolver solver(nlp);
+    const SqpResult r = solver.solve();
+    EXPECT_EQ(r.status, SolveStatus::NonFiniteValue);
+    EXPECT_TRUE(r.w.allFinite());
+  }
+  {
+    NanNlp nlp(0, true);  // NaN only for x3 < 3.7: trial steps there are cut back; the optimum has x3 = 3.82
+    SqpSolver solver(nlp);
+    const SqpResult r = solver.solve();
+    ASSERT_EQ(r.status, SolveStatus::Converged);
+    EXPECT_NEAR(r.objective, test::hs071().f_star, 1e-6);
+  }
+}
+
+TEST(SqpStatus, IterationLimit) {
+  DenseNlp nlp(test::hs001());
+  SqpOptions opt;
+  opt.max_iterations = 3;
+  SqpSolver solver(nlp, opt);
+  const SqpResult r = solver.solve();
+  EXPECT_EQ(r.status, SolveStatus::IterationLimit);
+  EXPECT_EQ(r.stats.iterations, 3);
+}
+
+TEST(SqpWarmStart, FromTheSolutionConvergesInFewIterations) {
+  for (const test::DenseProblem& p : {test::hs071(), test::hs043(), test::hs076()}) {
+    DenseNlp nlp(p);
+    SqpSolver solver(nlp);
+    const SqpResult cold = solver.solve();
+    ASSERT_EQ(cold.status, SolveStatus::Converged);
+    solver::WarmStart ws{cold.w, cold.y_eq, cold.y_ineq, cold.z_lower, cold.z_upper, 1e-9};
+    const SqpResult warm = solver.solve(ws);
+    ASSERT_EQ(warm.status, SolveStatus::Converged) << p.name;
+    EXPECT_LE(warm.stats.iterations, 3) << p.name;
+    EXPECT_LT(warm.stats.iterations, cold.stats.iterations) << p.name;
+    EXPECT_NEAR(warm.objective, p.f_star, 1e-6 * std::max(1.0, std::fabs(p.f_star))) << p.name;
+  }
+}
+
+TEST(SqpInput, BadSizesAndBoundsThrow) {
+  test::DenseProblem p = test::hs071();
+  p.xl(2) = 6;  // above the upper bound 5
+  DenseNlp bad(p);
+  EXPECT_THROW(SqpSolver{bad}, ValueError);
+  DenseNlp nlp(test::hs071());
+  SqpSolver solver(nlp);
+  EXPECT_THROW(solver.solve(Vec::Zero(3)), DimensionError);
+  SqpOptions opt;
+  opt.tol_dual = 0;
+  EXPECT_THROW(SqpSolver(nlp, opt), ValueError);
+}
+
+TEST(SqpStatistics, TimesAndCountsAreConsistent) {
+  DenseNlp nlp(test::hs071());
+  SqpSolver solver(nlp);
+  const SqpResult r = solver.solve();
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_GE(r.stats.factorizations, r.stats.iterations);
+  EXPECT_EQ(r.stats.hessian_evaluations, r.stats.iterations + 1);
+  EXPECT_GE(r.stats.time_total, r.stats.time_evaluations + r.stats.time_linear_algebra);
+  EXPECT_GE(r.stats.time_linear_algebra, r.stats.time_factorization);
+  EXPECT_GT(r.stats.time_factorization, 0.0);
+}
+
+}  // namespace
+}  // namespace proxima

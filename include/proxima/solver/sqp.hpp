@@ -352,7 +352,9 @@ class SqpSolver {
     step_norm_ = std::max(dx_.lpNorm<Eigen::Infinity>(), ds_.size() ? ds_.lpNorm<Eigen::Infinity>() : 0.0);
     char tag = ' ';
     const LineSearchOutcome ls = line_search();
-    if (ls == LineSearchOutcome::Failed) {
+    if (ls == LineSearchOutcome::Failed && eval_failures_only_) {
+      return finish(SolveStatus::NonFiniteValue);  // every trial point failed to evaluate
+    } else if (ls == LineSearchOutcome::Failed) {
       tag = 'r';
       const SolveStatus rs = restoration();
       if (rs != SolveStatus::Converged) return finish(rs);
@@ -865,10 +867,12 @@ class SqpSolver {
     double alpha = alpha_max_;
     ls_count_ = 0;
     bool first = true;
+    eval_failures_only_ = true;
     while (alpha >= alpha_min || first) {
       ++ls_count_;
       double ft, tt, pt;
       const bool ok = eval_trial(dx_, ds_, alpha, ft, tt, pt);
+      if (ok) eval_failures_only_ = false;
       if (ok && acceptable_step(alpha, slope, tt, pt)) {
         ft_ = ft; theta_t_ = tt; phi_t_ = pt;
         alpha_pr_ = alpha;
@@ -1037,11 +1041,13 @@ class SqpSolver {
       bool accepted = false;
       ls_count_ = 0;
       double ft = 0;
+      bool any_evaluated = false;
       for (int k = 0; k < 60; ++k) {
         ++ls_count_;
         xt_ = x_ + alpha * dx_;
         st_ = s_ + alpha * ds_;
         if (eval_fcg(xt_, ft, ct_, gt_)) {
+          any_evaluated = true;
           const double psi_t = psi_of(xt_, st_, ct_, gt_, zeta, mu_r);
           if (std::isfinite(psi_t) && psi_t <= psi + 1e-4 * alpha * std::min(slope, 0.0)) {
             accepted = true;
@@ -1051,6 +1057,7 @@ class SqpSolver {
         alpha *= 0.5;
       }
       const double rel_step = alpha * step_norm_ / (1 + x_.lpNorm<Eigen::Infinity>());
+      if (!any_evaluated) return SolveStatus::NonFiniteValue;
       if (!accepted) {
         alpha = 0;
         ++stalled;
@@ -1174,7 +1181,7 @@ class SqpSolver {
   double alpha_max_ = 0, alpha_pr_ = 0, alpha_du_ = 0, step_norm_ = 0;
   double delta_w_last_ = 0, delta_w_cur_ = 0;
   int perturbed_count_ = 0;
-  bool f_type_ = false, accepted_f_type_ = false, tiny_step_ = false, in_restoration_ = false;
+  bool f_type_ = false, accepted_f_type_ = false, eval_failures_only_ = false, tiny_step_ = false, in_restoration_ = false;
   int ls_count_ = 0;
   std::vector<std::pair<double, double>> filter_;
   // errors
