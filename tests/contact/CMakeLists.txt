@@ -1,0 +1,3 @@
+proxima_add_test(test_friction_cone test_friction_cone.cpp)
+proxima_add_test(test_sequence test_sequence.cpp)
+proxima_add_test(test_swing test_swing.cpp)
