@@ -1,0 +1,307 @@
+// proxima/scenarios/stairs.hpp: straight stairs, an optional handrail, and the contact sequences of
+// climbing them (A) on two feet and (B) with one gripper on the handrail.
+//
+// Geometry (world frame: x up the stairs, y to the left, z up; the floor is z = 0). The robot starts
+// with its foot frames at x = 0, y = -/+ foot_spacing / 2. Step k = 1..steps has its riser at
+// x_k = start_distance + (k - 1) tread and its tread at height z_k = k riser, from x_k to x_k + tread;
+// the last tread is the top landing. The nose of step k is the edge (x_k, z_k), parallel to y. The
+// stairs are `width` wide, centred on y = 0.
+// Handrail: a cylinder of radius `radius` parallel to the line of the noses, `height` above it
+// (vertically), at y = -lateral_offset (side right) or +lateral_offset (left); beyond the first and
+// last noses it continues along the same line. Its axis at abscissa x is
+//   (x, y_rail, riser + (x - start_distance) riser / tread + height).
+// A foot on tread k is centred on it: its sole's x-extent centred on the tread, foot frame flat.
+//
+// Foot moves: with pattern Both (the paper's), each step receives the lead foot, then the trail foot;
+// with Alternate, the feet land on successive steps and the trail foot joins the lead on the top one.
+// (A) two feet: rest (both feet, initial_rest), then for each move: single support on the other foot
+//     (single_support) and double support (double_support), the last one lasting final_rest.
+// (B) handrail, with H the gripper on the rail's side: rest (both feet, initial_rest; H reaches the
+//     rail), then for each pair of moves: triple support (feet + H), double support (other foot + H:
+//     the first foot moves), triple, double (the second foot moves), triple; between two pairs a
+//     double support on both feet while H moves along the rail to its next grasp; finally a rest on both
+//     feet (final_rest; H released). Double supports last double_support, triple ones triple_support.
+//     The grasp of a pair is at x = nose of its highest target step + grasp_ahead.
+// The gripper frame on the rail (contact/contact.hpp): origin on the axis, x along the rail (uphill),
+// z = cos(a) s - sin(a) n, with s the horizontal unit vector toward the rail's side, n the unit normal
+// to the rail in the vertical plane (pointing up) and a = grasp_angle (0: forearm horizontal, reaching
+// sideways; pi/2: from above).
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "proxima/contact/contact.hpp"
+#include "proxima/contact/sequence.hpp"
+#include "proxima/contact/swing.hpp"
+#include "proxima/core/exception.hpp"
+#include "proxima/robots/end_effectors.hpp"
+
+namespace proxima {
+
+enum class Side { Right, Left };
+inline const char* to_string(Side s) { return s == Side::Right ? "right" : "left"; }
+inline Side side_from_string(const std::string& s) {
+  if (s == "right") return Side::Right;
+  if (s == "left") return Side::Left;
+  PROXIMA_THROW(ValueError, "unknown side '" << s << "', expected right or left");
+}
+
+struct Handrail {
+  double height = 0.9;          ///< m, axis above the line of the noses
+  double lateral_offset = 0.5;  ///< m, |y| of the axis
+  Side side = Side::Right;
+  double radius = 0.02;         ///< m
+  bool operator==(const Handrail& o) const {
+    return height == o.height && lateral_offset == o.lateral_offset && side == o.side && radius == o.radius;
+  }
+};
+
+struct StairsGeometry {
+  int steps = 6;
+  double riser = 0.10;          ///< m
+  double tread = 0.30;          ///< m
+  double width = 1.0;           ///< m
+  double start_distance = 0.3;  ///< m, from the initial foot frames to the first riser
+  bool has_handrail = false;
+  Handrail handrail;
+
+  double nose_x(int k) const { return start_distance + (k - 1) * tread; }
+  double tread_z(int k) const { return k * riser; }
+  std::vector<Nose> noses() const {
+    std::vector<Nose> n;
+    for (int k = 1; k <= steps; ++k) n.push_back(Nose{nose_x(k), tread_z(k)});
+    return n;
+  }
+  double rail_y() const { return handrail.side == Side::Right ? -handrail.lateral_offset : handrail.lateral_offset; }
+  Vec3d rail_point(double x) const {
+    return Vec3d(x, rail_y(), riser + (x - start_distance) * riser / tread + handrail.height);
+  }
+  Vec3d rail_direction() const { return Vec3d(tread, 0, riser).normalized(); }
+  bool operator==(const StairsGeometry& o) const {
+    return steps == o.steps && riser == o.riser && tread == o.tread && width == o.width &&
+           start_distance == o.start_distance && has_handrail == o.has_handrail &&
+           (!has_handrail || handrail == o.handrail);
+  }
+};
+
+enum class StairsGait { TwoFeet, Handrail };
+inline const char* to_string(StairsGait g) { return g == StairsGait::TwoFeet ? "two_feet" : "handrail"; }
+inline StairsGait stairs_gait_from_string(const std::string& s) {
+  if (s == "two_feet") return StairsGait::TwoFeet;
+  if (s == "handrail") return StairsGait::Handrail;
+  PROXIMA_THROW(ValueError, "unknown gait '" << s << "', expected two_feet or handrail");
+}
+
+enum class FootPattern { Both, Alternate };
+inline const char* to_string(FootPattern p) { return p == FootPattern::Both ? "both" : "alternate"; }
+inline FootPattern foot_pattern_from_string(const std::string& s) {
+  if (s == "both") return FootPattern::Both;
+  if (s == "alternate") return FootPattern::Alternate;
+  PROXIMA_THROW(ValueError, "unknown foot pattern '" << s << "', expected both or alternate");
+}
+
+struct StairsTiming {
+  double single_support = 1.4;  ///< s, (A)
+  double double_support = 0.2;  ///< s
+  double triple_support = 0.4;  ///< s, (B)
+  double initial_rest = 3.0;    ///< s
+  double final_rest = 3.0;      ///< s
+  bool operator==(const StairsTiming& o) const {
+    return single_support == o.single_support && double_support == o.double_support &&
+           triple_support == o.triple_support && initial_rest == o.initial_rest && final_rest == o.final_rest;
+  }
+};
+
+/// The builder's parameters besides geometry and timing.
+struct StairsPlan {
+  StairsGait gait = StairsGait::TwoFeet;
+  FootPattern pattern = FootPattern::Both;
+  EndEffector lead_foot = EndEffector::RF;
+  double foot_spacing = 0.2;       ///< m, lateral distance between the foot frames
+  double grasp_ahead = 0.1;        ///< m, (B) grasp abscissa past the nose of the pair's highest step
+  double grasp_angle = 0.7853981633974483;  ///< rad, (B)
+  GraspModel grasp;                ///< (B) rail_radius is taken from the handrail
+  double mu = 0.3;
+  ConeSpec cone;
+  SwingOptions swing;
+  bool operator==(const StairsPlan& o) const {
+    return gait == o.gait && pattern == o.pattern && lead_foot == o.lead_foot && foot_spacing == o.foot_spacing &&
+           grasp_ahead == o.grasp_ahead && grasp_angle == o.grasp_angle && grasp == o.grasp && mu == o.mu &&
+           cone == o.cone && swing == o.swing;
+  }
+};
+
+namespace stairs_detail {
+struct SoleExtent {
+  double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
+};
+inline SoleExtent extent(const std::vector<ContactPoint>& pts) {
+  SoleExtent e;
+  for (const auto& p : pts) {
+    e.xmin = std::min(e.xmin, p.position.x());
+    e.xmax = std::max(e.xmax, p.position.x());
+    e.ymin = std::min(e.ymin, p.position.y());
+    e.ymax = std::max(e.ymax, p.position.y());
+  }
+  return e;
+}
+}  // namespace stairs_detail
+
+/// Throws ValueError naming the field ("stairs.tread: ...") when the geometry, timing or plan is out of
+/// range or cannot hold the robot's feet.
+inline void check_stairs(const StairsGeometry& g, const StairsTiming& t, const StairsPlan& p,
+                         const ContactGeometry& robot) {
+  auto positive = [](double v, const char* field) {
+    PROXIMA_CHECK(v > 0 && std::isfinite(v), ValueError, field << ": expected > 0, got " << v);
+  };
+  PROXIMA_CHECK(g.steps >= 1, ValueError, "stairs.steps: expected >= 1, got " << g.steps);
+  positive(g.riser, "stairs.riser");
+  positive(g.tread, "stairs.tread");
+  positive(g.width, "stairs.width");
+  positive(g.start_distance, "stairs.start_distance");
+  positive(t.double_support, "timing.double_support");
+  positive(t.initial_rest, "timing.initial_rest");
+  positive(t.final_rest, "timing.final_rest");
+  if (p.gait == StairsGait::TwoFeet) positive(t.single_support, "timing.single_support");
+  if (p.gait == StairsGait::Handrail) {
+    positive(t.triple_support, "timing.triple_support");
+    PROXIMA_CHECK(g.has_handrail, ValueError, "stairs.handrail: the handrail gait needs a handrail, got none");
+  }
+  if (g.has_handrail) {
+    positive(g.handrail.height, "stairs.handrail.height");
+    positive(g.handrail.lateral_offset, "stairs.handrail.lateral_offset");
+    positive(g.handrail.radius, "stairs.handrail.radius");
+  }
+  positive(p.foot_spacing, "foot_spacing");
+  positive(p.mu, "contact.mu");
+  PROXIMA_CHECK(is_foot(p.lead_foot), ValueError, "lead_foot: expected rf or lf, got " << to_string(p.lead_foot));
+  PROXIMA_CHECK(robot.mass > 0, ValueError, "robot.mass: expected > 0, got " << robot.mass);
+  for (EndEffector f : {EndEffector::RF, EndEffector::LF}) {
+    const auto e = stairs_detail::extent(foot_contact_points(robot, f));
+    const double len = e.xmax - e.xmin;
+    PROXIMA_CHECK(g.tread >= len + 2 * p.swing.nose_margin, ValueError,
+                  "stairs.tread: " << g.tread << " m cannot hold the " << len << " m sole of " << to_string(f)
+                                   << " with swing.nose_margin = " << p.swing.nose_margin << " m on both sides");
+    PROXIMA_CHECK(e.xmax + p.swing.nose_margin <= g.start_distance, ValueError,
+                  "stairs.start_distance: " << g.start_distance << " m, but the initial sole of " << to_string(f)
+                                            << " reaches x = " << e.xmax << " m; expected >= "
+                                            << e.xmax + p.swing.nose_margin << " (swing.nose_margin included)");
+    const double y = (f == EndEffector::RF ? -0.5 : 0.5) * p.foot_spacing;
+    PROXIMA_CHECK(y + e.ymin >= -0.5 * g.width && y + e.ymax <= 0.5 * g.width, ValueError,
+                  "stairs.width: " << g.width << " m, but the sole of " << to_string(f) << " spans y in ["
+                                   << y + e.ymin << ", " << y + e.ymax << "] m with foot_spacing = "
+                                   << p.foot_spacing << " m");
+  }
+}
+
+/// The foot frame of `foot` on tread k (k = 0: the initial placement on the floor).
+inline Placementd foot_on_tread(const StairsGeometry& g, const StairsPlan& p, const ContactGeometry& robot,
+                                EndEffector foot, int k) {
+  const double y = (foot == EndEffector::RF ? -0.5 : 0.5) * p.foot_spacing;
+  if (k == 0) return Placementd(Mat3d::Identity(), Vec3d(0, y, 0));
+  const auto e = stairs_detail::extent(foot_contact_points(robot, foot));
+  const double x = g.nose_x(k) + 0.5 * g.tread - 0.5 * (e.xmin + e.xmax);
+  return Placementd(Mat3d::Identity(), Vec3d(x, y, g.tread_z(k)));
+}
+
+/// The gripper frame grasping the rail at abscissa x (see the header comment).
+inline Placementd grasp_on_rail(const StairsGeometry& g, const StairsPlan& p, double x) {
+  const Vec3d ex = g.rail_direction();
+  const Vec3d s(0, g.handrail.side == Side::Right ? -1.0 : 1.0, 0);
+  const Vec3d n = Vec3d(-g.riser, 0, g.tread).normalized();
+  const Vec3d ez = std::cos(p.grasp_angle) * s - std::sin(p.grasp_angle) * n;
+  Mat3d R;
+  R.col(0) = ex;
+  R.col(1) = ez.cross(ex);
+  R.col(2) = ez;
+  return Placementd(R, g.rail_point(x));
+}
+
+/// The contact sequence (with its swings) of climbing the stairs, gait (A) or (B) per plan.gait.
+inline ContactSequence build_stairs_sequence(const StairsGeometry& g, const StairsTiming& t, const StairsPlan& p,
+                                             const ContactGeometry& robot) {
+  check_stairs(g, t, p, robot);
+  const EndEffector lead = p.lead_foot;
+  const EndEffector trail = lead == EndEffector::RF ? EndEffector::LF : EndEffector::RF;
+  // the moves (foot, target tread)
+  std::vector<std::pair<EndEffector, int>> moves;
+  if (p.pattern == FootPattern::Both) {
+    for (int k = 1; k <= g.steps; ++k) {
+      moves.push_back({lead, k});
+      moves.push_back({trail, k});
+    }
+  } else {
+    for (int k = 1; k <= g.steps; ++k) moves.push_back({k % 2 == 1 ? lead : trail, k});
+    moves.push_back({g.steps % 2 == 1 ? trail : lead, g.steps});
+  }
+  int tread[4] = {0, 0, 0, 0};  // current tread of each foot
+  auto foot_contact = [&](EndEffector f) {
+    Contact c;
+    c.ee = f;
+    c.placement = foot_on_tread(g, p, robot, f, tread[index(f)]);
+    c.points = foot_contact_points(robot, f);
+    c.mu = p.mu;
+    c.cone = p.cone;
+    return c;
+  };
+  auto feet = [&](double duration) {
+    Phase ph;
+    ph.duration = duration;
+    ph.contacts = {foot_contact(EndEffector::RF), foot_contact(EndEffector::LF)};
+    return ph;
+  };
+  std::vector<Phase> phases;
+  phases.push_back(feet(t.initial_rest));
+  if (p.gait == StairsGait::TwoFeet) {
+    for (size_t m = 0; m < moves.size(); ++m) {
+      const EndEffector f = moves[m].first;
+      Phase ss;
+      ss.duration = t.single_support;
+      ss.contacts = {foot_contact(f == EndEffector::RF ? EndEffector::LF : EndEffector::RF)};
+      phases.push_back(ss);
+      tread[index(f)] = moves[m].second;
+      phases.push_back(feet(m + 1 == moves.size() ? t.final_rest : t.double_support));
+    }
+  } else {
+    const EndEffector hand = g.handrail.side == Side::Right ? EndEffector::RH : EndEffector::LH;
+    GraspModel grasp = p.grasp;
+    grasp.rail_radius = g.handrail.radius;
+    const std::vector<ContactPoint> grasp_points = grasp_contact_points(grasp);
+    for (size_t m0 = 0; m0 < moves.size(); m0 += 2) {
+      const size_t m1 = std::min(moves.size(), m0 + 2);
+      int highest = 0;
+      for (size_t m = m0; m < m1; ++m) highest = std::max(highest, moves[m].second);
+      Contact h;
+      h.ee = hand;
+      h.placement = grasp_on_rail(g, p, g.nose_x(highest) + p.grasp_ahead);
+      h.points = grasp_points;
+      h.mu = p.mu;
+      h.cone = p.cone;
+      h.max_normal_force = grasp.max_normal_force;
+      auto with_hand = [&](Phase ph) {
+        ph.contacts.push_back(h);
+        return ph;
+      };
+      phases.push_back(with_hand(feet(t.triple_support)));
+      for (size_t m = m0; m < m1; ++m) {
+        const EndEffector f = moves[m].first;
+        Phase ds;
+        ds.duration = t.double_support;
+        ds.contacts = {foot_contact(f == EndEffector::RF ? EndEffector::LF : EndEffector::RF), h};
+        phases.push_back(ds);
+        tread[index(f)] = moves[m].second;
+        phases.push_back(with_hand(feet(t.triple_support)));
+      }
+      phases.push_back(feet(m1 == moves.size() ? t.final_rest : t.double_support));
+    }
+  }
+  ContactSequence seq(std::move(phases));
+  seq.set_swings(plan_swings(seq, p.swing, g.noses()));
+  return seq;
+}
+
+}  // namespace proxima

@@ -1,0 +1,2 @@
+proxima_add_test(test_stairs test_stairs.cpp)
+proxima_add_test(test_scenario_io test_scenario_io.cpp)
