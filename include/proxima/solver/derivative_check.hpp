@@ -1,0 +1,106 @@
+// proxima/solver/derivative_check.hpp: compares the derivatives an Nlp returns with central finite
+// differences (core/numdiff.hpp) of the functions it returns:
+//
+//   grad f          vs  D f(w)
+//   J_c, J_g        vs  D c(w), D g(w)                     (values scattered from the patterns)
+//   H(sigma, y)     vs  D [sigma grad f + J_c^T y_eq + J_g^T y_ineq](w), symmetrised
+//
+// Each error is numdiff::relative_error (max abs difference over max(1, max |reference|)); with the
+// default steps a correct implementation gives ~1e-8 or better. Meant for tests and for users writing
+// their own NLPs (the OCP transcription); it allocates.
+#pragma once
+
+#include <Eigen/Core>
+
+#include "proxima/core/numdiff.hpp"
+#include "proxima/solver/nlp.hpp"
+
+namespace proxima {
+namespace solver {
+
+struct DerivativeErrors {
+  double gradient = 0;
+  double jacobian_eq = 0;
+  double jacobian_ineq = 0;
+  double hessian = 0;
+  double max() const {
+    double m = gradient;
+    if (jacobian_eq > m) m = jacobian_eq;
+    if (jacobian_ineq > m) m = jacobian_ineq;
+    if (hessian > m) m = hessian;
+    return m;
+  }
+};
+
+/// Dense matrix from a triplet pattern and its values (duplicates summed); `symmetric_lower` mirrors.
+inline Eigen::MatrixXd dense_from_pattern(const SparsityPattern& p, const Vec& values, bool symmetric_lower) {
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(p.nrows, p.ncols);
+  for (Index k = 0; k < p.nnz(); ++k) {
+    const Index r = p.rows[std::size_t(k)], c = p.cols[std::size_t(k)];
+    M(r, c) += values(k);
+    if (symmetric_lower && r != c) M(c, r) += values(k);
+  }
+  return M;
+}
+
+/// Checks every derivative of `nlp` at w, with the Hessian at (sigma, y_eq, y_ineq).
+inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, const Vec& y_eq,
+                                          const Vec& y_ineq) {
+  const NlpDims d = nlp.dims();
+  PROXIMA_CHECK(w.size() == d.n && y_eq.size() == d.m_eq && y_ineq.size() == d.m_ineq, DimensionError,
+                "check_derivatives: sizes w " << w.size() << ", y_eq " << y_eq.size() << ", y_ineq "
+                                              << y_ineq.size() << "; expected " << d.n << ", " << d.m_eq
+                                              << ", " << d.m_ineq);
+  SparsityPattern hp, jcp, jgp;
+  nlp.hessian_pattern(hp);
+  nlp.jacobian_eq_pattern(jcp);
+  nlp.jacobian_ineq_pattern(jgp);
+  auto f = [&](const Vec& x) {
+    double v = 0;
+    nlp.objective(x, v);
+    return v;
+  };
+  auto grad = [&](const Vec& x) {
+    Vec g(d.n);
+    nlp.gradient(x, g);
+    return g;
+  };
+  auto c = [&](const Vec& x) {
+    Vec v(d.m_eq);
+    nlp.constraints_eq(x, v);
+    return v;
+  };
+  auto g = [&](const Vec& x) {
+    Vec v(d.m_ineq);
+    nlp.constraints_ineq(x, v);
+    return v;
+  };
+  auto jc = [&](const Vec& x) {
+    Vec v(jcp.nnz());
+    nlp.jacobian_eq(x, v);
+    return dense_from_pattern(jcp, v, false);
+  };
+  auto jg = [&](const Vec& x) {
+    Vec v(jgp.nnz());
+    nlp.jacobian_ineq(x, v);
+    return dense_from_pattern(jgp, v, false);
+  };
+  auto grad_lagrangian = [&](const Vec& x) {
+    Vec gl = sigma * grad(x);
+    if (d.m_eq) gl += jc(x).transpose() * y_eq;
+    if (d.m_ineq) gl += jg(x).transpose() * y_ineq;
+    return gl;
+  };
+  DerivativeErrors e;
+  e.gradient = numdiff::relative_error(grad(w), numdiff::gradient<double>(f, w));
+  if (d.m_eq) e.jacobian_eq = numdiff::relative_error(jc(w), numdiff::jacobian<double>(c, w));
+  if (d.m_ineq) e.jacobian_ineq = numdiff::relative_error(jg(w), numdiff::jacobian<double>(g, w));
+  Vec hv(hp.nnz());
+  nlp.hessian(w, sigma, y_eq, y_ineq, hv);
+  e.hessian = numdiff::relative_error(dense_from_pattern(hp, hv, true),
+                                      numdiff::hessian_from_gradient<double>(grad_lagrangian, w));
+  return e;
+}
+
+}  // namespace solver
+}  // namespace proxima

@@ -1,0 +1,146 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "proxima/core/random.hpp"
+#include "proxima/solver/derivative_check.hpp"
+#include "proxima/solver/nlp.hpp"
+#include "test_problems.hpp"
+
+namespace proxima {
+namespace {
+
+using solver::Vec;
+using test::Mat;
+
+// Every test problem's hand-written derivatives against central differences, at the standard start
+// and at random points, with random multipliers.
+TEST(NlpDerivatives, TestProblemsMatchFiniteDifferences) {
+  std::vector<test::DenseProblem> all = test::hock_schittkowski_set();
+  all.push_back(test::infeasible_circle());
+  all.push_back(test::infeasible_linear());
+  Rng rng(2024);
+  for (const auto& p : all) {
+    test::DenseNlp nlp(p);
+    for (int trial = 0; trial < 4; ++trial) {
+      Vec w = p.x0;
+      if (trial > 0)
+        for (Eigen::Index i = 0; i < w.size(); ++i) w(i) += rng.uniform(-0.5, 0.5);
+      Vec ye(p.me), yi(p.mi);
+      for (Eigen::Index i = 0; i < ye.size(); ++i) ye(i) = rng.normal();
+      for (Eigen::Index i = 0; i < yi.size(); ++i) yi(i) = rng.normal();
+      const double sigma = trial == 0 ? 1.0 : rng.uniform(0.1, 2.0);
+      const solver::DerivativeErrors e = solver::check_derivatives(nlp, w, sigma, ye, yi);
+      EXPECT_LT(e.gradient, 1e-7) << p.name << " trial " << trial;
+      EXPECT_LT(e.jacobian_eq, 1e-7) << p.name << " trial " << trial;
+      EXPECT_LT(e.jacobian_ineq, 1e-7) << p.name << " trial " << trial;
+      EXPECT_LT(e.hessian, 1e-6) << p.name << " trial " << trial;
+    }
+  }
+}
+
+TEST(NlpDerivatives, SparseOcpMatchesFiniteDifferences) {
+  test::LqOcp ocp(6, 3, 2, 5, 1.0, -0.5);
+  const solver::NlpDims d = ocp.dims();
+  Rng rng(3);
+  Vec w(d.n), ye(d.m_eq), yi(d.m_ineq);
+  for (Eigen::Index i = 0; i < d.n; ++i) w(i) = rng.normal();
+  for (Eigen::Index i = 0; i < d.m_eq; ++i) ye(i) = rng.normal();
+  for (Eigen::Index i = 0; i < d.m_ineq; ++i) yi(i) = rng.normal();
+  EXPECT_LT(solver::check_derivatives(ocp, w, 0.7, ye, yi).max(), 1e-7);
+}
+
+// The checker itself must catch a wrong derivative.
+class WrongHessian : public test::DenseNlp {
+ public:
+  WrongHessian() : DenseNlp(test::hs071()) {}
+  bool hessian(const solver::VecCRef& w, double s, const solver::VecCRef& ye, const solver::VecCRef& yi,
+               solver::VecRef v) override {
+    DenseNlp::hessian(w, s, ye, yi, v);
+    v(1) *= 1.01;  // (1, 0) entry off by 1 %
+    return true;
+  }
+};
+
+TEST(NlpDerivatives, CheckerDetectsAWrongHessianEntry) {
+  WrongHessian nlp;
+  const auto e = solver::check_derivatives(nlp, test::hs071().x0, 1.0, Vec::Ones(1), Vec::Ones(1));
+  EXPECT_LT(e.gradient, 1e-7);
+  EXPECT_GT(e.hessian, 1e-3);
+}
+
+TEST(SparsityPattern, BlocksHandOutColumnMajorOffsets) {
+  solver::SparsityPattern p(5, 6);
+  const Eigen::Index a = p.add_block(1, 2, 2, 3);
+  const Eigen::Index b = p.add_lower_block(0, 3);
+  const Eigen::Index c = p.add_diagonal(3, 4, 2);
+  EXPECT_EQ(a, 0);
+  EXPECT_EQ(b, 6);
+  EXPECT_EQ(c, 12);
+  EXPECT_EQ(p.nnz(), 14);
+  Vec v = Vec::Zero(p.nnz());
+  Mat B(2, 3);
+  B << 1, 2, 3, 4, 5, 6;
+  solver::write_block(v, a, B);
+  Mat S(3, 3);
+  S << 10, 11, 12, 11, 13, 14, 12, 14, 15;
+  solver::write_lower_block(v, b, S);
+  v.segment(c, 2) << 20, 21;
+  Mat expect = Mat::Zero(5, 6);
+  expect.block(1, 2, 2, 3) += B;
+  for (int j = 0; j < 3; ++j)
+    for (int i = j; i < 3; ++i) expect(i, j) += S(i, j);
+  expect(3, 4) += 20;
+  expect(4, 5) += 21;
+  EXPECT_EQ((solver::dense_from_pattern(p, v, false) - expect).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(SparsityPattern, CheckNamesTheBadEntry) {
+  solver::SparsityPattern p(3, 3);
+  p.add(0, 1);  // above the diagonal
+  try {
+    p.check("Hessian", 3, 3, true);
+    FAIL();
+  } catch (const ValueError& e) {
+    EXPECT_NE(std::string(e.what()).find("entry 0 = (0, 1)"), std::string::npos) << e.what();
+  }
+  solver::SparsityPattern q(3, 3);
+  q.add(3, 0);
+  EXPECT_THROW(q.check("J", 3, 3, false), DimensionError);
+  EXPECT_THROW(p.check("J", 4, 3, false), DimensionError);
+}
+
+TEST(MultipleShootingLayout, OffsetsStagesAndDefectBlocks) {
+  solver::MultipleShootingLayout L(3, 2, std::vector<Eigen::Index>{1, 3, 2});
+  EXPECT_EQ(L.num_variables(), 2 + 1 + 2 + 3 + 2 + 2 + 2);
+  EXPECT_EQ(L.x_offset(0), 0);
+  EXPECT_EQ(L.u_offset(0), 2);
+  EXPECT_EQ(L.x_offset(1), 3);
+  EXPECT_EQ(L.u_offset(1), 5);
+  EXPECT_EQ(L.x_offset(2), 8);
+  EXPECT_EQ(L.u_offset(2), 10);
+  EXPECT_EQ(L.x_offset(3), 12);
+  const std::vector<Eigen::Index> st = L.variable_stages();
+  const std::vector<Eigen::Index> expect_st{0, 0, 0, 1, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3};
+  EXPECT_EQ(st, expect_st);
+  // defect of interval 1 in rows [4, 6): [-A, -B, I]
+  solver::SparsityPattern J(6, L.num_variables());
+  const auto d = L.add_defect_pattern(J, 4, 1);
+  Vec v = Vec::Zero(J.nnz());
+  Mat A(2, 2), B(2, 3);
+  A << 1, 2, 3, 4;
+  B << 5, 6, 7, 8, 9, 10;
+  solver::write_block(v, d.dx, -A);
+  solver::write_block(v, d.du, -B);
+  v.segment(d.dnext, 2).setOnes();
+  const Mat Jd = solver::dense_from_pattern(J, v, false);
+  EXPECT_EQ((Jd.block(4, 3, 2, 2) + A).norm(), 0.0);
+  EXPECT_EQ((Jd.block(4, 5, 2, 3) + B).norm(), 0.0);
+  EXPECT_EQ((Jd.block(4, 8, 2, 2) - Mat::Identity(2, 2)).norm(), 0.0);
+  EXPECT_EQ(Jd.topRows(4).norm(), 0.0);
+  EXPECT_THROW(L.add_defect_pattern(J, 0, 3), DimensionError);
+  EXPECT_THROW(solver::MultipleShootingLayout(2, 3, std::vector<Eigen::Index>{1}), DimensionError);
+}
+
+}  // namespace
+}  // namespace proxima
