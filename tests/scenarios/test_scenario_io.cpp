@@ -167,5 +167,30 @@ TEST(ScenarioIo, BrokenExplicitSequencesAreRejectedNamingThePhase) {
   EXPECT_THROW(to_contact_sequence(bare), ParseError);
 }
 
+TEST(ScenarioIo, TheDocumentedExampleBuilds) {
+  // docs/scenarios.md's example, with the TALOS soles passed as a ContactGeometry
+  const char* doc = R"({
+  "format": "proxima.scenario", "version": 1, "name": "one_step",
+  "robot": {"name": "talos"},
+  "contact": {"mu": 0.3, "cone": "quadratic"},
+  "stairs": {"steps": 1, "riser": 0.1, "tread": 0.3},
+  "phases": [
+    {"duration": 1.0, "contacts": [{"ee": "rf", "position": [0, -0.1, 0]}, {"ee": "lf", "position": [0, 0.1, 0]}]},
+    {"duration": 1.4, "contacts": [{"ee": "lf", "position": [0, 0.1, 0]}]},
+    {"duration": 1.0, "contacts": [{"ee": "rf", "position": [0.455, -0.1, 0.1]}, {"ee": "lf", "position": [0, 0.1, 0]}]}
+  ]
+})";
+  ContactGeometry talos;
+  talos.robot = "talos";
+  talos.mass = 90.272;
+  for (EndEffector f : {EndEffector::RF, EndEffector::LF})
+    talos.points[index(f)] = {Vec3d(0.1046, 0.0672, 0), Vec3d(0.1046, -0.0672, 0), Vec3d(-0.1163, -0.0672, 0),
+                              Vec3d(-0.1163, 0.0672, 0)};
+  const ContactSequence seq = to_contact_sequence(scenario_from_json(doc, "doc"), talos);
+  EXPECT_DOUBLE_EQ(seq.duration(), 3.4);
+  ASSERT_EQ(seq.swings().size(), 1u);
+  EXPECT_NEAR(seq.swings()[0].spline.q_top(), 0.1 + 0.05, 1e-15);
+}
+
 }  // namespace
 }  // namespace proxima
