@@ -157,6 +157,17 @@ TEST(ScenarioIo, BrokenExplicitSequencesAreRejectedNamingThePhase) {
               std::string::npos)
         << e.what();
   }
+  // a generated scenario's builder error names the scenario and the field, without the inner prefix
+  Scenario tight = read_scenario(example("hrp2_stairs_10cm.json"));
+  tight.stairs.tread = 0.25;
+  try {
+    to_contact_sequence(tight);
+    FAIL() << "no throw";
+  } catch (const ValueError& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("scenario 'hrp2_stairs_10cm': stairs.tread: 0.25 m cannot hold"), std::string::npos) << w;
+    EXPECT_EQ(w.find("stairs.hpp"), std::string::npos) << w;
+  }
   // the robot geometry must be the scenario's robot
   ContactGeometry other = contact_geometry(s);
   other.robot = "hrp2";

@@ -361,6 +361,15 @@ inline Scenario read(const json& doc, const std::string& source) {
   return s;
 }
 
+/// e.what() without the "proxima::Type at file:line: " prefix of PROXIMA_CHECK.
+inline std::string message_only(const Error& e) {
+  const std::string w = e.what();
+  if (w.rfind("proxima::", 0) != 0) return w;
+  const auto at = w.find(" at ");
+  const auto pos = at == std::string::npos ? at : w.find(": ", at);
+  return pos == std::string::npos ? w : w.substr(pos + 2);
+}
+
 inline json vec(const Vec3d& v) { return json::array({v(0), v(1), v(2)}); }
 inline json vec_list(const std::vector<Vec3d>& vs) {
   json a = json::array();
@@ -501,9 +510,7 @@ inline ContactSequence to_contact_sequence(const Scenario& s, const ContactGeome
     try {
       return build_stairs_sequence(s.stairs, s.timing, s.plan, robot);
     } catch (const ValueError& e) {
-      const std::string w = e.what();
-      const auto pos = w.find(": ", w.find(" at ") + 4);
-      PROXIMA_THROW(ValueError, "scenario '" << s.name << "': " << (pos == std::string::npos ? w : w.substr(pos + 2)));
+      PROXIMA_THROW(ValueError, "scenario '" << s.name << "': " << scenario_detail::message_only(e));
     }
   }
   GraspModel grasp = s.plan.grasp;
@@ -530,7 +537,7 @@ inline ContactSequence to_contact_sequence(const Scenario& s, const ContactGeome
   try {
     seq.set_swings(plan_swings(seq, s.plan.swing, s.has_stairs ? s.stairs.noses() : std::vector<Nose>{}));
   } catch (const ValueError& e) {
-    PROXIMA_THROW(ValueError, "scenario '" << s.name << "': " << e.what());
+    PROXIMA_THROW(ValueError, "scenario '" << s.name << "': " << scenario_detail::message_only(e));
   }
   return seq;
 }
