@@ -9,9 +9,10 @@
 //
 // The matrix is handed over in compressed sparse columns holding its UPPER triangle (CHOLMOD stype = 1),
 // already permuted: with the natural ordering, CHOLMOD's up-looking simplicial factorisation reads that
-// storage in place, and its solves need no permutation, so that after the first factorisation neither
-// allocates (a permuted factorisation would copy A(p,p) in every call). Fill-reducing permutations
-// (AMD, METIS) are computed by `compute_ordering()` and applied by the caller (kkt.hpp) to its pattern.
+// storage in place (a permuted factorisation would copy A(p,p) in every call), and the triangular solves,
+// written here on CHOLMOD's factor, need no permutation; after the first factorisation nothing
+// allocates. Fill-reducing permutations (AMD, METIS) are computed by `compute_ordering()` and applied by
+// the caller (kkt.hpp) to its pattern.
 #pragma once
 
 #include <cholmod.h>
@@ -62,7 +63,7 @@ struct OrderingInfo {
 };
 
 /// Owns a cholmod_common and everything allocated through it: the matrix A (its arrays are written by
-/// the caller), the symbolic/numeric factor and the dense solve buffers. Not copyable, not movable
+/// the caller), and the symbolic/numeric factor. Not copyable, not movable
 /// (CHOLMOD objects must be freed with the common that made them); hold it by unique_ptr to move it.
 class CholmodLdlt {
  public:
@@ -82,10 +83,6 @@ class CholmodLdlt {
   ~CholmodLdlt() {
     if (factor_) cholmod_free_factor(&factor_, &common_);
     if (A_) cholmod_free_sparse(&A_, &common_);
-    if (B_) cholmod_free_dense(&B_, &common_);
-    if (X_) cholmod_free_dense(&X_, &common_);
-    if (Y_) cholmod_free_dense(&Y_, &common_);
-    if (E_) cholmod_free_dense(&E_, &common_);
     cholmod_finish(&common_);
   }
   CholmodLdlt(const CholmodLdlt&) = delete;
@@ -119,8 +116,8 @@ class CholmodLdlt {
     return info;
   }
 
-  /// Takes the final (permuted) upper-triangular CSC pattern, allocates A, the factor and the solve
-  /// buffers, and runs the symbolic analysis with the natural ordering. Values are set through values().
+  /// Takes the final (permuted) upper-triangular CSC pattern, allocates A and the factor, and runs the
+  /// symbolic analysis with the natural ordering. Values are set through values().
   void analyze(Index n, const std::vector<int>& colptr, const std::vector<int>& rowind) {
     PROXIMA_CHECK(!A_, Error, "CholmodLdlt::analyze called twice");
     n_ = n;
@@ -134,8 +131,8 @@ class CholmodLdlt {
                   "CholmodLdlt::analyze: cholmod_analyze failed with status " << common_.status);
     flops_ = common_.fl;
     lnz_ = common_.lnz;
-    B_ = cholmod_zeros(std::size_t(n), 1, CHOLMOD_REAL, &common_);
-    PROXIMA_CHECK(B_, Error, "CholmodLdlt::analyze: cannot allocate the right-hand side");
+    PROXIMA_CHECK(!factor_->is_super && factor_->ordering == CHOLMOD_NATURAL, Error,
+                  "CholmodLdlt::analyze: expected a simplicial factor in the natural ordering");
   }
 
   Index size() const { return n_; }
@@ -153,7 +150,8 @@ class CholmodLdlt {
   bool factorize() {
     common_.status = CHOLMOD_OK;
     const int ok = cholmod_factorize(A_, factor_, &common_);
-    factorized_ = ok && common_.status >= CHOLMOD_OK;  // warnings (zero pivot) are > 0
+    factorized_ = ok && common_.status >= CHOLMOD_OK && !factor_->is_ll && !factor_->is_super &&
+                  factor_->xtype == CHOLMOD_REAL;  // warnings (a zero pivot) are > 0
     common_.status = CHOLMOD_OK;
     return factorized_;
   }
@@ -188,14 +186,28 @@ class CholmodLdlt {
     return m;
   }
 
-  /// x = K^{-1} b with the last factorisation (b and x of size n; they may alias). No allocation after
-  /// the first call. Returns false if the solve failed.
-  bool solve(const double* b, double* x) {
-    std::memcpy(B_->x, b, sizeof(double) * std::size_t(n_));
-    const int ok = cholmod_solve2(CHOLMOD_A, factor_, B_, nullptr, &X_, nullptr, &Y_, &E_, &common_);
-    common_.status = CHOLMOD_OK;
-    if (!ok || !X_) return false;
-    std::memcpy(x, X_->x, sizeof(double) * std::size_t(n_));
+  /// x = K^{-1} b with the last factorisation (b and x of size n; they may alias): forward
+  /// substitution with the unit lower triangular L, division by D, back substitution with L^T, applied
+  /// to CHOLMOD's simplicial factor in place (cholmod_solve2 reallocates its workspace on every call in
+  /// CHOLMOD 3.0.14). Allocates nothing. Returns false if there is no valid factorisation.
+  bool solve(const double* b, double* x) const {
+    if (!factorized_) return false;
+    const int* Lp = static_cast<const int*>(factor_->p);
+    const int* Li = static_cast<const int*>(factor_->i);
+    const int* Lnz = static_cast<const int*>(factor_->nz);
+    const double* Lx = static_cast<const double*>(factor_->x);
+    if (x != b) std::memcpy(x, b, sizeof(double) * std::size_t(n_));
+    for (Index j = 0; j < n_; ++j) {
+      const double xj = x[j];
+      if (xj != 0.0)
+        for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) x[Li[p]] -= Lx[p] * xj;
+    }
+    for (Index j = 0; j < n_; ++j) x[j] /= Lx[Lp[j]];
+    for (Index j = n_ - 1; j >= 0; --j) {
+      double s = x[j];
+      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) s -= Lx[p] * x[Li[p]];
+      x[j] = s;
+    }
     return true;
   }
 
@@ -218,10 +230,6 @@ class CholmodLdlt {
   cholmod_common common_;
   cholmod_sparse* A_ = nullptr;
   cholmod_factor* factor_ = nullptr;
-  cholmod_dense* B_ = nullptr;
-  cholmod_dense* X_ = nullptr;
-  cholmod_dense* Y_ = nullptr;
-  cholmod_dense* E_ = nullptr;
   Index n_ = 0;
   double flops_ = 0, lnz_ = 0;
   bool factorized_ = false;
