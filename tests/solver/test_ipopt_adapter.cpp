@@ -1,0 +1,49 @@
+// Cross-check of SqpSolver against IPOPT through the same Nlp (built only when IPOPT is found).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "proxima/solver/ipopt_adapter.hpp"
+#include "proxima/solver/sqp.hpp"
+#include "test_problems.hpp"
+
+namespace proxima {
+namespace {
+
+using solver::Vec;
+
+TEST(IpoptAdapter, BothSolversAgreeOnTheHockSchittkowskiSet) {
+  for (const test::DenseProblem& p : test::hock_schittkowski_set()) {
+    test::DenseNlp nlp(p);
+    const solver::IpoptResult ip = solver::solve_with_ipopt(nlp);
+    ASSERT_EQ(ip.status, SolveStatus::Converged) << p.name << " (IPOPT status " << ip.ipopt_status << ")";
+    solver::SqpSolver sqp(nlp);
+    const solver::SqpResult r = sqp.solve();
+    ASSERT_EQ(r.status, SolveStatus::Converged) << p.name;
+    const double fs = std::max(1.0, std::fabs(p.f_star));
+    EXPECT_NEAR(ip.objective, p.f_star, 1e-6 * fs) << p.name;
+    EXPECT_NEAR(r.objective, ip.objective, 1e-7 * fs) << p.name;
+    EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5) << p.name;
+    // multipliers in the same convention (L = f + y^T c + y_ineq^T g, bound multipliers >= 0)
+    if (p.me) EXPECT_LT((r.y_eq - ip.y_eq).lpNorm<Eigen::Infinity>(), 1e-4 * (1 + ip.y_eq.lpNorm<Eigen::Infinity>())) << p.name;
+    if (p.mi) EXPECT_LT((r.y_ineq - ip.y_ineq).lpNorm<Eigen::Infinity>(), 1e-4 * (1 + ip.y_ineq.lpNorm<Eigen::Infinity>())) << p.name;
+    std::printf("%-5s sqp %3d iterations, ipopt %3d iterations, |f_sqp - f_ipopt| = %.2e\n", p.name.c_str(),
+                r.stats.iterations, ip.iterations, std::fabs(r.objective - ip.objective));
+  }
+}
+
+TEST(IpoptAdapter, SparseMultipleShootingAndInfeasibleProblem) {
+  test::LqOcp ocp(30, 9, 24, 2, 0.25, -0.1);
+  const solver::IpoptResult ip = solver::solve_with_ipopt(ocp, {}, Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(ip.status, SolveStatus::Converged);
+  solver::SqpSolver sqp(ocp);
+  const solver::SqpResult r = sqp.solve(Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_NEAR(r.objective, ip.objective, 1e-7 * std::max(1.0, std::fabs(ip.objective)));
+  EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5);
+  test::DenseNlp inf(test::infeasible_circle());
+  EXPECT_EQ(solver::solve_with_ipopt(inf).status, SolveStatus::Infeasible);
+}
+
+}  // namespace
+}  // namespace proxima
