@@ -13,6 +13,7 @@ option(PROXIMA_BUILD_TESTS "Build the GoogleTest suite" ${PROXIMA_MASTER_PROJECT
 option(PROXIMA_BUILD_EXAMPLES "Build the examples and the urdf2hpp converter" ${PROXIMA_MASTER_PROJECT})
 option(PROXIMA_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ${PROXIMA_MASTER_PROJECT})
 option(PROXIMA_WITH_IPOPT "Build the IPOPT adapter tests and benchmarks when IPOPT is found" ON)
+option(PROXIMA_NATIVE "Compile the project's own examples and benchmarks with -march=native (never propagated to users)" ON)
 option(PROXIMA_CHECK_MALLOC "Define EIGEN_RUNTIME_NO_MALLOC for users of proxima::proxima" OFF)
 option(PROXIMA_INIT_NAN "Initialise Eigen matrices with NaN (EIGEN_INITIALIZE_MATRICES_BY_NAN)" OFF)
 set(PROXIMA_ROBOTS_DIR "${PROJECT_SOURCE_DIR}/../shared/robots"
@@ -76,7 +77,18 @@ endif()
 
 # Warnings for the project's own binaries (not propagated to users).
 add_library(proxima_warnings INTERFACE)
-target_compile_options(proxima_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>)
+target_compile_options(proxima_warnings INTERFACE $<$<CXX_COMPILER_ID:GNU,Clang>:-Wall -Wextra -Wpedantic>
+                                                  # false positives of g++ 12 in Eigen's vectorised reductions
+                                                  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+# -march=native for the examples and benchmarks (the tests build for the baseline ISA).
+add_library(proxima_native INTERFACE)
+if(PROXIMA_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag(-march=native PROXIMA_HAS_MARCH_NATIVE)
+  if(PROXIMA_HAS_MARCH_NATIVE)
+    target_compile_options(proxima_native INTERFACE -march=native)
+  endif()
+endif()
 
 # --- Install and export ---------------------------------------------------------------------------
 if(PROXIMA_INSTALL)
@@ -98,12 +110,12 @@ if(PROXIMA_INSTALL)
 endif()
 
 # --- Binaries -------------------------------------------------------------------------------------
+if(PROXIMA_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
 if(PROXIMA_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(PROXIMA_BUILD_EXAMPLES)
-  add_subdirectory(examples)
 endif()
 if(PROXIMA_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)

@@ -5,7 +5,7 @@ list(SORT _benches)
 foreach(_src ${_benches})
   get_filename_component(_name "${_src}" NAME_WE)
   add_executable(${_name} ${_src})
-  target_link_libraries(${_name} PRIVATE proxima::proxima proxima_warnings benchmark::benchmark)
+  target_link_libraries(${_name} PRIVATE proxima::proxima proxima_warnings proxima_native benchmark::benchmark)
   target_include_directories(${_name} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
   target_compile_definitions(${_name} PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                               PROXIMA_ROBOTS_DIR="${PROXIMA_ROBOTS_DIR}")

@@ -4,7 +4,7 @@ find_package(CLI11 CONFIG REQUIRED)
 
 function(proxima_add_example name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE proxima::proxima proxima_warnings CLI11::CLI11)
+  target_link_libraries(${name} PRIVATE proxima::proxima proxima_warnings proxima_native CLI11::CLI11)
   target_compile_definitions(${name} PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              PROXIMA_ROBOTS_DIR="${PROXIMA_ROBOTS_DIR}")
 endfunction()
@@ -25,3 +25,5 @@ if(TARGET tinyxml2::tinyxml2)
 else()
   message(WARNING "tinyxml2 not found: urdf2hpp is not built (apt-get install libtinyxml2-dev)")
 endif()
+
+proxima_add_example(kinematics_demo kinematics_demo.cpp)

@@ -219,11 +219,17 @@ inline Srdf read_srdf(const std::string& file, const std::string& posture) {
 
 // --- Meshes -----------------------------------------------------------------------------------------
 
-inline std::vector<Vec3> read_stl(const std::string& file) {
+/// A triangle mesh: vertices and triangles (indices into v).
+struct Mesh {
+  std::vector<Vec3> v;
+  std::vector<std::array<int, 3>> f;
+};
+
+inline Mesh read_stl(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   PROXIMA_CHECK(in, IoError, "cannot open mesh '" << file << "'");
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  std::vector<Vec3> v;
+  Mesh m;
   if (data.size() >= 84) {
     std::uint32_t n;
     std::memcpy(&n, data.data() + 80, 4);
@@ -233,10 +239,11 @@ inline std::vector<Vec3> read_stl(const std::string& file) {
         for (int k = 0; k < 3; ++k) {
           float xyz[3];
           std::memcpy(xyz, f + 12 * k, 12);
-          v.emplace_back(xyz[0], xyz[1], xyz[2]);
+          m.v.emplace_back(xyz[0], xyz[1], xyz[2]);
         }
+        m.f.push_back({int(3 * t), int(3 * t + 1), int(3 * t + 2)});
       }
-      return v;
+      return m;
     }
   }
   std::istringstream is(data);  // ASCII STL
@@ -245,14 +252,18 @@ inline std::vector<Vec3> read_stl(const std::string& file) {
     if (tok == "vertex") {
       double x, y, z;
       PROXIMA_CHECK(bool(is >> x >> y >> z), ParseError, "mesh '" << file << "': bad vertex");
-      v.emplace_back(x, y, z);
+      m.v.emplace_back(x, y, z);
+      if (m.v.size() % 3 == 0) {
+        const int k = int(m.v.size()) - 3;
+        m.f.push_back({k, k + 1, k + 2});
+      }
     }
   }
-  PROXIMA_CHECK(!v.empty(), ParseError, "mesh '" << file << "' has no vertex (neither binary nor ASCII STL)");
-  return v;
+  PROXIMA_CHECK(!m.f.empty(), ParseError, "mesh '" << file << "' has no triangle (neither binary nor ASCII STL)");
+  return m;
 }
 
-inline std::vector<Vec3> read_off(const std::string& file) {
+inline Mesh read_off(const std::string& file) {
   std::ifstream in(file);
   PROXIMA_CHECK(in, IoError, "cannot open mesh '" << file << "'");
   std::string head;
@@ -260,11 +271,21 @@ inline std::vector<Vec3> read_off(const std::string& file) {
   PROXIMA_CHECK(head == "OFF", ParseError, "mesh '" << file << "': expected 'OFF', got '" << head << "'");
   long nv = 0, nf = 0, ne = 0;
   PROXIMA_CHECK(bool(in >> nv >> nf >> ne) && nv > 0, ParseError, "mesh '" << file << "': bad counts");
-  std::vector<Vec3> v(nv);
+  Mesh m;
+  m.v.resize(nv);
   for (long i = 0; i < nv; ++i)
-    PROXIMA_CHECK(bool(in >> v[i].x() >> v[i].y() >> v[i].z()), ParseError,
+    PROXIMA_CHECK(bool(in >> m.v[i].x() >> m.v[i].y() >> m.v[i].z()), ParseError,
                   "mesh '" << file << "': vertex " << i << " unreadable");
-  return v;
+  for (long i = 0; i < nf; ++i) {
+    int n = 0;
+    PROXIMA_CHECK(bool(in >> n) && n >= 3, ParseError, "mesh '" << file << "': face " << i << " unreadable");
+    std::vector<int> idx(n);
+    for (int& k : idx) {
+      PROXIMA_CHECK(bool(in >> k) && k >= 0 && k < nv, ParseError, "mesh '" << file << "': face " << i << " index");
+    }
+    for (int k = 1; k + 1 < n; ++k) m.f.push_back({idx[0], idx[k], idx[k + 1]});  // fan
+  }
+  return m;
 }
 
 /// Resolves a mesh file name: package:// prefixes through `packages` (prefix -> folder), other
@@ -287,48 +308,71 @@ inline std::string resolve_mesh(const std::string& name, const std::string& urdf
   return urdf_dir + "/" + name;
 }
 
-/// The collision geometry as points in the link frame (vertices for meshes and boxes, rims for
-/// cylinders, a point cloud on the surface of spheres).
-inline std::vector<Vec3> geometry_points(const Geometry& g, const std::string& urdf_dir,
-                                         const std::map<std::string, std::string>& packages) {
-  std::vector<Vec3> local;
+/// The collision geometry as a triangle mesh in the link frame (primitives are tessellated).
+inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
+                          const std::map<std::string, std::string>& packages) {
+  const double pi = 3.14159265358979323846;
+  Mesh m;
   switch (g.kind) {
-    case Geometry::Box:
+    case Geometry::Box: {
       for (int k = 0; k < 8; ++k)
-        local.emplace_back((k & 1 ? 0.5 : -0.5) * g.size[0], (k & 2 ? 0.5 : -0.5) * g.size[1],
-                           (k & 4 ? 0.5 : -0.5) * g.size[2]);
-      break;
-    case Geometry::Cylinder:
-      for (int k = 0; k < 64; ++k) {
-        const double a = 2 * 3.14159265358979323846 * k / 64;
-        local.emplace_back(g.radius * std::cos(a), g.radius * std::sin(a), 0.5 * g.length);
-        local.emplace_back(g.radius * std::cos(a), g.radius * std::sin(a), -0.5 * g.length);
+        m.v.emplace_back((k & 1 ? 0.5 : -0.5) * g.size[0], (k & 2 ? 0.5 : -0.5) * g.size[1],
+                         (k & 4 ? 0.5 : -0.5) * g.size[2]);
+      // 6 faces, 2 triangles each (corner k has bit 0: x, bit 1: y, bit 2: z)
+      const int quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+      for (const auto& q : quads) {
+        m.f.push_back({q[0], q[1], q[2]});
+        m.f.push_back({q[0], q[2], q[3]});
       }
       break;
-    case Geometry::Sphere:
-      for (int i = 0; i <= 12; ++i) {
-        const double th = 3.14159265358979323846 * i / 12;
-        for (int k = 0; k < 24; ++k) {
-          const double ph = 2 * 3.14159265358979323846 * k / 24;
-          local.emplace_back(g.radius * std::sin(th) * std::cos(ph), g.radius * std::sin(th) * std::sin(ph),
-                             g.radius * std::cos(th));
+    }
+    case Geometry::Cylinder: {
+      const int n = 64;
+      for (int k = 0; k < n; ++k) {
+        const double a = 2 * pi * k / n;
+        m.v.emplace_back(g.radius * std::cos(a), g.radius * std::sin(a), 0.5 * g.length);
+        m.v.emplace_back(g.radius * std::cos(a), g.radius * std::sin(a), -0.5 * g.length);
+      }
+      m.v.emplace_back(0, 0, 0.5 * g.length);
+      m.v.emplace_back(0, 0, -0.5 * g.length);
+      for (int k = 0; k < n; ++k) {
+        const int a0 = 2 * k, b0 = 2 * k + 1, a1 = 2 * ((k + 1) % n), b1 = 2 * ((k + 1) % n) + 1;
+        m.f.push_back({a0, b0, b1});
+        m.f.push_back({a0, b1, a1});
+        m.f.push_back({2 * n, a0, a1});
+        m.f.push_back({2 * n + 1, b1, b0});
+      }
+      break;
+    }
+    case Geometry::Sphere: {
+      const int nt = 16, np = 32;
+      for (int i = 0; i <= nt; ++i)
+        for (int k = 0; k < np; ++k) {
+          const double th = pi * i / nt, ph = 2 * pi * k / np;
+          m.v.emplace_back(g.radius * std::sin(th) * std::cos(ph), g.radius * std::sin(th) * std::sin(ph),
+                           g.radius * std::cos(th));
         }
-      }
+      for (int i = 0; i < nt; ++i)
+        for (int k = 0; k < np; ++k) {
+          const int a = i * np + k, b = i * np + (k + 1) % np, c = (i + 1) * np + k, d = (i + 1) * np + (k + 1) % np;
+          m.f.push_back({a, c, d});
+          m.f.push_back({a, d, b});
+        }
       break;
+    }
     case Geometry::Mesh: {
       const std::string path = resolve_mesh(g.filename, urdf_dir, packages);
-      const std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
-      std::string lower = ext;
-      for (auto& ch : lower) ch = char(std::tolower(ch));
-      local = lower == ".off" ? read_off(path) : read_stl(path);
-      for (auto& v : local) v = v.cwiseProduct(Vec3(g.scale[0], g.scale[1], g.scale[2]));
+      std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
+      for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+      m = ext == ".off" ? read_off(path) : read_stl(path);
+      for (auto& v : m.v) v = v.cwiseProduct(Vec3(g.scale[0], g.scale[1], g.scale[2]));
       break;
     }
   }
   const proxima::SE3<double> M(proxima::rotation_from_rpy(g.rpy[0], g.rpy[1], g.rpy[2]),
                                Vec3(g.xyz[0], g.xyz[1], g.xyz[2]));
-  for (auto& v : local) v = M.act(v);
-  return local;
+  for (auto& v : m.v) v = M.act(v);
+  return m;
 }
 
 }  // namespace urdf2hpp

@@ -50,11 +50,55 @@ struct Options {
   std::string urdf, srdf, name, posture = "half_sitting", out, source;
   std::string rf, lf, rh, lh;
   std::vector<std::string> packages;
+  std::vector<std::string> frames;  // NAME=PARENT:x,y,z,roll,pitch,yaw
   std::vector<double> grasp_point{0.0, 0.0, 0.0};
+  std::string capsule_fit = "surface";  // or "bounding"
   long never_samples = 0;
   std::uint64_t seed = 1;
   std::string command;  // the arguments, for the header's "regenerate with" line
 };
+
+/// A number, or pi with an optional sign and /n or *x: "pi", "-pi/2", "0.5*pi" is not accepted.
+double parse_angle(std::string t, const std::string& where) {
+  double sign = 1;
+  if (!t.empty() && (t[0] == '-' || t[0] == '+')) {
+    if (t[0] == '-') sign = -1;
+    t = t.substr(1);
+  }
+  if (t.compare(0, 2, "pi") == 0) {
+    const double pi = 3.14159265358979323846;
+    if (t.size() == 2) return sign * pi;
+    PROXIMA_CHECK(t[2] == '/' && t.size() > 3, ValueError, where << ": cannot read '" << t << "'");
+    return sign * pi / std::stod(t.substr(3));
+  }
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(t, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  PROXIMA_CHECK(used == t.size() && !t.empty(), ValueError, where << ": cannot read '" << t << "' as a number");
+  return sign * v;
+}
+
+/// NAME=PARENT:x,y,z,roll,pitch,yaw
+proxima::FrameDescription parse_frame(const std::string& spec) {
+  const auto eq = spec.find('='), colon = spec.find(':');
+  PROXIMA_CHECK(eq != std::string::npos && colon != std::string::npos && eq < colon, ValueError,
+                "--frame '" << spec << "': expected NAME=PARENT:x,y,z,roll,pitch,yaw");
+  proxima::FrameDescription f;
+  f.name = spec.substr(0, eq);
+  f.parent_link = spec.substr(eq + 1, colon - eq - 1);
+  std::vector<double> v;
+  std::stringstream ss(spec.substr(colon + 1));
+  std::string tok;
+  while (std::getline(ss, tok, ',')) v.push_back(parse_angle(tok, "--frame '" + spec + "'"));
+  PROXIMA_CHECK(v.size() == 6, ValueError, "--frame '" << spec << "': expected 6 numbers, got " << v.size());
+  f.xyz = {v[0], v[1], v[2]};
+  f.rpy = {v[3], v[4], v[5]};
+  return f;
+}
 
 struct Converter {
   Options opt;
@@ -69,7 +113,8 @@ struct Converter {
   std::vector<std::string> body_link;
   std::vector<SE3<double>> origin;  // per actuated joint: origin in its parent body
   std::vector<Vec3> axis;
-  std::vector<std::vector<Vec3>> body_points;  // collision points per body, body frame
+  std::vector<std::vector<Vec3>> body_points;  // collision mesh vertices per body, body frame
+  std::vector<std::vector<std::array<int, 3>>> body_faces;  // their triangles
   std::vector<std::vector<std::string>> body_geometry_links;
   std::vector<int> capsule_body;
   std::vector<FittedCapsule> capsules;
@@ -78,6 +123,7 @@ struct Converter {
   std::vector<std::string> notes;
   std::vector<double> reference_joints;
   std::array<double, 7> reference_base{{0, 0, 0, 0, 0, 0, 1}};
+  std::vector<proxima::FrameDescription> added;
 
   std::string path(const std::string& p) const { return p.empty() || p[0] == '/' ? p : opt.data_root + "/" + p; }
 
@@ -119,7 +165,19 @@ struct Converter {
       }
     };
     visit(urdf.root);
-    PROXIMA_CHECK(body_of_link.size() == urdf.links.size(), ValueError,
+    for (const auto& spec : opt.frames) {
+      proxima::FrameDescription f = parse_frame(spec);
+      PROXIMA_CHECK(body_of_link.count(f.parent_link), ValueError,
+                    "--frame '" << spec << "': '" << f.parent_link << "' is not a link");
+      PROXIMA_CHECK(!body_of_link.count(f.name), ValueError, "--frame '" << spec << "': '" << f.name << "' is a link");
+      body_of_link[f.name] = body_of_link.at(f.parent_link);
+      link_in_body[f.name] = link_in_body.at(f.parent_link) * proxima::detail::origin_placement(f.xyz, f.rpy);
+      f.note = "added by urdf2hpp --frame";
+      added.push_back(f);
+    }
+    for (const std::string* ee : {&opt.rf, &opt.lf, &opt.rh, &opt.lh})
+      PROXIMA_CHECK(body_of_link.count(*ee), ValueError, "end-effector frame '" << *ee << "' is neither a link nor a --frame");
+    PROXIMA_CHECK(body_of_link.size() >= urdf.links.size(), ValueError,
                   "some links of '" << urdf.file << "' are not connected to the root '" << urdf.root << "'");
     // Reference posture.
     auto rj = srdf.posture.find("root_joint");
@@ -168,26 +226,36 @@ struct Converter {
       packages[p.substr(0, k)] = path(p.substr(k + 1));
     }
     body_points.assign(body_link.size(), {});
+    body_faces.assign(body_link.size(), {});
     body_geometry_links.assign(body_link.size(), {});
     for (const auto& l : urdf.links) {
       auto it = urdf.collisions.find(l.name);
       if (it == urdf.collisions.end()) continue;
       const int b = body_of_link.at(l.name);
       const SE3<double>& M = link_in_body.at(l.name);
-      for (const Geometry& g : it->second)
-        for (const Vec3& p : geometry_points(g, urdf_dir, packages)) body_points[b].push_back(M.act(p));
+      for (const Geometry& g : it->second) {
+        const Mesh mesh = geometry_mesh(g, urdf_dir, packages);
+        const int offset = int(body_points[b].size());
+        for (const Vec3& p : mesh.v) body_points[b].push_back(M.act(p));
+        for (const auto& f : mesh.f) body_faces[b].push_back({f[0] + offset, f[1] + offset, f[2] + offset});
+      }
       body_geometry_links[b].push_back(l.name);
     }
     for (std::size_t b = 0; b < body_link.size(); ++b) {
-      auto& pts = body_points[b];
-      if (pts.empty()) continue;
-      std::sort(pts.begin(), pts.end(), [](const Vec3& a, const Vec3& c) {
-        return std::lexicographical_compare(a.data(), a.data() + 3, c.data(), c.data() + 3);
-      });
-      pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-      FittedCapsule c = fit_bounding_capsule(pts);
-      // Round to 0.1 mm; the radius is rounded up and grown by the rounding of the end points so that
-      // the written capsule still contains the geometry.
+      if (body_points[b].empty()) continue;
+      FittedCapsule c;
+      if (opt.capsule_fit == "bounding") {
+        std::vector<Vec3> pts = body_points[b];
+        std::sort(pts.begin(), pts.end(), [](const Vec3& a, const Vec3& e) {
+          return std::lexicographical_compare(a.data(), a.data() + 3, e.data(), e.data() + 3);
+        });
+        pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+        c = fit_bounding_capsule(pts);
+      } else {
+        c = fit_surface_capsule(sample_surface(body_points[b], body_faces[b], 0.003));
+      }
+      // Round to 0.1 mm; the radius is rounded up and grown by the rounding of the end points (a
+      // bounding capsule stays bounding).
       const Vec3 a0 = c.a, b0 = c.b;
       for (int k = 0; k < 3; ++k) {
         c.a(k) = round_len(c.a(k));
@@ -332,16 +400,22 @@ struct Converter {
       while (std::getline(is, line, '|')) os << "// " << line << "\n";
       os << "//\n";
     }
-    os << "// " << order.size() << " actuated joints, " << body_link.size() << " bodies, " << urdf.links.size()
-       << " frames (one per URDF link), nq = " << order.size() + 7 << ", nv = " << order.size() + 6
+ os << "// " << order.size() << " actuated joints, " << body_link.size() << " bodies, " << urdf.links.size() + added.size()
+       << " frames (one per URDF link" << (added.empty() ? "" : ", plus " + std::to_string(added.size()) + " added") << "), nq = " << order.size() + 7 << ", nv = " << order.size() + 6
        << ", total mass " << num(total_mass) << " kg.\n";
     os << "// Joint order: depth first from the root link, the children of a link by joint name (the order of\n"
           "// Pinocchio's URDF parser, so configuration vectors can be exchanged with it).\n";
     os << "// Fixed joints are folded: their child links are frames of the body they hang from, their masses are\n"
           "// merged into it, and fixed joints before an actuated joint are composed into its origin.\n//\n";
-    os << "// Collision capsules: one per body, the bounding capsule of the collision geometry of every URDF link\n"
-          "// of that body (mesh vertices, box corners, cylinder rims), of least volume over the axes x, y, z and\n"
-          "// the principal axes of the points; rounded outwards to 0.1 mm (examples/urdf2hpp/capsule_fit.hpp).\n";
+    if (opt.capsule_fit == "bounding")
+      os << "// Collision capsules: one per body, the bounding capsule of the collision geometry of every URDF link\n"
+            "// of that body (meshes, boxes, cylinders, spheres), of least volume over the axes x, y, z and the\n"
+            "// principal axes of the points; rounded outwards to 0.1 mm (examples/urdf2hpp/capsule_fit.hpp).\n";
+    else
+      os << "// Collision capsules: one per body, fitted in the least-squares sense to the surface of the collision\n"
+            "// geometry of every URDF link of that body (meshes, boxes, cylinders, spheres; sampled uniformly by area,\n"
+            "// 3 mm spacing), best of the axes x, y, z and the principal axes; an approximation, not a bound; rounded\n"
+            "// to 0.1 mm, radius up (examples/urdf2hpp/capsule_fit.hpp).\n";
     os << "// Self-collision pairs: " << pairs.size() << " tested out of "
        << capsules.size() * (capsules.size() - 1) / 2 << " capsule pairs; skipped: " << adjacent.size()
        << " adjacent (parent and child), " << srdf_disabled.size() << " disabled by the SRDF for all their links, "
@@ -399,6 +473,11 @@ struct Converter {
     os << "    };\n    d.joint_order = {";
     for (std::size_t k = 0; k < order.size(); ++k) os << (k % 4 == 0 ? "\n        " : " ") << quoted(order[k]->name) << ",";
     os << "\n    };\n";
+    os << "    // name, parent link, origin xyz (m) and rpy (rad), note\n    d.added_frames = {\n";
+    for (const auto& f : added)
+      os << "        {" << quoted(f.name) << ", " << quoted(f.parent_link) << ", " << arr3(f.xyz) << ", " << arr3(f.rpy)
+         << ", " << quoted(f.note) << "},\n";
+    os << "    };\n";
     os << "    d.end_effectors = {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh) << ", "
        << quoted(opt.lh) << "};\n";
     os << "    d.reference_base = {" << num(reference_base[0]);
@@ -460,12 +539,18 @@ int main(int argc, char** argv) {
   app.add_option("--srdf", o.srdf, "SRDF file (reference posture, disabled collision pairs)")->required();
   app.add_option("--name", o.name, "robot name: the header defines <name>(), <Name>Structure, ...")->required();
   app.add_option("--posture", o.posture, "SRDF group_state used as reference posture")->capture_default_str();
-  app.add_option("--rf", o.rf, "URDF link of the right foot sole frame")->required();
-  app.add_option("--lf", o.lf, "URDF link of the left foot sole frame")->required();
-  app.add_option("--rh", o.rh, "URDF link of the right gripper frame")->required();
-  app.add_option("--lh", o.lh, "URDF link of the left gripper frame")->required();
+  app.add_option("--rf", o.rf, "right foot sole frame (URDF link or --frame)")->required();
+  app.add_option("--lf", o.lf, "left foot sole frame (URDF link or --frame)")->required();
+  app.add_option("--rh", o.rh, "right gripper frame (URDF link or --frame)")->required();
+  app.add_option("--lh", o.lh, "left gripper frame (URDF link or --frame)")->required();
+  app.add_option("--frame", o.frames,
+                 "extra frame NAME=PARENT:x,y,z,roll,pitch,yaw (angles may be pi, -pi/2, ...; repeatable)");
   app.add_option("--package", o.packages, "package:// prefix mapping <prefix>=<folder> (repeatable)");
   app.add_option("--grasp-point", o.grasp_point, "grasp point in the gripper frames (3 numbers, m)")->expected(3);
+  app.add_option("--capsule-fit", o.capsule_fit,
+                 "surface: least-squares fit to the collision surface; bounding: least-volume bounding capsule")
+      ->check(CLI::IsMember({"surface", "bounding"}))
+      ->capture_default_str();
   app.add_option("--never-samples", o.never_samples,
                  "random configurations used to drop pairs that never overlap (0: keep them)")
       ->capture_default_str();

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <set>
+#include <vector>
 #include <string>
 
 #include "proxima/core/exception.hpp"
@@ -110,6 +111,53 @@ TEST(Rng, IndexIsUniformAndInRange) {
     ++counts[k];
   }
   for (int c : counts) EXPECT_NEAR(c, n / 7.0, 5 * std::sqrt(n / 7.0));
+}
+
+}  // namespace
+}  // namespace proxima
+
+#include "proxima/core/sincos.hpp"
+
+namespace proxima {
+namespace {
+
+double ulp_error(double a, double ref) {
+  if (a == ref) return 0;
+  const double u = std::nextafter(std::abs(ref), INFINITY) - std::abs(ref);
+  return std::abs(a - ref) / std::max(u, 1e-300);
+}
+
+TEST(SinCos, MatchesLibmWithinTwoUlpOrAbsolute1e16) {
+  Rng rng(17);
+  std::vector<double> x;
+  for (int i = 0; i < 200000; ++i) x.push_back(rng.uniform(-4.0, 4.0));
+  for (int i = 0; i < 20000; ++i) x.push_back(rng.uniform(-1e5, 1e5));
+  for (int k = -8; k <= 8; ++k) {  // around the quadrant boundaries
+    x.push_back(k * 1.5707963267948966);
+    x.push_back(std::nextafter(k * 1.5707963267948966, 10.0));
+    x.push_back(std::nextafter(k * 1.5707963267948966, -10.0));
+  }
+  std::vector<double> s(x.size()), c(x.size());
+  sincos_array(x.data(), s.data(), c.data(), int(x.size()));
+  double worst = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double es = std::abs(s[i] - std::sin(x[i])) <= 1e-16 ? 0 : ulp_error(s[i], std::sin(x[i]));
+    const double ec = std::abs(c[i] - std::cos(x[i])) <= 1e-16 ? 0 : ulp_error(c[i], std::cos(x[i]));
+    worst = std::max({worst, es, ec});
+    ASSERT_LE(std::max(es, ec), 2.0) << "x = " << x[i];
+  }
+  std::printf("[ info     ] worst error: %.2f ulp\n", worst);
+}
+
+TEST(SinCos, LargeAndNonFiniteAnglesFallBackToLibm) {
+  double x[3] = {1e7, std::numeric_limits<double>::quiet_NaN(), 0.5}, s[3], c[3];
+  sincos_array(x, s, c, 3);
+  EXPECT_EQ(s[0], std::sin(1e7));
+  EXPECT_TRUE(std::isnan(s[1]) && std::isnan(c[1]));
+  EXPECT_EQ(c[2], std::cos(0.5));
+  float xf[2] = {0.25f, -3.0f}, sf[2], cf[2];
+  sincos_array(xf, sf, cf, 2);
+  EXPECT_EQ(sf[1], std::sin(-3.0f));
 }
 
 }  // namespace

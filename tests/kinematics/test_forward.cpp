@@ -46,7 +46,18 @@ TYPED_TEST(Forward, PlacementsAndComMatchUrdfOver1000RandomConfigurations) {
 
     center_of_mass(model, data, q);
     update_frame_placements(model, data);
-    const auto T = ref.placements(base, joint_map(model, q));
+    auto T = ref.placements(base, joint_map(model, q));
+    // Frames beside the URDF links: their placement in their parent link.
+    const auto& added = TypeParam::description().added_frames;
+    for (const auto& fd : added) {
+      Eigen::Isometry3d O = Eigen::Isometry3d::Identity();
+      O.translation() << fd.xyz[0], fd.xyz[1], fd.xyz[2];
+      O.linear() = (Eigen::AngleAxisd(fd.rpy[2], Eigen::Vector3d::UnitZ()) *
+                    Eigen::AngleAxisd(fd.rpy[1], Eigen::Vector3d::UnitY()) *
+                    Eigen::AngleAxisd(fd.rpy[0], Eigen::Vector3d::UnitX()))
+                       .toRotationMatrix();
+      T[fd.name] = T.at(fd.parent_link) * O;
+    }
     ASSERT_EQ(T.size(), model.frames.size());
     for (std::size_t f = 0; f < model.frames.size(); ++f) {
       const auto& Tf = T.at(model.frames[f].name);

@@ -21,17 +21,28 @@ enum class ReferenceFrame {
   Local,              ///< at the frame origin, axes of the frame
 };
 
-/// data.subtree_moment and data.com. Requires forward_kinematics.
+/// data.com, the whole-body CoM. Requires forward_kinematics.
 template <class S, class St>
 const Vec3<S>& center_of_mass(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  Vec3<S> h = model.body_mass[0] * data.p[0] + data.R[0] * model.body_first_moment[0];
+  for (int b = 1; b < St::nb; ++b) {
+    h.noalias() += model.body_mass[b] * data.p[b];
+    h.noalias() += data.R[b] * model.body_first_moment[b];
+  }
+  data.com = h / model.mass;
+  return data.com;
+}
+
+/// data.subtree_moment[b] = sum over the subtree of b of m_k (world CoM of k). Requires
+/// forward_kinematics.
+template <class S, class St>
+void subtree_moments(const TreeModel<S, St>& model, TreeData<S, St>& data) {
   constexpr int nb = St::nb;
   for (int b = 0; b < nb; ++b) {
     data.subtree_moment[b] = model.body_mass[b] * data.p[b];
     data.subtree_moment[b].noalias() += data.R[b] * model.body_first_moment[b];
   }
   for (int b = nb - 1; b > 0; --b) data.subtree_moment[TreeModel<S, St>::parents[b]] += data.subtree_moment[b];
-  data.com = data.subtree_moment[0] / model.mass;
-  return data.com;
 }
 
 /// Forward kinematics then the centre of mass.
@@ -61,9 +72,11 @@ void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data, 
   com_in_end_effectors(model, data);
 }
 
-/// data.com_jacobian = dc/dv (3 x nv). Requires forward_kinematics and center_of_mass.
+/// data.com_jacobian = dc/dv (3 x nv); also sets data.subtree_moment. Requires forward_kinematics
+/// and center_of_mass.
 template <class S, class St>
 const Eigen::Matrix<S, 3, St::nv>& com_jacobian(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  subtree_moments(model, data);
   auto& J = data.com_jacobian;
   J.template leftCols<3>() = data.R[0];
   J.template middleCols<3>(3).noalias() = -skew(data.com - data.p[0]) * data.R[0];

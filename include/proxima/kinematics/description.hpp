@@ -58,6 +58,15 @@ struct CapsuleDescription {
   std::string covers;  ///< the URDF links whose collision geometry it was fitted to
 };
 
+/// A frame that is not a URDF link: a fixed placement (origin xyz, rpy) in the frame of a URDF link,
+/// e.g. a grasp frame on a gripper. It becomes a Frame of that link's body.
+struct FrameDescription {
+  std::string name;
+  std::string parent_link;
+  std::array<double, 3> xyz{}, rpy{};
+  std::string note;  ///< why it was added
+};
+
 struct RobotDescription {
   std::string name;
   std::string source;     ///< files and provenance of the numbers
@@ -65,7 +74,8 @@ struct RobotDescription {
   std::vector<LinkDescription> links;
   std::vector<JointDescription> joints;
   std::vector<std::string> joint_order;         ///< actuated joints, model order
-  std::array<std::string, 4> end_effectors;     ///< URDF links of RF, LF, RH, LH
+  std::vector<FrameDescription> added_frames;    ///< frames beside the URDF links
+  std::array<std::string, 4> end_effectors;     ///< frames (links or added frames) of RF, LF, RH, LH
   std::array<double, 7> reference_base{{0, 0, 0, 0, 0, 0, 1}};  ///< x y z qx qy qz qw
   std::vector<double> reference_joints;         ///< reference posture, model order
   std::vector<CapsuleDescription> capsules;
@@ -214,6 +224,13 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
   m.update_derived();
   PROXIMA_CHECK(m.mass > S(0), ValueError, who << ": the total mass is " << m.mass << ", expected > 0");
 
+  for (const auto& fd : d.added_frames) {
+    PROXIMA_CHECK(links.count(fd.parent_link), ValueError,
+                  who << ": added frame '" << fd.name << "' hangs from unknown link '" << fd.parent_link << "'");
+    PROXIMA_CHECK(!links.count(fd.name), ValueError, who << ": added frame '" << fd.name << "' is also a link");
+    const Where w = locate(fd.parent_link, 0);
+    m.frames.push_back(Frame<S>{fd.name, w.body, (w.M * detail::origin_placement(fd.xyz, fd.rpy)).template cast<S>()});
+  }
   for (int i = 0; i < 4; ++i) m.end_effector_frames[i] = m.frame_index(d.end_effectors[i]);
 
   PROXIMA_CHECK(int(d.reference_joints.size()) == nj, ValueError,

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "proxima/core/exception.hpp"
+#include "proxima/core/sincos.hpp"
 #include "proxima/kinematics/tree.hpp"
 
 namespace proxima {
@@ -41,16 +42,13 @@ inline void check_configuration_size(const Model& model, const Eigen::MatrixBase
 /// Sets data.cos_q, data.sin_q and the placement (data.R[b], data.p[b]) of every body.
 template <class S, class St, class D>
 void forward_kinematics(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
-  using std::cos;
-  using std::sin;
   constexpr int nj = St::nj;
   detail::check_configuration_size(model, q, "forward_kinematics");
   data.p[0] = q.template head<3>();
   data.R[0] = rotation_from_quaternion<S>(q(3), q(4), q(5), q(6));
-  for (int j = 0; j < nj; ++j) {
-    data.cos_q[j] = cos(q(7 + j));
-    data.sin_q[j] = sin(q(7 + j));
-  }
+  std::array<S, nj> qa;
+  for (int j = 0; j < nj; ++j) qa[j] = q(7 + j);
+  sincos_array(qa.data(), data.sin_q.data(), data.cos_q.data(), nj);
   detail::tree_forward<St>(model.joints, data.cos_q, data.sin_q, data.R, data.p,
                            std::make_index_sequence<St::num_chains>{});
 }

@@ -18,6 +18,12 @@
 
 #include "proxima/core/fwd.hpp"
 
+#if defined(__GNUC__)
+#define PROXIMA_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define PROXIMA_ALWAYS_INLINE inline
+#endif
+
 namespace proxima {
 
 struct AxisX {
@@ -64,7 +70,7 @@ struct Revolute {
 
   /// Child placement (R, p) from the parent placement (Rp, pp), given c = cos q and s = sin q.
   template <class S>
-  static void placement(const JointParams<S>& j, const Mat3<S>& Rp, const Vec3<S>& pp, const S& c,
+  PROXIMA_ALWAYS_INLINE static void placement(const JointParams<S>& j, const Mat3<S>& Rp, const Vec3<S>& pp, const S& c,
                         const S& s, Mat3<S>& R, Vec3<S>& p) {
     p.noalias() = pp + Rp * j.origin_p;
     if constexpr (Origin::has_rotation) {
@@ -78,7 +84,7 @@ struct Revolute {
 
   /// R = Rb * Rot(axis, q).
   template <class S>
-  static void rotate(const JointParams<S>& j, const Mat3<S>& Rb, const S& c, const S& s, Mat3<S>& R) {
+  PROXIMA_ALWAYS_INLINE static void rotate(const JointParams<S>& j, const Mat3<S>& Rb, const S& c, const S& s, Mat3<S>& R) {
     if constexpr (Axis::index >= 0) {
       constexpr int a = Axis::index;
       constexpr int i1 = (a + 1) % 3;  // Rot_a(q) e_i1 = c e_i1 + s e_i2, Rot_a(q) e_i2 = -s e_i1 + c e_i2

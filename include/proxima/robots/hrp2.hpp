@@ -6,10 +6,12 @@
 //       --srdf hrp2/derived/hrp2_klampt_derived.srdf
 //       --name hrp2
 //       --posture half_sitting
+//       --frame r_gripper_grasp=r_gripper:0,0,0,pi,0,pi/2
+//       --frame l_gripper_grasp=l_gripper:0,0,0,pi,0,pi/2
 //       --rf r_sole
 //       --lf l_sole
-//       --rh r_gripper
-//       --lh l_gripper
+//       --rh r_gripper_grasp
+//       --lh l_gripper_grasp
 //       --never-samples 100000
 //       --seed 1
 //       --source 'HRP-2 (AIST/Kawada), the best public substitute: no official HRP-2 URDF is public (LAAS's hrp2_14|description is private). hrp2_klampt_derived.urdf: kinematics, masses and CoMs of Klampt's hrp2.rob|(krishauser/Klampt @6e665f9, BSD-3, numbers from the AIST HRP-2 model), joint limits of LAAS HRP-2 No.14|(stack-of-tasks/sot-torque-control @3fd593b), CHEST_JOINT0 z = 0.3507 from hpp-rbprm-robot-data, collision|boxes fitted to Klampt's meshes, half_sitting from stack-of-tasks/sot-hrp2. Provenance in|shared/robots/hrp2/SOURCES.md.'
@@ -23,26 +25,19 @@
 // boxes fitted to Klampt's meshes, half_sitting from stack-of-tasks/sot-hrp2. Provenance in
 // shared/robots/hrp2/SOURCES.md.
 //
-// 30 actuated joints, 31 bodies, 35 frames (one per URDF link), nq = 37, nv = 36, total mass 56.03715771000002 kg.
+// 30 actuated joints, 31 bodies, 37 frames (one per URDF link, plus 2 added), nq = 37, nv = 36, total mass 56.03715771000002 kg.
 // Joint order: depth first from the root link, the children of a link by joint name (the order of
 // Pinocchio's URDF parser, so configuration vectors can be exchanged with it).
 // Fixed joints are folded: their child links are frames of the body they hang from, their masses are
 // merged into it, and fixed joints before an actuated joint are composed into its origin.
 //
-// Collision capsules: one per body, the bounding capsule of the collision geometry of every URDF link
-// of that body (mesh vertices, box corners, cylinder rims), of least volume over the axes x, y, z and
-// the principal axes of the points; rounded outwards to 0.1 mm (examples/urdf2hpp/capsule_fit.hpp).
-// Self-collision pairs: 275 tested out of 465 capsule pairs; skipped: 30 adjacent (parent and child), 0 disabled by the SRDF for all their links, 37 overlapping in the reference posture 'half_sitting', 123 never overlapping in 100000 random configurations (seed 1).
+// Collision capsules: one per body, fitted in the least-squares sense to the surface of the collision
+// geometry of every URDF link of that body (meshes, boxes, cylinders, spheres; sampled uniformly by area,
+// 3 mm spacing), best of the axes x, y, z and the principal axes; an approximation, not a bound; rounded
+// to 0.1 mm, radius up (examples/urdf2hpp/capsule_fit.hpp).
+// Self-collision pairs: 203 tested out of 465 capsule pairs; skipped: 30 adjacent (parent and child), 0 disabled by the SRDF for all their links, 17 overlapping in the reference posture 'half_sitting', 215 never overlapping in 100000 random configurations (seed 1).
 // Overlapping in the reference posture (not tested):
 //   BODY - CHEST_LINK1
-//   BODY - LARM_LINK2
-//   BODY - LARM_LINK3
-//   BODY - LARM_LINK4
-//   BODY - LARM_LINK5
-//   BODY - RARM_LINK2
-//   BODY - RARM_LINK3
-//   BODY - RARM_LINK4
-//   BODY - RARM_LINK5
 //   BODY - LLEG_LINK1
 //   BODY - LLEG_LINK2
 //   BODY - RLEG_LINK1
@@ -50,25 +45,13 @@
 //   CHEST_LINK1 - HEAD_LINK1
 //   CHEST_LINK1 - LARM_LINK1
 //   CHEST_LINK1 - LARM_LINK2
-//   CHEST_LINK1 - LARM_LINK3
 //   CHEST_LINK1 - RARM_LINK1
 //   CHEST_LINK1 - RARM_LINK2
-//   CHEST_LINK1 - RARM_LINK3
 //   LARM_LINK0 - LARM_LINK2
-//   LARM_LINK2 - LARM_LINK4
-//   LARM_LINK3 - LARM_LINK5
-//   LARM_LINK4 - LARM_LINK6
 //   RARM_LINK0 - RARM_LINK2
-//   RARM_LINK2 - RARM_LINK4
-//   RARM_LINK3 - RARM_LINK5
-//   RARM_LINK4 - RARM_LINK6
 //   LLEG_LINK0 - LLEG_LINK2
 //   LLEG_LINK0 - RLEG_LINK0
-//   LLEG_LINK0 - RLEG_LINK1
-//   LLEG_LINK1 - RLEG_LINK0
-//   LLEG_LINK1 - RLEG_LINK1
 //   LLEG_LINK3 - LLEG_LINK5
-//   LLEG_LINK3 - RLEG_LINK3
 //   RLEG_LINK0 - RLEG_LINK2
 //   RLEG_LINK3 - RLEG_LINK5
 #pragma once
@@ -191,7 +174,12 @@ inline const RobotDescription& hrp2_description() {
         "RLEG_JOINT0", "RLEG_JOINT1", "RLEG_JOINT2", "RLEG_JOINT3",
         "RLEG_JOINT4", "RLEG_JOINT5",
     };
-    d.end_effectors = {"r_sole", "l_sole", "r_gripper", "l_gripper"};
+    // name, parent link, origin xyz (m) and rpy (rad), note
+    d.added_frames = {
+        {"r_gripper_grasp", "r_gripper", {0, 0, 0}, {3.141592653589793, 0, 1.5707963267948966}, "added by urdf2hpp --frame"},
+        {"l_gripper_grasp", "l_gripper", {0, 0, 0}, {3.141592653589793, 0, 1.5707963267948966}, "added by urdf2hpp --frame"},
+    };
+    d.end_effectors = {"r_sole", "l_sole", "r_gripper_grasp", "l_gripper_grasp"};
     d.reference_base = {0, 0, 0.648702, 0, 0, 0, 1};  // SRDF group_state 'half_sitting'
     d.reference_joints = {
         0, 0, 0, 0, 0.261799, 0.17453, 0, -0.523599,
@@ -201,45 +189,48 @@ inline const RobotDescription& hrp2_description() {
     };
     // body link, end points a and b in the body frame (m), radius (m), links covered
     d.capsules = {
-        {"BODY", {-0.0247, -0.1641, 0.1941}, {-0.0247, 0.1641, 0.1941}, 0.1992, "BODY"},
-        {"CHEST_LINK0", {-0.1155, 0, -0.003}, {0.0509, 0, -0.003}, 0.0865, "CHEST_LINK0"},
-        {"CHEST_LINK1", {-0.0457, -0.1945, 0.1289}, {-0.0457, 0.1945, 0.1289}, 0.2386, "CHEST_LINK1"},
-        {"HEAD_LINK0", {-0.0057, -0.061, 0.0018}, {-0.0057, 0.061, 0.0018}, 0.0767, "HEAD_LINK0"},
-        {"HEAD_LINK1", {-0.1736, 0, 0.1055}, {0.1272, 0, 0.1055}, 0.1485, "HEAD_LINK1"},
-        {"LARM_LINK0", {-0.0902, -0.0038, 0.0089}, {0.0762, -0.0038, 0.0089}, 0.0808, "LARM_LINK0"},
-        {"LARM_LINK1", {-0.0646, 0.0097, 0.0035}, {0.055, 0.0097, 0.0035}, 0.0649, "LARM_LINK1"},
-        {"LARM_LINK2", {-0.0056, 0.0083, -0.2905}, {-0.0056, 0.0083, -0.0395}, 0.0693, "LARM_LINK2"},
-        {"LARM_LINK3", {0, 0.0107, -0.1551}, {0, 0.0107, 0.0385}, 0.0626, "LARM_LINK3"},
-        {"LARM_LINK4", {-0.0022, 5e-04, -0.0315}, {-0.0022, 5e-04, 0.0991}, 0.0626, "LARM_LINK4"},
-        {"LARM_LINK5", {0.0081, 3e-04, -0.2051}, {0.0081, 3e-04, 0.0285}, 0.0606, "LARM_LINK5"},
-        {"LARM_LINK6", {-0.0015, 0.0092, -0.0891}, {-0.0015, 0.0092, 0.0147}, 0.0229, "LARM_LINK6"},
-        {"RARM_LINK0", {-0.0902, 0.0038, 0.0089}, {0.0762, 0.0038, 0.0089}, 0.0808, "RARM_LINK0"},
-        {"RARM_LINK1", {-0.0646, -0.0097, 0.0035}, {0.055, -0.0097, 0.0035}, 0.0649, "RARM_LINK1"},
-        {"RARM_LINK2", {-0.0056, -0.0083, -0.2905}, {-0.0056, -0.0083, -0.0395}, 0.0693, "RARM_LINK2"},
-        {"RARM_LINK3", {0, -0.0107, -0.1551}, {0, -0.0107, 0.0385}, 0.0626, "RARM_LINK3"},
-        {"RARM_LINK4", {-0.0022, -5e-04, -0.0315}, {-0.0022, -5e-04, 0.0991}, 0.0626, "RARM_LINK4"},
-        {"RARM_LINK5", {0.0081, -3e-04, -0.2051}, {0.0081, -3e-04, 0.0285}, 0.0606, "RARM_LINK5"},
-        {"RARM_LINK6", {-0.0015, -0.0092, -0.0891}, {-0.0015, -0.0092, 0.0147}, 0.0229, "RARM_LINK6"},
-        {"LLEG_LINK0", {-0.0085, 0, -0.037}, {-0.0085, 0, 0.103}, 0.0668, "LLEG_LINK0"},
-        {"LLEG_LINK1", {-0.0015, -0.034, 0}, {-0.0015, 0.035, 0}, 0.0451, "LLEG_LINK1"},
-        {"LLEG_LINK2", {0.0039, 0.0674, -0.3374}, {0.0039, 0.0674, 0.0396}, 0.087, "LLEG_LINK2"},
-        {"LLEG_LINK3", {0.0148, 0.0557, -0.3364}, {0.0148, 0.0557, 0.1036}, 0.1163, "LLEG_LINK3"},
-        {"LLEG_LINK4", {-0.0309, -0.0042, 0}, {0.0455, -0.0042, 0}, 0.0366, "LLEG_LINK4"},
-        {"LLEG_LINK5", {-0.1056, 0.01, -0.035}, {0.1356, 0.01, -0.035}, 0.0983, "LLEG_LINK5"},
-        {"RLEG_LINK0", {-0.0085, 0, -0.037}, {-0.0085, 0, 0.103}, 0.0668, "RLEG_LINK0"},
-        {"RLEG_LINK1", {-0.0015, -0.035, 0}, {-0.0015, 0.034, 0}, 0.0451, "RLEG_LINK1"},
-        {"RLEG_LINK2", {0.0039, -0.0674, -0.3374}, {0.0039, -0.0674, 0.0396}, 0.087, "RLEG_LINK2"},
-        {"RLEG_LINK3", {0.0148, -0.0557, -0.3364}, {0.0148, -0.0557, 0.1036}, 0.1163, "RLEG_LINK3"},
-        {"RLEG_LINK4", {-0.0309, 0.0042, 0}, {0.0455, 0.0042, 0}, 0.0366, "RLEG_LINK4"},
-        {"RLEG_LINK5", {-0.1056, -0.01, -0.035}, {0.1356, -0.01, -0.035}, 0.0983, "RLEG_LINK5"},
+        {"BODY", {-0.0247, 0, 0.1941}, {-0.0247, 0, 0.1941}, 0.1901, "BODY"},
+        {"CHEST_LINK0", {-0.0323, 0, -0.003}, {-0.0323, 0, -0.003}, 0.0848, "CHEST_LINK0"},
+        {"CHEST_LINK1", {-0.0457, 0, 0.1289}, {-0.0457, 0, 0.1289}, 0.2268, "CHEST_LINK1"},
+        {"HEAD_LINK0", {-0.0057, 0, 0.0018}, {-0.0057, 0, 0.0018}, 0.0721, "HEAD_LINK0"},
+        {"HEAD_LINK1", {-0.0231, 1e-04, 0.1055}, {-0.0231, 1e-04, 0.1055}, 0.1537, "HEAD_LINK1"},
+        {"LARM_LINK0", {-0.0071, -0.0038, 0.0089}, {-0.0071, -0.0038, 0.0089}, 0.0841, "LARM_LINK0"},
+        {"LARM_LINK1", {-0.0049, 0.0097, 0.0035}, {-0.0049, 0.0097, 0.0035}, 0.0647, "LARM_LINK1"},
+        {"LARM_LINK2", {-0.0056, 0.0083, -0.2375}, {-0.0056, 0.0083, -0.0925}, 0.0531, "LARM_LINK2"},
+        {"LARM_LINK3", {0, 0.0105, -0.1081}, {0, 0.0108, -0.0085}, 0.0472, "LARM_LINK3"},
+        {"LARM_LINK4", {-0.0022, 5e-04, 0.0338}, {-0.0022, 5e-04, 0.0338}, 0.0652, "LARM_LINK4"},
+        {"LARM_LINK5", {0.008, 3e-04, -0.1586}, {0.0081, 3e-04, -0.018}, 0.0466, "LARM_LINK5"},
+        {"LARM_LINK6", {-0.0012, 0.0094, -0.0717}, {-0.0014, 0.0092, -0.0027}, 0.0176, "LARM_LINK6"},
+        {"RARM_LINK0", {-0.0071, 0.0038, 0.0089}, {-0.0071, 0.0038, 0.0089}, 0.0841, "RARM_LINK0"},
+        {"RARM_LINK1", {-0.0049, -0.0097, 0.0035}, {-0.0049, -0.0097, 0.0035}, 0.0647, "RARM_LINK1"},
+        {"RARM_LINK2", {-0.0056, -0.0083, -0.2375}, {-0.0056, -0.0083, -0.0925}, 0.0531, "RARM_LINK2"},
+        {"RARM_LINK3", {0, -0.0109, -0.1081}, {0, -0.0106, -0.0085}, 0.0472, "RARM_LINK3"},
+        {"RARM_LINK4", {-0.0022, -5e-04, 0.0338}, {-0.0022, -5e-04, 0.0338}, 0.0652, "RARM_LINK4"},
+        {"RARM_LINK5", {0.008, -3e-04, -0.1586}, {0.0081, -3e-04, -0.018}, 0.0466, "RARM_LINK5"},
+        {"RARM_LINK6", {-0.0012, -0.009, -0.0717}, {-0.0014, -0.0092, -0.0027}, 0.0176, "RARM_LINK6"},
+        {"LLEG_LINK0", {-0.0085, 0, 0.033}, {-0.0085, 0, 0.033}, 0.0691, "LLEG_LINK0"},
+        {"LLEG_LINK1", {-0.0015, 7e-04, 2e-04}, {-0.0015, 7e-04, 2e-04}, 0.0419, "LLEG_LINK1"},
+        {"LLEG_LINK2", {0.0039, 0.0675, -0.2708}, {0.0039, 0.0674, -0.027}, 0.0667, "LLEG_LINK2"},
+        {"LLEG_LINK3", {0.0148, 0.0558, -0.2479}, {0.0148, 0.0557, 0.0151}, 0.0886, "LLEG_LINK3"},
+        {"LLEG_LINK4", {0.0076, -0.0042, 2e-04}, {0.0076, -0.0042, 2e-04}, 0.0382, "LLEG_LINK4"},
+        {"LLEG_LINK5", {-0.0319, 0.01, -0.0351}, {0.0619, 0.0099, -0.035}, 0.0739, "LLEG_LINK5"},
+        {"RLEG_LINK0", {-0.0085, 0, 0.033}, {-0.0085, 0, 0.033}, 0.0691, "RLEG_LINK0"},
+        {"RLEG_LINK1", {-0.0015, -3e-04, 2e-04}, {-0.0015, -3e-04, 2e-04}, 0.0419, "RLEG_LINK1"},
+        {"RLEG_LINK2", {0.0039, -0.0673, -0.2708}, {0.0039, -0.0674, -0.027}, 0.0667, "RLEG_LINK2"},
+        {"RLEG_LINK3", {0.0148, -0.0556, -0.2479}, {0.0148, -0.0557, 0.0151}, 0.0886, "RLEG_LINK3"},
+        {"RLEG_LINK4", {0.0076, 0.0042, 2e-04}, {0.0076, 0.0042, 2e-04}, 0.0382, "RLEG_LINK4"},
+        {"RLEG_LINK5", {-0.0319, -0.01, -0.0351}, {0.0619, -0.0101, -0.035}, 0.0739, "RLEG_LINK5"},
     };
     d.collision_pairs = {
-        {"BODY", "HEAD_LINK1"},
-        {"BODY", "LARM_LINK0"},
-        {"BODY", "LARM_LINK1"},
+        {"BODY", "LARM_LINK2"},
+        {"BODY", "LARM_LINK3"},
+        {"BODY", "LARM_LINK4"},
+        {"BODY", "LARM_LINK5"},
         {"BODY", "LARM_LINK6"},
-        {"BODY", "RARM_LINK0"},
-        {"BODY", "RARM_LINK1"},
+        {"BODY", "RARM_LINK2"},
+        {"BODY", "RARM_LINK3"},
+        {"BODY", "RARM_LINK4"},
+        {"BODY", "RARM_LINK5"},
         {"BODY", "RARM_LINK6"},
         {"BODY", "LLEG_LINK3"},
         {"BODY", "LLEG_LINK4"},
@@ -255,98 +246,56 @@ inline const RobotDescription& hrp2_description() {
         {"CHEST_LINK0", "RARM_LINK4"},
         {"CHEST_LINK0", "RARM_LINK5"},
         {"CHEST_LINK0", "RARM_LINK6"},
-        {"CHEST_LINK0", "LLEG_LINK3"},
-        {"CHEST_LINK0", "LLEG_LINK5"},
-        {"CHEST_LINK0", "RLEG_LINK3"},
-        {"CHEST_LINK0", "RLEG_LINK5"},
+        {"CHEST_LINK1", "LARM_LINK3"},
         {"CHEST_LINK1", "LARM_LINK4"},
         {"CHEST_LINK1", "LARM_LINK5"},
         {"CHEST_LINK1", "LARM_LINK6"},
+        {"CHEST_LINK1", "RARM_LINK3"},
         {"CHEST_LINK1", "RARM_LINK4"},
         {"CHEST_LINK1", "RARM_LINK5"},
         {"CHEST_LINK1", "RARM_LINK6"},
-        {"CHEST_LINK1", "LLEG_LINK2"},
         {"CHEST_LINK1", "LLEG_LINK3"},
-        {"CHEST_LINK1", "LLEG_LINK4"},
-        {"CHEST_LINK1", "LLEG_LINK5"},
-        {"CHEST_LINK1", "RLEG_LINK2"},
         {"CHEST_LINK1", "RLEG_LINK3"},
-        {"CHEST_LINK1", "RLEG_LINK5"},
-        {"HEAD_LINK0", "LARM_LINK3"},
         {"HEAD_LINK0", "LARM_LINK4"},
         {"HEAD_LINK0", "LARM_LINK5"},
         {"HEAD_LINK0", "LARM_LINK6"},
-        {"HEAD_LINK0", "RARM_LINK3"},
         {"HEAD_LINK0", "RARM_LINK4"},
         {"HEAD_LINK0", "RARM_LINK5"},
         {"HEAD_LINK0", "RARM_LINK6"},
-        {"HEAD_LINK0", "LLEG_LINK5"},
-        {"HEAD_LINK0", "RLEG_LINK5"},
-        {"HEAD_LINK1", "LARM_LINK0"},
-        {"HEAD_LINK1", "LARM_LINK1"},
         {"HEAD_LINK1", "LARM_LINK2"},
         {"HEAD_LINK1", "LARM_LINK3"},
         {"HEAD_LINK1", "LARM_LINK4"},
         {"HEAD_LINK1", "LARM_LINK5"},
         {"HEAD_LINK1", "LARM_LINK6"},
-        {"HEAD_LINK1", "RARM_LINK0"},
-        {"HEAD_LINK1", "RARM_LINK1"},
         {"HEAD_LINK1", "RARM_LINK2"},
         {"HEAD_LINK1", "RARM_LINK3"},
         {"HEAD_LINK1", "RARM_LINK4"},
         {"HEAD_LINK1", "RARM_LINK5"},
         {"HEAD_LINK1", "RARM_LINK6"},
-        {"HEAD_LINK1", "LLEG_LINK2"},
-        {"HEAD_LINK1", "LLEG_LINK3"},
-        {"HEAD_LINK1", "LLEG_LINK4"},
         {"HEAD_LINK1", "LLEG_LINK5"},
-        {"HEAD_LINK1", "RLEG_LINK2"},
-        {"HEAD_LINK1", "RLEG_LINK3"},
-        {"HEAD_LINK1", "RLEG_LINK4"},
         {"HEAD_LINK1", "RLEG_LINK5"},
-        {"LARM_LINK0", "LARM_LINK3"},
-        {"LARM_LINK0", "LARM_LINK4"},
         {"LARM_LINK0", "LARM_LINK5"},
         {"LARM_LINK0", "LARM_LINK6"},
         {"LARM_LINK0", "RARM_LINK5"},
-        {"LARM_LINK0", "RARM_LINK6"},
-        {"LARM_LINK0", "LLEG_LINK2"},
-        {"LARM_LINK0", "LLEG_LINK3"},
-        {"LARM_LINK0", "LLEG_LINK5"},
-        {"LARM_LINK0", "RLEG_LINK3"},
-        {"LARM_LINK0", "RLEG_LINK5"},
         {"LARM_LINK1", "LARM_LINK5"},
         {"LARM_LINK1", "LARM_LINK6"},
-        {"LARM_LINK1", "RARM_LINK5"},
-        {"LARM_LINK1", "LLEG_LINK3"},
-        {"LARM_LINK1", "LLEG_LINK5"},
-        {"LARM_LINK1", "RLEG_LINK3"},
-        {"LARM_LINK1", "RLEG_LINK5"},
-        {"LARM_LINK2", "LARM_LINK5"},
         {"LARM_LINK2", "LARM_LINK6"},
         {"LARM_LINK2", "RARM_LINK5"},
-        {"LARM_LINK2", "RARM_LINK6"},
         {"LARM_LINK2", "LLEG_LINK2"},
         {"LARM_LINK2", "LLEG_LINK3"},
         {"LARM_LINK2", "LLEG_LINK4"},
         {"LARM_LINK2", "LLEG_LINK5"},
-        {"LARM_LINK2", "RLEG_LINK2"},
         {"LARM_LINK2", "RLEG_LINK3"},
-        {"LARM_LINK2", "RLEG_LINK4"},
         {"LARM_LINK2", "RLEG_LINK5"},
-        {"LARM_LINK3", "RARM_LINK4"},
         {"LARM_LINK3", "RARM_LINK5"},
         {"LARM_LINK3", "RARM_LINK6"},
-        {"LARM_LINK3", "LLEG_LINK0"},
         {"LARM_LINK3", "LLEG_LINK2"},
         {"LARM_LINK3", "LLEG_LINK3"},
         {"LARM_LINK3", "LLEG_LINK4"},
         {"LARM_LINK3", "LLEG_LINK5"},
-        {"LARM_LINK3", "RLEG_LINK2"},
         {"LARM_LINK3", "RLEG_LINK3"},
         {"LARM_LINK3", "RLEG_LINK4"},
         {"LARM_LINK3", "RLEG_LINK5"},
-        {"LARM_LINK4", "RARM_LINK3"},
         {"LARM_LINK4", "RARM_LINK4"},
         {"LARM_LINK4", "RARM_LINK5"},
         {"LARM_LINK4", "RARM_LINK6"},
@@ -357,14 +306,11 @@ inline const RobotDescription& hrp2_description() {
         {"LARM_LINK4", "LLEG_LINK4"},
         {"LARM_LINK4", "LLEG_LINK5"},
         {"LARM_LINK4", "RLEG_LINK0"},
-        {"LARM_LINK4", "RLEG_LINK1"},
         {"LARM_LINK4", "RLEG_LINK2"},
         {"LARM_LINK4", "RLEG_LINK3"},
         {"LARM_LINK4", "RLEG_LINK4"},
         {"LARM_LINK4", "RLEG_LINK5"},
         {"LARM_LINK5", "RARM_LINK0"},
-        {"LARM_LINK5", "RARM_LINK1"},
-        {"LARM_LINK5", "RARM_LINK2"},
         {"LARM_LINK5", "RARM_LINK3"},
         {"LARM_LINK5", "RARM_LINK4"},
         {"LARM_LINK5", "RARM_LINK5"},
@@ -381,9 +327,6 @@ inline const RobotDescription& hrp2_description() {
         {"LARM_LINK5", "RLEG_LINK3"},
         {"LARM_LINK5", "RLEG_LINK4"},
         {"LARM_LINK5", "RLEG_LINK5"},
-        {"LARM_LINK6", "RARM_LINK0"},
-        {"LARM_LINK6", "RARM_LINK1"},
-        {"LARM_LINK6", "RARM_LINK3"},
         {"LARM_LINK6", "RARM_LINK4"},
         {"LARM_LINK6", "RARM_LINK5"},
         {"LARM_LINK6", "RARM_LINK6"},
@@ -399,24 +342,11 @@ inline const RobotDescription& hrp2_description() {
         {"LARM_LINK6", "RLEG_LINK3"},
         {"LARM_LINK6", "RLEG_LINK4"},
         {"LARM_LINK6", "RLEG_LINK5"},
-        {"RARM_LINK0", "RARM_LINK4"},
         {"RARM_LINK0", "RARM_LINK5"},
         {"RARM_LINK0", "RARM_LINK6"},
-        {"RARM_LINK0", "LLEG_LINK3"},
-        {"RARM_LINK0", "LLEG_LINK4"},
-        {"RARM_LINK0", "LLEG_LINK5"},
-        {"RARM_LINK0", "RLEG_LINK2"},
-        {"RARM_LINK0", "RLEG_LINK3"},
-        {"RARM_LINK0", "RLEG_LINK5"},
         {"RARM_LINK1", "RARM_LINK5"},
         {"RARM_LINK1", "RARM_LINK6"},
-        {"RARM_LINK1", "LLEG_LINK3"},
-        {"RARM_LINK1", "LLEG_LINK5"},
-        {"RARM_LINK1", "RLEG_LINK3"},
-        {"RARM_LINK1", "RLEG_LINK5"},
-        {"RARM_LINK2", "RARM_LINK5"},
         {"RARM_LINK2", "RARM_LINK6"},
-        {"RARM_LINK2", "LLEG_LINK2"},
         {"RARM_LINK2", "LLEG_LINK3"},
         {"RARM_LINK2", "LLEG_LINK4"},
         {"RARM_LINK2", "LLEG_LINK5"},
@@ -428,14 +358,11 @@ inline const RobotDescription& hrp2_description() {
         {"RARM_LINK3", "LLEG_LINK3"},
         {"RARM_LINK3", "LLEG_LINK4"},
         {"RARM_LINK3", "LLEG_LINK5"},
-        {"RARM_LINK3", "RLEG_LINK0"},
-        {"RARM_LINK3", "RLEG_LINK1"},
         {"RARM_LINK3", "RLEG_LINK2"},
         {"RARM_LINK3", "RLEG_LINK3"},
         {"RARM_LINK3", "RLEG_LINK4"},
         {"RARM_LINK3", "RLEG_LINK5"},
         {"RARM_LINK4", "LLEG_LINK0"},
-        {"RARM_LINK4", "LLEG_LINK1"},
         {"RARM_LINK4", "LLEG_LINK2"},
         {"RARM_LINK4", "LLEG_LINK3"},
         {"RARM_LINK4", "LLEG_LINK4"},
@@ -470,30 +397,21 @@ inline const RobotDescription& hrp2_description() {
         {"RARM_LINK6", "RLEG_LINK3"},
         {"RARM_LINK6", "RLEG_LINK4"},
         {"RARM_LINK6", "RLEG_LINK5"},
-        {"LLEG_LINK0", "LLEG_LINK3"},
-        {"LLEG_LINK0", "LLEG_LINK4"},
         {"LLEG_LINK0", "LLEG_LINK5"},
-        {"LLEG_LINK0", "RLEG_LINK2"},
         {"LLEG_LINK0", "RLEG_LINK3"},
-        {"LLEG_LINK0", "RLEG_LINK4"},
         {"LLEG_LINK0", "RLEG_LINK5"},
         {"LLEG_LINK1", "LLEG_LINK5"},
-        {"LLEG_LINK1", "RLEG_LINK2"},
-        {"LLEG_LINK1", "RLEG_LINK3"},
         {"LLEG_LINK1", "RLEG_LINK5"},
         {"LLEG_LINK2", "LLEG_LINK5"},
-        {"LLEG_LINK2", "RLEG_LINK0"},
-        {"LLEG_LINK2", "RLEG_LINK1"},
         {"LLEG_LINK2", "RLEG_LINK2"},
         {"LLEG_LINK2", "RLEG_LINK3"},
         {"LLEG_LINK2", "RLEG_LINK4"},
         {"LLEG_LINK2", "RLEG_LINK5"},
         {"LLEG_LINK3", "RLEG_LINK0"},
-        {"LLEG_LINK3", "RLEG_LINK1"},
         {"LLEG_LINK3", "RLEG_LINK2"},
+        {"LLEG_LINK3", "RLEG_LINK3"},
         {"LLEG_LINK3", "RLEG_LINK4"},
         {"LLEG_LINK3", "RLEG_LINK5"},
-        {"LLEG_LINK4", "RLEG_LINK0"},
         {"LLEG_LINK4", "RLEG_LINK2"},
         {"LLEG_LINK4", "RLEG_LINK3"},
         {"LLEG_LINK4", "RLEG_LINK4"},
@@ -504,8 +422,6 @@ inline const RobotDescription& hrp2_description() {
         {"LLEG_LINK5", "RLEG_LINK3"},
         {"LLEG_LINK5", "RLEG_LINK4"},
         {"LLEG_LINK5", "RLEG_LINK5"},
-        {"RLEG_LINK0", "RLEG_LINK3"},
-        {"RLEG_LINK0", "RLEG_LINK4"},
         {"RLEG_LINK0", "RLEG_LINK5"},
         {"RLEG_LINK1", "RLEG_LINK5"},
         {"RLEG_LINK2", "RLEG_LINK5"},
@@ -530,7 +446,7 @@ inline const ContactGeometry& hrp2_contact_geometry() {
     ContactGeometry g;
     g.robot = "hrp2";
     g.mass = hrp2<double>().mass;
-    g.frame_names = {"r_sole", "l_sole", "r_gripper", "l_gripper"};
+    g.frame_names = {"r_sole", "l_sole", "r_gripper_grasp", "l_gripper_grasp"};
     g.points[index(EndEffector::RF)] = {Vec3d{0.1356, 0.059, 0}, Vec3d{-0.1056, 0.059, 0}, Vec3d{-0.1056, -0.079, 0}, Vec3d{0.1356, -0.079, 0}};
     g.points[index(EndEffector::LF)] = {Vec3d{0.1356, 0.079, 0}, Vec3d{-0.1056, 0.079, 0}, Vec3d{-0.1056, -0.059, 0}, Vec3d{0.1356, -0.059, 0}};
     g.points[index(EndEffector::RH)] = {Vec3d{0, 0, 0}};

@@ -6,10 +6,12 @@
 //       --srdf talos/srdf/talos.srdf
 //       --name talos
 //       --posture half_sitting
+//       --frame gripper_right_grasp=gripper_right_base_link:0,0,-0.1,pi,0,0
+//       --frame gripper_left_grasp=gripper_left_base_link:0,0,-0.1,pi,0,0
 //       --rf right_sole_link
 //       --lf left_sole_link
-//       --rh gripper_right_base_link
-//       --lh gripper_left_base_link
+//       --rh gripper_right_grasp
+//       --lh gripper_left_grasp
 //       --package example-robot-data/robots/talos_data=talos
 //       --source 'TALOS (PAL Robotics). talos_reduced.urdf and talos.srdf from Gepetto/example-robot-data|@39aa94379908fa743da90b21dc9e1fb8308f746b (robots/talos_data, LGPL-3.0), collision meshes from the same|commit. Provenance in shared/robots/talos/SOURCES.md.'
 // where <robots> is the robot data folder (../shared/robots here; CMake: PROXIMA_ROBOTS_DIR), or run
@@ -19,32 +21,17 @@
 // @39aa94379908fa743da90b21dc9e1fb8308f746b (robots/talos_data, LGPL-3.0), collision meshes from the same
 // commit. Provenance in shared/robots/talos/SOURCES.md.
 //
-// 32 actuated joints, 33 bodies, 60 frames (one per URDF link), nq = 39, nv = 38, total mass 90.272192 kg.
+// 32 actuated joints, 33 bodies, 62 frames (one per URDF link, plus 2 added), nq = 39, nv = 38, total mass 90.272192 kg.
 // Joint order: depth first from the root link, the children of a link by joint name (the order of
 // Pinocchio's URDF parser, so configuration vectors can be exchanged with it).
 // Fixed joints are folded: their child links are frames of the body they hang from, their masses are
 // merged into it, and fixed joints before an actuated joint are composed into its origin.
 //
-// Collision capsules: one per body, the bounding capsule of the collision geometry of every URDF link
-// of that body (mesh vertices, box corners, cylinder rims), of least volume over the axes x, y, z and
-// the principal axes of the points; rounded outwards to 0.1 mm (examples/urdf2hpp/capsule_fit.hpp).
-// Self-collision pairs: 283 tested out of 528 capsule pairs; skipped: 32 adjacent (parent and child), 198 disabled by the SRDF for all their links, 15 overlapping in the reference posture 'half_sitting'.
-// Overlapping in the reference posture (not tested):
-//   base_link - leg_left_3_link
-//   base_link - leg_right_3_link
-//   leg_left_1_link - leg_right_1_link
-//   leg_left_1_link - leg_right_2_link
-//   leg_left_1_link - leg_right_3_link
-//   leg_left_2_link - leg_right_1_link
-//   leg_left_3_link - leg_right_1_link
-//   leg_left_4_link - leg_right_4_link
-//   leg_left_4_link - leg_right_6_link
-//   leg_left_6_link - leg_right_4_link
-//   leg_left_6_link - leg_right_6_link
-//   torso_2_link - arm_left_2_link
-//   torso_2_link - arm_right_2_link
-//   arm_left_3_link - arm_left_5_link
-//   arm_right_3_link - arm_right_5_link
+// Collision capsules: one per body, fitted in the least-squares sense to the surface of the collision
+// geometry of every URDF link of that body (meshes, boxes, cylinders, spheres; sampled uniformly by area,
+// 3 mm spacing), best of the axes x, y, z and the principal axes; an approximation, not a bound; rounded
+// to 0.1 mm, radius up (examples/urdf2hpp/capsule_fit.hpp).
+// Self-collision pairs: 298 tested out of 528 capsule pairs; skipped: 32 adjacent (parent and child), 198 disabled by the SRDF for all their links, 0 overlapping in the reference posture 'half_sitting'.
 // Note: Joint gripper_left_joint is not in the SRDF posture 'half_sitting': set to 0.
 // Note: Joint gripper_right_joint is not in the SRDF posture 'half_sitting': set to 0.
 #pragma once
@@ -217,7 +204,12 @@ inline const RobotDescription& talos_description() {
         "arm_right_3_joint", "arm_right_4_joint", "arm_right_5_joint", "arm_right_6_joint",
         "arm_right_7_joint", "gripper_right_joint", "head_1_joint", "head_2_joint",
     };
-    d.end_effectors = {"right_sole_link", "left_sole_link", "gripper_right_base_link", "gripper_left_base_link"};
+    // name, parent link, origin xyz (m) and rpy (rad), note
+    d.added_frames = {
+        {"gripper_right_grasp", "gripper_right_base_link", {0, 0, -0.1}, {3.141592653589793, 0, 0}, "added by urdf2hpp --frame"},
+        {"gripper_left_grasp", "gripper_left_base_link", {0, 0, -0.1}, {3.141592653589793, 0, 0}, "added by urdf2hpp --frame"},
+    };
+    d.end_effectors = {"right_sole_link", "left_sole_link", "gripper_right_grasp", "gripper_left_grasp"};
     d.reference_base = {0, 0, 1.01927, 0, 0, 0, 1};  // SRDF group_state 'half_sitting'
     d.reference_joints = {
         0, 0, -0.411354, 0.859395, -0.448041, -0.001708, 0, 0,
@@ -227,44 +219,46 @@ inline const RobotDescription& talos_description() {
     };
     // body link, end points a and b in the body frame (m), radius (m), links covered
     d.capsules = {
-        {"base_link", {-0.0441, -0.1281, -0.0684}, {-0.0437, 0.1282, -0.0686}, 0.1628, "base_link"},
-        {"leg_left_1_link", {0.0135, 0, -0.023}, {0.0135, 0, 0.0688}, 0.0971, "leg_left_1_link"},
-        {"leg_left_2_link", {-0.0167, -0.0152, -7e-04}, {-0.0194, 0.0773, 6e-04}, 0.0642, "leg_left_2_link"},
-        {"leg_left_3_link", {0.0025, 0.0623, -0.3183}, {0.0025, 0.0623, 0.0071}, 0.143, "leg_left_3_link"},
-        {"leg_left_4_link", {0.003, 0.032, -0.3203}, {-8e-04, 0.0627, 0.0041}, 0.1201, "leg_left_4_link"},
-        {"leg_left_5_link", {-0.0132, -0.013, 5e-04}, {-0.0289, 0.1108, 0.0045}, 0.0588, "leg_left_5_link"},
-        {"leg_left_6_link", {-0.1027, 7e-04, -0.0387}, {0.0921, 7e-04, -0.0387}, 0.0918, "leg_left_6_link"},
-        {"leg_right_1_link", {0.0135, 0, -0.023}, {0.0135, 0, 0.0688}, 0.0971, "leg_right_1_link"},
-        {"leg_right_2_link", {-0.0194, -0.0773, 6e-04}, {-0.0167, 0.0152, -7e-04}, 0.0642, "leg_right_2_link"},
-        {"leg_right_3_link", {0.0025, -0.0623, -0.3183}, {0.0025, -0.0623, 0.0071}, 0.143, "leg_right_3_link"},
-        {"leg_right_4_link", {0.003, -0.032, -0.3203}, {-8e-04, -0.0627, 0.0041}, 0.1201, "leg_right_4_link"},
-        {"leg_right_5_link", {-0.0289, -0.1108, 0.0045}, {-0.0132, 0.013, 5e-04}, 0.0588, "leg_right_5_link"},
-        {"leg_right_6_link", {-0.1027, -7e-04, -0.0387}, {0.0921, -7e-04, -0.0387}, 0.0918, "leg_right_6_link"},
-        {"torso_1_link", {4e-04, -1e-04, -0.0235}, {4e-04, -1e-04, 7e-04}, 0.0909, "torso_1_link"},
-        {"torso_2_link", {-0.0423, 0, 0.1054}, {-0.0423, 0, 0.3024}, 0.2351, "torso_2_link"},
-        {"arm_left_1_link", {0.0128, 0.0018, 0.0559}, {-0.0309, 0.1409, 0.0465}, 0.077, "arm_left_1_link"},
-        {"arm_left_2_link", {-0.0067, 0.0019, -0.1091}, {0.0581, 0.0021, -0.0206}, 0.0869, "arm_left_2_link"},
-        {"arm_left_3_link", {0.0264, 0.0327, -0.2734}, {-0.0038, -0.004, -0.2126}, 0.082, "arm_left_3_link"},
-        {"arm_left_4_link", {-0.0286, 0.0019, -0.0635}, {0.0038, -0.0338, -5e-04}, 0.0653, "arm_left_4_link"},
-        {"arm_left_5_link", {0, -1e-04, 0.024}, {0, -1e-04, 0.1262}, 0.0765, "arm_left_5_link"},
-        {"arm_left_6_link", {0, 0, -0.015}, {0, 0, 0.0079}, 0.0327, "arm_left_6_link"},
-        {"arm_left_7_link", {-1e-04, 9e-04, -0.2034}, {-3e-04, -0.0114, -0.0503}, 0.0821, "arm_left_7_link wrist_left_ft_link wrist_left_ft_tool_link gripper_left_base_link gripper_left_inner_double_link gripper_left_fingertip_1_link gripper_left_fingertip_2_link gripper_left_motor_single_link gripper_left_inner_single_link gripper_left_fingertip_3_link"},
-        {"gripper_left_motor_double_link", {-0.0412, 0.0161, -0.0273}, {0.0405, 0.0161, -0.0273}, 0.0533, "gripper_left_motor_double_link"},
-        {"arm_right_1_link", {-0.0309, -0.1409, 0.0465}, {0.0128, -0.0018, 0.0559}, 0.077, "arm_right_1_link"},
-        {"arm_right_2_link", {-0.0067, -0.0019, -0.1091}, {0.0581, -0.0021, -0.0206}, 0.0869, "arm_right_2_link"},
-        {"arm_right_3_link", {0.0264, -0.0327, -0.2734}, {-0.0038, 0.004, -0.2126}, 0.082, "arm_right_3_link"},
-        {"arm_right_4_link", {-0.0286, -0.0019, -0.0635}, {0.0038, 0.0338, -5e-04}, 0.0653, "arm_right_4_link"},
-        {"arm_right_5_link", {0, 1e-04, 0.024}, {0, 1e-04, 0.1262}, 0.0765, "arm_right_5_link"},
-        {"arm_right_6_link", {0, 0, -0.015}, {0, 0, 0.0079}, 0.0327, "arm_right_6_link"},
-        {"arm_right_7_link", {0, -9e-04, -0.2034}, {7e-04, 0.0114, -0.0503}, 0.0821, "arm_right_7_link wrist_right_ft_link wrist_right_ft_tool_link gripper_right_base_link gripper_right_inner_double_link gripper_right_fingertip_1_link gripper_right_fingertip_2_link gripper_right_motor_single_link gripper_right_inner_single_link gripper_right_fingertip_3_link"},
-        {"gripper_right_motor_double_link", {-0.0412, 0.0161, -0.0273}, {0.0405, 0.0161, -0.0273}, 0.0533, "gripper_right_motor_double_link"},
-        {"head_1_link", {9e-04, 0, -0.0035}, {-0.0183, -1e-04, 0.0654}, 0.0826, "head_1_link"},
-        {"head_2_link", {-0.0082, 0.0037, 0.1974}, {0.0437, 0.0025, 0.1623}, 0.1105, "head_2_link rgbd_link"},
+        {"base_link", {-0.0524, -0.1049, -0.0722}, {-0.0519, 0.1047, -0.0719}, 0.1172, "base_link"},
+        {"leg_left_1_link", {0.0306, 4e-04, -0.0022}, {-0.0084, -5e-04, 0.0969}, 0.0622, "leg_left_1_link"},
+        {"leg_left_2_link", {-0.0087, -0.0236, -0.0014}, {-0.0096, 0.062, 0}, 0.0446, "leg_left_2_link"},
+        {"leg_left_3_link", {0.007, 0.0375, -0.3569}, {0.003, 0.0737, -0.0228}, 0.0906, "leg_left_3_link"},
+        {"leg_left_4_link", {0.0043, 0.0349, -0.2822}, {0.0042, 0.0598, -0.0183}, 0.0846, "leg_left_4_link"},
+        {"leg_left_5_link", {0.0014, -0.0252, -0.0014}, {-0.0253, 0.0887, 0.0061}, 0.0382, "leg_left_5_link"},
+        {"leg_left_6_link", {-0.0611, -5e-04, -0.0363}, {0.0451, 1e-04, -0.0561}, 0.0659, "leg_left_6_link"},
+        {"leg_right_1_link", {0.0306, -4e-04, -0.0022}, {-0.0084, 5e-04, 0.0969}, 0.0622, "leg_right_1_link"},
+        {"leg_right_2_link", {-0.0096, -0.062, 0}, {-0.0087, 0.0236, -0.0014}, 0.0446, "leg_right_2_link"},
+        {"leg_right_3_link", {0.007, -0.0375, -0.3569}, {0.003, -0.0737, -0.0228}, 0.0906, "leg_right_3_link"},
+        {"leg_right_4_link", {0.0043, -0.0349, -0.2822}, {0.0042, -0.0598, -0.0183}, 0.0846, "leg_right_4_link"},
+        {"leg_right_5_link", {-0.0253, -0.0887, 0.0061}, {0.0014, 0.0252, -0.0014}, 0.0382, "leg_right_5_link"},
+        {"leg_right_6_link", {-0.0611, 5e-04, -0.0363}, {0.0451, -1e-04, -0.0561}, 0.0659, "leg_right_6_link"},
+        {"torso_1_link", {-4e-04, 3e-04, -0.0023}, {-4e-04, 3e-04, -0.0023}, 0.0758, "torso_1_link"},
+        {"torso_2_link", {-0.0608, 4e-04, 0.1767}, {-0.0608, 4e-04, 0.1767}, 0.226, "torso_2_link"},
+        {"arm_left_1_link", {-0.0018, -9e-04, 0.054}, {-0.0314, 0.146, 0.0472}, 0.0553, "arm_left_1_link"},
+        {"arm_left_2_link", {-0.0052, 3e-04, -0.117}, {0.0475, -1e-04, 0.0049}, 0.059, "arm_left_2_link"},
+        {"arm_left_3_link", {0.0233, 0.033, -0.2852}, {-3e-04, 0.0042, -0.1974}, 0.0564, "arm_left_3_link"},
+        {"arm_left_4_link", {-0.0218, -0.0028, -0.0707}, {0.0031, -0.0348, 0.0125}, 0.0461, "arm_left_4_link"},
+        {"arm_left_5_link", {-1e-04, 0.005, 0.0319}, {0, 0.0043, 0.1167}, 0.0572, "arm_left_5_link"},
+        {"arm_left_6_link", {0.0024, -0.0061, -0.0024}, {-0.0028, 0.0073, -0.0011}, 0.0245, "arm_left_6_link"},
+        {"arm_left_7_link", {1e-04, 0.012, -0.203}, {0, -0.0139, -0.025}, 0.0462, "arm_left_7_link wrist_left_ft_link wrist_left_ft_tool_link gripper_left_base_link gripper_left_inner_double_link gripper_left_fingertip_1_link gripper_left_fingertip_2_link gripper_left_motor_single_link gripper_left_inner_single_link gripper_left_fingertip_3_link"},
+        {"gripper_left_motor_double_link", {-6e-04, 0.0205, -0.02}, {-6e-04, 0.0205, -0.02}, 0.0475, "gripper_left_motor_double_link"},
+        {"arm_right_1_link", {-0.0314, -0.146, 0.0472}, {-0.0018, 9e-04, 0.054}, 0.0553, "arm_right_1_link"},
+        {"arm_right_2_link", {-0.0052, -3e-04, -0.117}, {0.0475, 1e-04, 0.0049}, 0.059, "arm_right_2_link"},
+        {"arm_right_3_link", {0.0233, -0.033, -0.2852}, {-3e-04, -0.0042, -0.1974}, 0.0564, "arm_right_3_link"},
+        {"arm_right_4_link", {-0.0218, 0.0028, -0.0707}, {0.0031, 0.0348, 0.0125}, 0.0461, "arm_right_4_link"},
+        {"arm_right_5_link", {-1e-04, -0.005, 0.0319}, {0, -0.0043, 0.1167}, 0.0572, "arm_right_5_link"},
+        {"arm_right_6_link", {-0.0028, -0.0073, -0.0011}, {0.0024, 0.0061, -0.0024}, 0.0245, "arm_right_6_link"},
+        {"arm_right_7_link", {0, -0.012, -0.203}, {0, 0.0139, -0.025}, 0.0462, "arm_right_7_link wrist_right_ft_link wrist_right_ft_tool_link gripper_right_base_link gripper_right_inner_double_link gripper_right_fingertip_1_link gripper_right_fingertip_2_link gripper_right_motor_single_link gripper_right_inner_single_link gripper_right_fingertip_3_link"},
+        {"gripper_right_motor_double_link", {-6e-04, 0.0205, -0.02}, {-6e-04, 0.0205, -0.02}, 0.0475, "gripper_right_motor_double_link"},
+        {"head_1_link", {0.0018, 1e-04, 0.0056}, {-0.0091, 0, 0.0739}, 0.0573, "head_1_link"},
+        {"head_2_link", {-0.0254, -4e-04, 0.2069}, {0.0539, 0.0013, 0.1655}, 0.0766, "head_2_link rgbd_link"},
     };
     d.collision_pairs = {
+        {"base_link", "leg_left_3_link"},
         {"base_link", "leg_left_4_link"},
         {"base_link", "leg_left_5_link"},
         {"base_link", "leg_left_6_link"},
+        {"base_link", "leg_right_3_link"},
         {"base_link", "leg_right_4_link"},
         {"base_link", "leg_right_5_link"},
         {"base_link", "leg_right_6_link"},
@@ -281,6 +275,9 @@ inline const RobotDescription& talos_description() {
         {"base_link", "arm_right_7_link"},
         {"base_link", "gripper_right_motor_double_link"},
         {"leg_left_1_link", "leg_left_6_link"},
+        {"leg_left_1_link", "leg_right_1_link"},
+        {"leg_left_1_link", "leg_right_2_link"},
+        {"leg_left_1_link", "leg_right_3_link"},
         {"leg_left_1_link", "leg_right_4_link"},
         {"leg_left_1_link", "leg_right_5_link"},
         {"leg_left_1_link", "leg_right_6_link"},
@@ -294,6 +291,7 @@ inline const RobotDescription& talos_description() {
         {"leg_left_1_link", "arm_right_7_link"},
         {"leg_left_1_link", "gripper_right_motor_double_link"},
         {"leg_left_2_link", "leg_left_6_link"},
+        {"leg_left_2_link", "leg_right_1_link"},
         {"leg_left_2_link", "leg_right_2_link"},
         {"leg_left_2_link", "leg_right_3_link"},
         {"leg_left_2_link", "leg_right_4_link"},
@@ -308,6 +306,7 @@ inline const RobotDescription& talos_description() {
         {"leg_left_2_link", "arm_right_7_link"},
         {"leg_left_2_link", "gripper_right_motor_double_link"},
         {"leg_left_3_link", "leg_left_6_link"},
+        {"leg_left_3_link", "leg_right_1_link"},
         {"leg_left_3_link", "leg_right_2_link"},
         {"leg_left_3_link", "leg_right_3_link"},
         {"leg_left_3_link", "leg_right_4_link"},
@@ -328,7 +327,9 @@ inline const RobotDescription& talos_description() {
         {"leg_left_4_link", "leg_right_1_link"},
         {"leg_left_4_link", "leg_right_2_link"},
         {"leg_left_4_link", "leg_right_3_link"},
+        {"leg_left_4_link", "leg_right_4_link"},
         {"leg_left_4_link", "leg_right_5_link"},
+        {"leg_left_4_link", "leg_right_6_link"},
         {"leg_left_4_link", "arm_left_2_link"},
         {"leg_left_4_link", "arm_left_3_link"},
         {"leg_left_4_link", "arm_left_4_link"},
@@ -364,7 +365,9 @@ inline const RobotDescription& talos_description() {
         {"leg_left_6_link", "leg_right_1_link"},
         {"leg_left_6_link", "leg_right_2_link"},
         {"leg_left_6_link", "leg_right_3_link"},
+        {"leg_left_6_link", "leg_right_4_link"},
         {"leg_left_6_link", "leg_right_5_link"},
+        {"leg_left_6_link", "leg_right_6_link"},
         {"leg_left_6_link", "arm_left_3_link"},
         {"leg_left_6_link", "arm_left_4_link"},
         {"leg_left_6_link", "arm_left_5_link"},
@@ -459,12 +462,14 @@ inline const RobotDescription& talos_description() {
         {"torso_1_link", "arm_right_6_link"},
         {"torso_1_link", "arm_right_7_link"},
         {"torso_1_link", "gripper_right_motor_double_link"},
+        {"torso_2_link", "arm_left_2_link"},
         {"torso_2_link", "arm_left_3_link"},
         {"torso_2_link", "arm_left_4_link"},
         {"torso_2_link", "arm_left_5_link"},
         {"torso_2_link", "arm_left_6_link"},
         {"torso_2_link", "arm_left_7_link"},
         {"torso_2_link", "gripper_left_motor_double_link"},
+        {"torso_2_link", "arm_right_2_link"},
         {"torso_2_link", "arm_right_3_link"},
         {"torso_2_link", "arm_right_4_link"},
         {"torso_2_link", "arm_right_5_link"},
@@ -482,6 +487,7 @@ inline const RobotDescription& talos_description() {
         {"arm_left_2_link", "arm_right_7_link"},
         {"arm_left_2_link", "gripper_right_motor_double_link"},
         {"arm_left_2_link", "head_2_link"},
+        {"arm_left_3_link", "arm_left_5_link"},
         {"arm_left_3_link", "arm_right_5_link"},
         {"arm_left_3_link", "arm_right_6_link"},
         {"arm_left_3_link", "arm_right_7_link"},
@@ -535,6 +541,7 @@ inline const RobotDescription& talos_description() {
         {"arm_right_2_link", "arm_right_7_link"},
         {"arm_right_2_link", "gripper_right_motor_double_link"},
         {"arm_right_2_link", "head_2_link"},
+        {"arm_right_3_link", "arm_right_5_link"},
         {"arm_right_3_link", "head_2_link"},
         {"arm_right_4_link", "head_2_link"},
         {"arm_right_5_link", "head_1_link"},
@@ -566,7 +573,7 @@ inline const ContactGeometry& talos_contact_geometry() {
     ContactGeometry g;
     g.robot = "talos";
     g.mass = talos<double>().mass;
-    g.frame_names = {"right_sole_link", "left_sole_link", "gripper_right_base_link", "gripper_left_base_link"};
+    g.frame_names = {"right_sole_link", "left_sole_link", "gripper_right_grasp", "gripper_left_grasp"};
     g.points[index(EndEffector::RF)] = {Vec3d{0.0965, 0.062, 0}, Vec3d{-0.1077, 0.062, 0}, Vec3d{-0.1077, -0.0621, 0}, Vec3d{0.0965, -0.0621, 0}};
     g.points[index(EndEffector::LF)] = {Vec3d{0.0965, 0.0621, 0}, Vec3d{-0.1077, 0.0621, 0}, Vec3d{-0.1077, -0.062, 0}, Vec3d{0.0965, -0.062, 0}};
     g.points[index(EndEffector::RH)] = {Vec3d{0, 0, 0}};

@@ -1,0 +1,12 @@
+cmake_minimum_required(VERSION 3.16)
+project(proxima_consumer_add_subdirectory CXX)
+set(PROXIMA_SOURCE_DIR "" CACHE PATH "proxima's source folder")
+add_subdirectory(${PROXIMA_SOURCE_DIR} proxima)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE proxima::proxima)
+# proxima is not the top-level project here: its tests, examples and benchmarks must be off.
+foreach(_opt PROXIMA_BUILD_TESTS PROXIMA_BUILD_EXAMPLES PROXIMA_BUILD_BENCHMARKS PROXIMA_INSTALL)
+  if(${_opt})
+    message(FATAL_ERROR "${_opt} is ON in a parent project")
+  endif()
+endforeach()

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.16)
+project(proxima_consumer_find_package CXX)
+find_package(proxima 0.1 CONFIG REQUIRED)
+add_executable(consumer ../consumer.cpp)
+target_link_libraries(consumer PRIVATE proxima::proxima)
