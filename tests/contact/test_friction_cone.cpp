@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "proxima/contact/friction_cone.hpp"
-#include "proxima/contact/placement.hpp"
+#include "proxima/kinematics/se3.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/core/random.hpp"
 
@@ -18,7 +18,7 @@ const double kPi = 3.14159265358979323846;
 
 // A random orthonormal frame (t1, t2, n) as the columns of a rotation.
 Mat3d random_frame(Rng& rng) {
-  return so3::exp<double>(Vec3d(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)));
+  return exp3(Vec3d(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)));
 }
 
 Vec3d random_force(Rng& rng) { return Vec3d(rng.uniform(-60, 60), rng.uniform(-60, 60), rng.uniform(-20, 200)); }

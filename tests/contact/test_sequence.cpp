@@ -61,7 +61,7 @@ TEST(ContactSequence, TimesAndPhaseLookup) {
 TEST(ContactSequence, WorldPointsAndConesFollowTheContactOrder) {
   std::vector<Phase> ph = walk();
   // rotate the right foot of phase 2 and 3 by 30 degrees about z and tilt it
-  const Mat3d R = so3::from_rpy(0.1, -0.2, 0.5);
+  const Mat3d R = rotation_from_rpy<double>(0.1, -0.2, 0.5);
   ph[2].contacts[0].placement.R = R;
   ph[3].contacts[0].placement.R = R;
   const ContactSequence seq(ph);

@@ -12,8 +12,8 @@ namespace proxima {
 namespace {
 
 SwingSpline example() {
-  const Placementd from(so3::from_rpy(0.0, 0.0, 0.1), Vec3d(0.1, -0.1, 0.0));
-  const Placementd to(so3::from_rpy(0.05, -0.1, 0.4), Vec3d(0.5, -0.12, 0.15));
+  const SE3d from(rotation_from_rpy<double>(0.0, 0.0, 0.1), Vec3d(0.1, -0.1, 0.0));
+  const SE3d to(rotation_from_rpy<double>(0.05, -0.1, 0.4), Vec3d(0.5, -0.12, 0.15));
   return SwingSpline(2.0, 3.4, from, to, Vec3d::UnitZ(), 0.25, 0.25);
 }
 
@@ -21,7 +21,7 @@ TEST(Swing, MeetsItsBoundaryConditions) {
   const SwingSpline sw = example();
   for (double t : {2.0, 3.4}) {
     const EndEffectorMotion m = sw.at(t);
-    const Placementd& target = t == 2.0 ? sw.from() : sw.to();
+    const SE3d& target = t == 2.0 ? sw.from() : sw.to();
     EXPECT_LT((m.placement.p - target.p).norm(), 1e-14);
     EXPECT_LT((m.placement.R - target.R).cwiseAbs().maxCoeff(), 1e-14);
     EXPECT_EQ(m.velocity.norm(), 0.0);
@@ -61,14 +61,14 @@ TEST(Swing, DerivativesMatchFiniteDifferencesAndAreContinuous) {
     EXPECT_LT((m.velocity - (mp.placement.p - mm.placement.p) / (2 * h)).norm(), 1e-7) << "t = " << t;
     EXPECT_LT((m.acceleration - (mp.velocity - mm.velocity) / (2 * h)).norm(), 1e-5) << "t = " << t;
     // world angular velocity: R(t+h) R(t-h)^T = exp(2h w)
-    const Vec3d w = so3::log<double>(Mat3d(mp.placement.R * mm.placement.R.transpose())) / (2 * h);
+    const Vec3d w = log3<double>(Mat3d(mp.placement.R * mm.placement.R.transpose())) / (2 * h);
     EXPECT_LT((m.angular_velocity - w).norm(), 1e-7) << "t = " << t;
     EXPECT_LT((m.angular_acceleration - (mp.angular_velocity - mm.angular_velocity) / (2 * h)).norm(), 1e-5);
   }
 }
 
 TEST(Swing, RejectsBadParameters) {
-  const Placementd a, b(Mat3d::Identity(), Vec3d(0.3, 0, 0.1));
+  const SE3d a, b(Mat3d::Identity(), Vec3d(0.3, 0, 0.1));
   EXPECT_THROW(SwingSpline(1.0, 1.0, a, b, Vec3d::UnitZ(), 0.2, 0.25), ValueError);
   EXPECT_THROW(SwingSpline(0.0, 1.0, a, b, Vec3d::UnitZ(), 0.2, 0.5), ValueError);
   EXPECT_THROW(SwingSpline(0.0, 1.0, a, b, Vec3d::UnitZ(), 0.05, 0.25), ValueError);  // below the landing

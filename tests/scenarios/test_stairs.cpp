@@ -141,7 +141,7 @@ void expect_swings_clear_noses(const ContactSequence& seq, const StairsGeometry&
     const Contact& c = *seq.phase(sw.from_phase).find(sw.ee);
     for (int i = 0; i <= 2000; ++i) {
       const double t = sw.spline.t0() + (sw.spline.t1() - sw.spline.t0()) * i / 2000;
-      const Placementd M = sw.spline.at(t).placement;
+      const SE3d M = sw.spline.at(t).placement;
       double xmin = 1e9, xmax = -1e9, z = 1e9;
       for (const auto& p : c.points) {
         const Vec3d w = M.act(p.position);

@@ -24,7 +24,7 @@
 #include <vector>
 
 #include "proxima/contact/friction_cone.hpp"
-#include "proxima/contact/placement.hpp"
+#include "proxima/kinematics/se3.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/robots/end_effectors.hpp"
 
@@ -51,7 +51,7 @@ struct GraspModel {
 
 struct Contact {
   EndEffector ee = EndEffector::RF;
-  Placementd placement;                 ///< end-effector frame in the world
+  SE3d placement;                 ///< end-effector frame in the world
   std::vector<ContactPoint> points;     ///< in the end-effector frame
   double mu = 0.3;
   ConeSpec cone;

@@ -86,7 +86,7 @@ inline std::string check_phases(const std::vector<Phase>& phases) {
         os << where << ".max_normal_force: expected >= 0, got " << c.max_normal_force;
         return os.str();
       }
-      if (!c.placement.p.allFinite() || !c.placement.R.allFinite() || so3::orthonormality_error(c.placement.R) > 1e-9 ||
+      if (!c.placement.p.allFinite() || !c.placement.R.allFinite() || rotation_error(c.placement.R) > 1e-9 ||
           c.placement.R.determinant() < 0) {
         return where + ".placement: the rotation is not a rotation matrix (or is not finite)";
       }

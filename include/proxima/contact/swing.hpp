@@ -21,7 +21,7 @@
 #include <limits>
 #include <vector>
 
-#include "proxima/contact/placement.hpp"
+#include "proxima/kinematics/se3.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 
@@ -42,7 +42,7 @@ struct SwingOptions {
 /// Position, orientation and their first two time derivatives (world frame; angular velocity and
 /// acceleration as world vectors).
 struct EndEffectorMotion {
-  Placementd placement;
+  SE3d placement;
   Vec3d velocity = Vec3d::Zero();
   Vec3d acceleration = Vec3d::Zero();
   Vec3d angular_velocity = Vec3d::Zero();
@@ -63,7 +63,7 @@ class SwingSpline {
  public:
   SwingSpline() = default;
   /// t1 > t0; u: lift direction (normalised here); q_top >= max(u.p0, u.p1); lift_fraction in (0, 0.5).
-  SwingSpline(double t0, double t1, const Placementd& from, const Placementd& to, const Vec3d& lift_direction,
+  SwingSpline(double t0, double t1, const SE3d& from, const SE3d& to, const Vec3d& lift_direction,
               double q_top, double lift_fraction)
       : t0_(t0), t1_(t1), from_(from), to_(to), b_(lift_fraction) {
     PROXIMA_CHECK(t1 > t0, ValueError, "SwingSpline: expected t1 > t0, got t0 = " << t0 << ", t1 = " << t1);
@@ -78,13 +78,13 @@ class SwingSpline {
     qtop_ = q_top;
     const Vec3d d = to.p - from.p;
     across_ = d - u_.dot(d) * u_;
-    w_ = so3::log<double>(from.R.transpose() * to.R);
+    w_ = log3<double>(from.R.transpose() * to.R);
   }
 
   double t0() const { return t0_; }
   double t1() const { return t1_; }
-  const Placementd& from() const { return from_; }
-  const Placementd& to() const { return to_; }
+  const SE3d& from() const { return from_; }
+  const SE3d& to() const { return to_; }
   double q_top() const { return qtop_; }
   const Vec3d& lift_direction() const { return u_; }
 
@@ -117,7 +117,7 @@ class SwingSpline {
     m.placement.p = base + q * u_ + s(0) * across_;
     m.velocity = dq * u_ + (s(1) / Tm) * across_;
     m.acceleration = ddq * u_ + (s(2) / (Tm * Tm)) * across_;
-    m.placement.R = from_.R * so3::exp<double>(s(0) * w_);
+    m.placement.R = from_.R * exp3(s(0) * w_);
     const Vec3d w_world = from_.R * w_;  // exp(s w) w = w: the world axis is constant
     m.angular_velocity = (s(1) / Tm) * w_world;
     m.angular_acceleration = (s(2) / (Tm * Tm)) * w_world;
@@ -126,7 +126,7 @@ class SwingSpline {
 
  private:
   double t0_ = 0, t1_ = 1;
-  Placementd from_, to_;
+  SE3d from_, to_;
   Vec3d u_ = Vec3d::UnitZ();
   double q0_ = 0, q1_ = 0, qtop_ = 0, b_ = 0.25;
   Vec3d across_ = Vec3d::Zero();
@@ -149,7 +149,7 @@ inline double min_nose_clearance(const SwingSpline& sw, const std::vector<Vec3d>
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i <= samples; ++i) {
     const double t = sw.t0() + (sw.t1() - sw.t0()) * i / samples;
-    const Placementd M = sw.at(t).placement;
+    const SE3d M = sw.at(t).placement;
     double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, zmin = xmin;
     for (const auto& r : sole_points) {
       const Vec3d w = M.act(r);

@@ -38,6 +38,8 @@ struct SE3 {
   SE3<T> cast() const {
     return SE3<T>(R.template cast<T>(), p.template cast<T>());
   }
+  bool operator==(const SE3& o) const { return R == o.R && p == o.p; }
+  bool operator!=(const SE3& o) const { return !(*this == o); }
   bool is_approx(const SE3& o, S tol) const {
     using std::abs;
     return (R - o.R).cwiseAbs().maxCoeff() <= tol && (p - o.p).cwiseAbs().maxCoeff() <= tol;
@@ -72,6 +74,12 @@ Mat3<S> rotation_from_quaternion(S x, S y, S z, S w) {
       xy + wz, S(1) - xx - zz, yz - wx,   //
       xz - wy, yz + wx, S(1) - xx - yy;
   return R;
+}
+
+/// max |R^T R - I|: how far R is from a rotation.
+template <class S>
+S rotation_error(const Mat3<S>& R) {
+  return (R.transpose() * R - Mat3<S>::Identity()).cwiseAbs().maxCoeff();
 }
 
 /// exp: so(3) -> SO(3), Rodrigues' formula (series near zero).

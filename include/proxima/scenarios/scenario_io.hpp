@@ -28,7 +28,7 @@ namespace proxima {
 /// (the robot's sole vertices for a foot, the grasp model's points for a gripper; contact.mu ...).
 struct ContactSpec {
   EndEffector ee = EndEffector::RF;
-  Placementd placement;
+  SE3d placement;
   std::optional<std::vector<ContactPoint>> points;
   std::optional<double> mu;
   std::optional<ConeSpec> cone;
@@ -189,13 +189,13 @@ inline ConeSpec read_cone(const Reader& r, const json& obj, const std::string& p
   return c;
 }
 
-inline Placementd read_placement(const Reader& r, const json& c, const std::string& path) {
-  Placementd M;
+inline SE3d read_placement(const Reader& r, const json& c, const std::string& path) {
+  SE3d M;
   M.p = r.vec3(r.need(c, path, "position"), Reader::join(path, "position"));
   int given = 0;
   if (const json* j = r.find(c, "rpy")) {
     const Vec3d a = r.vec3(*j, Reader::join(path, "rpy"));
-    M.R = so3::from_rpy(a(0), a(1), a(2));
+    M.R = rotation_from_rpy<double>(a(0), a(1), a(2));
     ++given;
   }
   if (const json* j = r.find(c, "quaternion")) {
@@ -211,7 +211,7 @@ inline Placementd read_placement(const Reader& r, const json& c, const std::stri
     const std::string p = Reader::join(path, "rotation");
     if (!j->is_array() || j->size() != 3) r.fail(p, "expected 3 rows of 3 numbers, got " + Reader::kind(*j));
     for (int i = 0; i < 3; ++i) M.R.row(i) = r.vec3((*j)[size_t(i)], p + "[" + std::to_string(i) + "]").transpose();
-    if (so3::orthonormality_error(M.R) > 1e-9 || M.R.determinant() < 0) r.fail(p, "not a rotation matrix");
+    if (rotation_error(M.R) > 1e-9 || M.R.determinant() < 0) r.fail(p, "not a rotation matrix");
     ++given;
   }
   if (given > 1) r.fail(path, "give at most one of rpy, quaternion, rotation");

@@ -199,17 +199,17 @@ inline void check_stairs(const StairsGeometry& g, const StairsTiming& t, const S
 }
 
 /// The foot frame of `foot` on tread k (k = 0: the initial placement on the floor).
-inline Placementd foot_on_tread(const StairsGeometry& g, const StairsPlan& p, const ContactGeometry& robot,
+inline SE3d foot_on_tread(const StairsGeometry& g, const StairsPlan& p, const ContactGeometry& robot,
                                 EndEffector foot, int k) {
   const double y = (foot == EndEffector::RF ? -0.5 : 0.5) * p.foot_spacing;
-  if (k == 0) return Placementd(Mat3d::Identity(), Vec3d(0, y, 0));
+  if (k == 0) return SE3d(Mat3d::Identity(), Vec3d(0, y, 0));
   const auto e = stairs_detail::extent(foot_contact_points(robot, foot));
   const double x = g.nose_x(k) + 0.5 * g.tread - 0.5 * (e.xmin + e.xmax);
-  return Placementd(Mat3d::Identity(), Vec3d(x, y, g.tread_z(k)));
+  return SE3d(Mat3d::Identity(), Vec3d(x, y, g.tread_z(k)));
 }
 
 /// The gripper frame grasping the rail at abscissa x (see the header comment).
-inline Placementd grasp_on_rail(const StairsGeometry& g, const StairsPlan& p, double x) {
+inline SE3d grasp_on_rail(const StairsGeometry& g, const StairsPlan& p, double x) {
   const Vec3d ex = g.rail_direction();
   const Vec3d s(0, g.handrail.side == Side::Right ? -1.0 : 1.0, 0);
   const Vec3d n = Vec3d(-g.riser, 0, g.tread).normalized();
@@ -218,7 +218,7 @@ inline Placementd grasp_on_rail(const StairsGeometry& g, const StairsPlan& p, do
   R.col(0) = ex;
   R.col(1) = ez.cross(ex);
   R.col(2) = ez;
-  return Placementd(R, g.rail_point(x));
+  return SE3d(R, g.rail_point(x));
 }
 
 /// The contact sequence (with its swings) of climbing the stairs, gait (A) or (B) per plan.gait.
