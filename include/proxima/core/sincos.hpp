@@ -17,7 +17,15 @@ namespace proxima {
 
 namespace detail {
 
-inline void sincos_reduced(const double* x, double* s, double* c, int n) {
+// Without -mavx2, GCC on x86-64 Linux also compiles an AVX2+FMA clone of the kernel and picks it at
+// load time (function multi-versioning): 4 lanes instead of 2 where the CPU has them.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(__AVX2__)
+#define PROXIMA_SINCOS_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define PROXIMA_SINCOS_CLONES
+#endif
+
+PROXIMA_SINCOS_CLONES inline void sincos_reduced(const double* x, double* s, double* c, int n) {
   constexpr double two_over_pi = 0.63661977236758134308;
   // pi/2 = p1 + p2 + p3 + O(1e-37), p1 and p2 with 33 significant bits so that k p1 and k p2 are
   // exact for |k| < 2^20 (|x| <= 1e5 gives |k| < 2^16).
