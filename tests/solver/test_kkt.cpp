@@ -86,7 +86,7 @@ TEST(Kkt, AssemblyMatchesDenseConstructionAndSolveIsAccurate) {
       KktSystem kkt(p.H, p.Jc, p.Jg, seed % 2 ? p.stages : std::vector<Eigen::Index>{}, opt);
       p.assemble(kkt);
       ASSERT_TRUE(kkt.factorize(0.0, 0.0));
-      const Mat K = p.dense(0.0, 0.0);
+      const Mat K = p.dense(0.0, opt.static_reg_dual);  // eps_d is part of K
       EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12) << "seed " << seed;
       EXPECT_TRUE(kkt.inertia_is_correct());
       Vec b(p.n + p.m);
@@ -114,7 +114,8 @@ TEST(Kkt, InertiaMatchesEigenvaluesOfIndefiniteMatrices) {
     p.assemble(kkt);
     for (double delta_w : {0.0, 1.0, 100.0}) {
       ASSERT_TRUE(kkt.factorize(delta_w, 1e-6));
-      const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Mat>(p.dense(delta_w, 1e-6)).eigenvalues();
+      const double dc = 1e-6 + KktOptions().static_reg_dual;
+      const Eigen::VectorXd ev = Eigen::SelfAdjointEigenSolver<Mat>(p.dense(delta_w, dc)).eigenvalues();
       const solver::Inertia in = kkt.inertia();
       EXPECT_EQ(in.zero, 0);
       EXPECT_EQ(in.positive, (ev.array() > 0).count()) << "seed " << seed << " delta_w " << delta_w;
@@ -129,9 +130,10 @@ TEST(Kkt, InertiaMatchesEigenvaluesOfIndefiniteMatrices) {
   EXPECT_GT(wrong_seen, 0) << "the instances should include wrong inertia";
 }
 
-TEST(Kkt, RefinementRemovesTheStaticRegularisation) {
-  // K = [0 J^T; J 0] with J square and invertible: no pivot-free LDL^T exists without the static
-  // regularisation; with it, refinement recovers the solution of K itself.
+TEST(Kkt, RefinementRemovesThePivotFloorAndThePrimalShift) {
+  // K = [0 J^T; J -eps_d I] with J square and invertible: in the natural ordering the first pivots are
+  // exactly zero; they are floored (pivot_floor), or shifted (static_reg_primal), and the refinement
+  // recovers the solution of K itself.
   Rng rng(5);
   const Eigen::Index n = 15;
   SparsityPattern H(n, n), Jc(n, n), Jg(0, n);
@@ -142,17 +144,26 @@ TEST(Kkt, RefinementRemovesTheStaticRegularisation) {
   }
   Vec h = Vec::Zero(n), jc(Jc.nnz());
   for (Eigen::Index k = 0; k < Jc.nnz(); ++k) jc(k) = (k % 2 == 0 ? 2.0 : 0.0) + rng.normal() * 0.3;
-  KktSystem kkt(H, Jc, Jg, {});
-  kkt.assemble(h.data(), 1.0, jc.data(), nullptr, nullptr, nullptr, nullptr);
-  ASSERT_TRUE(kkt.factorize(0.0, 0.0));
-  EXPECT_TRUE(kkt.inertia_is_correct());
   Vec b(2 * n);
   for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
-  Vec x(2 * n);
-  EXPECT_LE(kkt.solve(b, x), 1e-10);
-  const Mat K = kkt.to_dense();
-  EXPECT_EQ(K.topLeftCorner(n, n).norm(), 0.0);  // the stored matrix has no regularisation
-  EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+  KktOptions natural;
+  natural.ordering = Ordering::Natural;
+  KktOptions shifted = natural;
+  shifted.static_reg_primal = 1e-8;
+  shifted.pivot_floor = 0;
+  for (const KktOptions& opt : {natural, shifted}) {
+    KktSystem kkt(H, Jc, Jg, {}, opt);
+    kkt.assemble(h.data(), 1.0, jc.data(), nullptr, nullptr, nullptr, nullptr);
+    ASSERT_TRUE(kkt.factorize(0.0, 0.0));
+    EXPECT_TRUE(kkt.inertia_is_correct());
+    Vec x(2 * n);
+    EXPECT_LE(kkt.solve(b, x), 1e-10);
+    EXPECT_GT(kkt.last_unrefined_residual(), 1e-10) << "the perturbation should be visible before refinement";
+    const Mat K = kkt.to_dense();
+    EXPECT_EQ(K.topLeftCorner(n, n).norm(), 0.0);  // the stored matrix has no primal regularisation
+    EXPECT_EQ(K(n, n), -opt.static_reg_dual);
+    EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+  }
 }
 
 TEST(Kkt, StageOrderingIsBandedForMultipleShooting) {

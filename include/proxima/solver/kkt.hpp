@@ -9,10 +9,11 @@
 // whose rows are condensed into the primal block with weights w (the slack block Sigma_s of the
 // interior point, eliminated), d_x the bound barrier diagonal Sigma_x, d_y a dual diagonal (0 in the
 // SQP step, -1 in the restoration's least-squares step). delta_w and delta_c are the inertia
-// correction; on top of them a small static regularisation (+eps_p on the primal, -eps_d on the dual
-// diagonal) makes the factorised matrix quasi-definite when H + Sigma is positive definite, so that an
-// LDL^T without pivoting exists in every ordering (Vanderbei 1995). The static part is removed again by
-// iterative refinement against K itself.
+// correction. The dual diagonal always carries at least -eps_d (a floor on delta_c, default 1e-9): with
+// H + Sigma positive definite, K is then quasi-definite and an LDL^T without pivoting exists in every
+// ordering (Vanderbei 1995). Zero or tiny primal pivots (a variable without curvature eliminated before
+// its constraints) are floored at +-pivot_floor by CHOLMOD, and an optional primal shift eps_p can be
+// added to the factorised matrix; iterative refinement against K itself removes both.
 //
 // Orderings: the natural ordering is stage-wise when the NLP gives variable stages (the variables of
 // stage k, then the equality rows whose leftmost variable is in stage k), banded for multiple shooting;
@@ -40,10 +41,15 @@ namespace solver {
 
 struct KktOptions {
   Ordering ordering = Ordering::Best;
-  double static_reg_primal = 1e-8;  ///< eps_p added to the primal diagonal of the factorised matrix
-  double static_reg_dual = 1e-8;    ///< eps_d subtracted from the dual diagonal of the factorised matrix
+  /// eps_p added to the primal diagonal of the factorised matrix only (removed by the refinement).
+  double static_reg_primal = 0;
+  /// eps_d subtracted from the dual diagonal: a floor on delta_c, part of K (the Newton matrix).
+  double static_reg_dual = 1e-9;
+  /// Pivots |D_j| below this are replaced by +-pivot_floor (CHOLMOD's dbound; a zero pivot becomes
+  /// +pivot_floor); the refinement against K then removes the perturbation. 0 disables it.
+  double pivot_floor = 1e-10;
   int max_refinement_steps = 10;
-  double refinement_tol = 1e-14;  ///< stop refining when ||b - K x||_inf <= tol * ||b||_inf
+  double refinement_tol = 1e-11;  ///< stop refining when ||b - K x||_inf <= tol * ||b||_inf
 };
 
 /// What the set-up measured: the analysed orderings and the chosen one.
@@ -72,6 +78,10 @@ class KktSystem {
                   "KktSystem: stages has " << stages.size() << " entries, expected 0 or n = " << n_);
     PROXIMA_CHECK(n_ + m_ < Index(std::numeric_limits<int>::max()), DimensionError,
                   "KktSystem: dimension " << n_ + m_ << " exceeds CHOLMOD's int indices");
+    PROXIMA_CHECK(opt_.static_reg_primal >= 0 && opt_.static_reg_dual >= 0 && opt_.pivot_floor >= 0, ValueError,
+                  "KktOptions: static_reg_primal = " << opt_.static_reg_primal << ", static_reg_dual = "
+                                                     << opt_.static_reg_dual << ", pivot_floor = "
+                                                     << opt_.pivot_floor << "; expected >= 0");
     PROXIMA_CHECK(opt_.max_refinement_steps >= 0, ValueError,
                   "KktOptions::max_refinement_steps = " << opt_.max_refinement_steps << ", expected >= 0");
     dim_ = n_ + m_;
@@ -108,6 +118,7 @@ class KktSystem {
 
     // --- orderings ------------------------------------------------------------------------------------
     ldlt_.reset(new CholmodLdlt());
+    ldlt_->common().dbound = opt_.pivot_floor;
     std::vector<int> perm_nat, perm_amd, perm_metis;
     info_.dim = dim_;
     auto want = [&](Ordering o) { return opt_.ordering == o || opt_.ordering == Ordering::Best; };
@@ -190,7 +201,8 @@ class KktSystem {
     factorized_ = false;
   }
 
-  /// Factorises K = K_base + diag(delta_w I, -delta_c I) (plus the static regularisation). Returns false
+  /// Factorises K = K_base + diag(delta_w I, -(delta_c + eps_d) I) (plus eps_p on the primal diagonal,
+  /// and pivots floored at pivot_floor, both removed again by the refinement of solve()). Returns false
   /// if CHOLMOD failed; the inertia is then reported with every pivot zero.
   bool factorize(double delta_w, double delta_c) {
     double* v = ldlt_->values();
@@ -199,7 +211,6 @@ class KktSystem {
     factorized_ = ldlt_->factorize();
     // A now holds K itself (without the static part): the refinement multiplies by it.
     for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) + delta_w;
-    for (Index u = n_; u < dim_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) - delta_c;
     ++num_factorizations_;
     return factorized_;
   }
@@ -211,9 +222,12 @@ class KktSystem {
     return factorized_ && in.zero == 0 && in.positive == n_ && in.negative == m_;
   }
   long num_factorizations() const { return num_factorizations_; }
+  /// Refinement steps taken by the last solve, and its relative residual before refinement.
+  int last_refinement_steps() const { return refinement_steps_; }
+  double last_unrefined_residual() const { return first_residual_; }
 
   /// Solves K sol = rhs (unknowns ordered primal, then equality rows) with iterative refinement against
-  /// K (without the static regularisation). Returns ||rhs - K sol||_inf / ||rhs||_inf (0 for rhs = 0),
+  /// K (with eps_d, without eps_p and the pivot floor). Returns ||rhs - K sol||_inf / ||rhs||_inf (0 for rhs = 0),
   /// or +inf when the solve failed. sol may not alias rhs. No allocation.
   double solve(const VecCRef& rhs, VecRef sol) {
     const double bnorm = rhs.lpNorm<Eigen::Infinity>();
@@ -232,6 +246,8 @@ class KktSystem {
     }
     residual(work_b_, work_x_, work_r_);
     double rnorm = finite_norm(work_r_);
+    first_residual_ = rnorm / bnorm;
+    refinement_steps_ = 0;
     for (int it = 0; it < opt_.max_refinement_steps && rnorm > opt_.refinement_tol * bnorm; ++it) {
       if (!ldlt_->solve(work_r_.data(), work_d_.data())) break;
       work_d_ += work_x_;  // candidate
@@ -239,24 +255,25 @@ class KktSystem {
       const double rnew = finite_norm(work_r_);
       if (!(rnew < rnorm)) break;  // no progress: keep the best iterate
       work_x_.swap(work_d_);
-      const bool slow = rnew > 0.5 * rnorm;
+      ++refinement_steps_;
+      const bool slow = rnew > 0.25 * rnorm;
       rnorm = rnew;
-      if (slow && it >= 2) break;
+      if (slow) break;  // contraction too weak to be worth another solve
     }
     last_refinement_residual_ = rnorm / bnorm;
     for (Index u = 0; u < dim_; ++u) sol(u) = work_x_(final_pos_[std::size_t(u)]);
     return last_refinement_residual_;
   }
 
-  /// y = K x (unknowns ordered primal, then equality rows), K as last factorised (without the static
-  /// part). No allocation beyond y.
+  /// y = K x (unknowns ordered primal, then equality rows), K as last factorised (with eps_d, without
+  /// eps_p). No allocation.
   void multiply(const VecCRef& x, VecRef y) {
     for (Index u = 0; u < dim_; ++u) work_b_(final_pos_[std::size_t(u)]) = x(u);
     matvec(work_b_, work_r_);
     for (Index u = 0; u < dim_; ++u) y(u) = work_r_(final_pos_[std::size_t(u)]);
   }
 
-  /// Dense copy of K (as last factorised, without the static part), unknown order. For tests.
+  /// Dense copy of K (as last factorised, with eps_d, without eps_p), unknown order. For tests.
   Eigen::MatrixXd to_dense() const {
     Eigen::MatrixXd K = Eigen::MatrixXd::Zero(dim_, dim_);
     std::vector<int> unknown(static_cast<std::size_t>(dim_));
@@ -292,24 +309,24 @@ class KktSystem {
     r = b - r;
   }
 
+  // y = K x for the upper-triangular CSC storage; the diagonal is the last entry of each column (rows
+  // are sorted and every diagonal entry is stored).
   void matvec(const Vec& x, Vec& y) const {
     const int* cp = ldlt_->colptr();
     const int* ri = ldlt_->rowind();
     const double* v = ldlt_->values();
-    y.setZero();
+    const double* xp = x.data();
+    double* yp = y.data();
     for (Index j = 0; j < dim_; ++j) {
-      double yj = 0;
-      const double xj = x(j);
-      for (int p = cp[j]; p < cp[j + 1]; ++p) {
+      const int last = cp[j + 1] - 1;
+      const double xj = xp[j];
+      double yj = v[last] * xj;
+      for (int p = cp[j]; p < last; ++p) {
         const int i = ri[p];
-        if (i == j) {
-          yj += v[p] * xj;
-        } else {
-          yj += v[p] * x(i);
-          y(i) += v[p] * xj;
-        }
+        yj += v[p] * xp[i];
+        yp[i] += v[p] * xj;
       }
-      y(j) += yj;
+      yp[j] = yj;  // later columns (rows j of columns > j) add to y_j afterwards
     }
   }
 
@@ -364,7 +381,8 @@ class KktSystem {
   Vec base_diag_, work_b_, work_x_, work_r_, work_d_;
   bool factorized_ = false;
   long num_factorizations_ = 0;
-  double last_refinement_residual_ = 0;
+  double last_refinement_residual_ = 0, first_residual_ = 0;
+  int refinement_steps_ = 0;
 };
 
 }  // namespace solver

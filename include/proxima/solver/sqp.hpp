@@ -434,7 +434,7 @@ class SqpSolver {
     z(rhs_, n_ + me_); z(sol_, n_ + me_);
     z(primal_diag_, n_); z(dual_diag_, me_); z(ineq_w_, mi_); z(ones_, n_);
     z(tmp_n_, n_); z(tmp_mi_, mi_); z(tmp_mi2_, mi_);
-    z(rx_, n_); z(rs_, mi_);
+    z(rx_, n_); z(rs_, mi_); z(grad_lag_, n_);
     z(x_ref_, n_); z(dr_, n_);
     ones_.setOnes();
     filter_.reserve(std::size_t(opt_.max_iterations) + std::size_t(opt_.max_restoration_iterations) + 16);
@@ -610,11 +610,10 @@ class SqpSolver {
   // ---------------------------------------------------------------------------------------------------
   void compute_errors() {
     // dual residual of the scaled problem
-    rx_ = grad_;
-    jt_add(jc_p_, jc_vals_, yc_, rx_);
-    jt_add(jg_p_, jg_vals_, yg_, rx_);
-    rx_ -= zl_;
-    rx_ += zu_;
+    grad_lag_ = grad_;  // grad f + J_c^T y_c + J_g^T y_g, reused by assemble_newton()
+    jt_add(jc_p_, jc_vals_, yc_, grad_lag_);
+    jt_add(jg_p_, jg_vals_, yg_, grad_lag_);
+    rx_ = grad_lag_ - zl_ + zu_;
     rs_ = -yg_ - v_;
     dual_ = std::max(rx_.lpNorm<Eigen::Infinity>(), mi_ ? rs_.lpNorm<Eigen::Infinity>() : 0.0);
     primal_ = std::max(me_ ? c_.lpNorm<Eigen::Infinity>() : 0.0, mi_ ? (g_ - s_).lpNorm<Eigen::Infinity>() : 0.0);
@@ -688,9 +687,7 @@ class SqpSolver {
     kkt_->assemble(h_vals_.data(), 1.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
                    dual_diag_.data());
     // barrier gradient residuals r_x^mu, r_s^mu
-    rx_ = grad_;
-    jt_add(jc_p_, jc_vals_, yc_, rx_);
-    jt_add(jg_p_, jg_vals_, yg_, rx_);
+    rx_ = grad_lag_;  // computed by compute_errors() at this iterate
     for (int i : lower_) {
       rx_(i) -= mu_ / (x_(i) - xl_(i));
       if (single_lower_[std::size_t(i)]) rx_(i) += opt_.kappa_d * mu_;
@@ -1172,7 +1169,7 @@ class SqpSolver {
   double obj_scale_ = 1;
   Vec row_scale_c_, row_scale_g_, y_user_c_, y_user_g_;
   // KKT buffers
-  Vec rhs_, sol_, primal_diag_, dual_diag_, ineq_w_, ones_, tmp_n_, tmp_mi_, tmp_mi2_, rx_, rs_;
+  Vec rhs_, sol_, primal_diag_, dual_diag_, ineq_w_, ones_, tmp_n_, tmp_mi_, tmp_mi2_, rx_, rs_, grad_lag_;
   Vec x_ref_, dr_;
   // algorithm state
   double mu_ = 0.1, tau_ = 0.99;

@@ -1,0 +1,360 @@
+// bench_solver: the sparse KKT factorisation and the SQP iteration on the structure of the centroidal
+// multiple-shooting OCP (issue 5's goals: numeric factorisation + solve of the 500-stage KKT with
+// nx = 9, nu = 24 in <= 5 ms; the rest of one SQP iteration at most half of that).
+//
+// The synthetic OCP (MsOcp) has the OCP's pattern: w = (x_0, u_0, ..., x_N), dense 33 x 33 (x_k, u_k)
+// Hessian blocks, defects x_{k+1} - F(x_k, u_k) with dense 9 x 9 and 9 x 24 Jacobian blocks
+// (F = x + h (A x + B u + eps sin x), nonlinear), initial and terminal equalities, and 8 contact points
+// per stage with 4 linear friction-pyramid facets each (32 inequality rows per stage, condensed into the
+// u block with the interior-point weights).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <memory>
+
+#include "proxima/core/random.hpp"
+#include "proxima/solver/kkt.hpp"
+#include "proxima/solver/sqp.hpp"
+#ifdef PROXIMA_HAVE_IPOPT
+#include "proxima/solver/ipopt_adapter.hpp"
+#endif
+
+namespace {
+
+using proxima::Index;
+using proxima::solver::Vec;
+using proxima::solver::VecCRef;
+using proxima::solver::VecRef;
+using Mat = Eigen::MatrixXd;
+
+class MsOcp : public proxima::solver::Nlp {
+ public:
+  static constexpr int nx = 9, nu = 24, npts = 8, nfacets = 4;
+  static constexpr int nz = nx + nu;
+
+  explicit MsOcp(int N) : N_(N), L_(N, nx, nu) {
+    proxima::Rng rng(42);
+    A_ = Mat::Zero(nx, nx);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nx; ++j) A_(i, j) = 0.3 * rng.normal();
+    B_ = Mat(nx, nu);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nu; ++j) B_(i, j) = 0.1 * rng.normal();
+    Mat M(nz, nz);
+    for (int i = 0; i < nz; ++i)
+      for (int j = 0; j < nz; ++j) M(i, j) = rng.normal();
+    W_ = M * M.transpose() / nz + 0.1 * Mat::Identity(nz, nz);  // dense SPD stage weight
+    xbar_ = Vec::Zero(nx);
+    xterm_ = Vec::Constant(nx, 0.1);
+    Fx_ = Mat(nx, nx);
+    tz_ = Vec(nz);
+    ez_ = Vec(nz);
+    tx_ = Vec(nx);
+  }
+  const proxima::solver::MultipleShootingLayout& layout() const { return L_; }
+
+  proxima::solver::NlpDims dims() const override {
+    return {L_.num_variables(), Index(nx) * (N_ + 2), Index(npts * nfacets) * N_};
+  }
+  std::vector<Index> variable_stages() const override { return L_.variable_stages(); }
+  void hessian_pattern(proxima::solver::SparsityPattern& s) const override {
+    s = proxima::solver::SparsityPattern(L_.num_variables(), L_.num_variables());
+    for (int k = 0; k <= N_; ++k) L_.add_stage_hessian_pattern(s, k);
+  }
+  void jacobian_eq_pattern(proxima::solver::SparsityPattern& s) const override {
+    s = proxima::solver::SparsityPattern(dims().m_eq, L_.num_variables());
+    s.add_diagonal(0, 0, nx);
+    for (int k = 0; k < N_; ++k) L_.add_defect_pattern(s, nx * (k + 1), k);
+    s.add_diagonal(nx * (N_ + 1), L_.x_offset(N_), nx);
+  }
+  void jacobian_ineq_pattern(proxima::solver::SparsityPattern& s) const override {
+    s = proxima::solver::SparsityPattern(dims().m_ineq, L_.num_variables());
+    for (int k = 0; k < N_; ++k)
+      for (int p = 0; p < npts; ++p) {
+        const Index r0 = Index(k * npts + p) * nfacets, f = L_.u_offset(k) + 3 * p;
+        for (int q = 0; q < nfacets; ++q) {
+          s.add(r0 + q, f + q / 2);  // fx or fy
+          s.add(r0 + q, f + 2);      // fz
+        }
+      }
+  }
+  void initial_point(VecRef w) const override {
+    w.setZero();
+    for (int k = 0; k < N_; ++k)
+      for (int p = 0; p < npts; ++p) w(L_.u_offset(k) + 3 * p + 2) = 1.0;
+  }
+  bool objective(const VecCRef& w, double& f) override {
+    f = 0;
+    for (int k = 0; k < N_; ++k) {
+      ez_ = w.segment(L_.x_offset(k), nz);
+      tz_.noalias() = W_ * ez_;
+      f += 0.5 * ez_.dot(tz_);
+    }
+    f += 0.5 * w.segment(L_.x_offset(N_), nx).squaredNorm();
+    return true;
+  }
+  bool gradient(const VecCRef& w, VecRef g) override {
+    for (int k = 0; k < N_; ++k) g.segment(L_.x_offset(k), nz).noalias() = W_ * w.segment(L_.x_offset(k), nz);
+    g.segment(L_.x_offset(N_), nx) = w.segment(L_.x_offset(N_), nx);
+    return true;
+  }
+  bool constraints_eq(const VecCRef& w, VecRef c) override {
+    c.head(nx) = w.head(nx) - xbar_;
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(L_.x_offset(k), nx);
+      auto ck = c.segment(nx * (k + 1), nx);
+      tx_.noalias() = A_ * x;
+      tx_.noalias() += B_ * w.segment(L_.u_offset(k), nu);
+      for (int i = 0; i < nx; ++i) tx_(i) += eps_ * std::sin(x(i));
+      ck = w.segment(L_.x_offset(k + 1), nx) - x - h_ * tx_;
+    }
+    c.tail(nx) = w.segment(L_.x_offset(N_), nx) - xterm_;
+    return true;
+  }
+  bool constraints_ineq(const VecCRef& w, VecRef g) override {
+    for (int k = 0; k < N_; ++k)
+      for (int p = 0; p < npts; ++p) {
+        const Index r0 = Index(k * npts + p) * nfacets, f = L_.u_offset(k) + 3 * p;
+        g(r0 + 0) = mu_ * w(f + 2) - w(f);
+        g(r0 + 1) = mu_ * w(f + 2) + w(f);
+        g(r0 + 2) = mu_ * w(f + 2) - w(f + 1);
+        g(r0 + 3) = mu_ * w(f + 2) + w(f + 1);
+      }
+    return true;
+  }
+  bool jacobian_eq(const VecCRef& w, VecRef v) override {
+    Index off = 0;
+    v.head(nx).setOnes();
+    off += nx;
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(L_.x_offset(k), nx);
+      Fx_ = -h_ * A_;
+      Fx_.diagonal().array() -= 1.0;
+      for (int i = 0; i < nx; ++i) Fx_(i, i) -= h_ * eps_ * std::cos(x(i));
+      Eigen::Map<Mat>(v.data() + off, nx, nx) = Fx_;
+      off += nx * nx;
+      Eigen::Map<Mat>(v.data() + off, nx, nu) = -h_ * B_;
+      off += nx * nu;
+      v.segment(off, nx).setOnes();
+      off += nx;
+    }
+    v.segment(off, nx).setOnes();
+    return true;
+  }
+  bool jacobian_ineq(const VecCRef&, VecRef v) override {
+    for (Index r = 0; r < dims().m_ineq; ++r) {
+      const int q = int(r % nfacets);
+      v(2 * r) = (q % 2 == 0) ? -1.0 : 1.0;
+      v(2 * r + 1) = mu_;
+    }
+    return true;
+  }
+  bool hessian(const VecCRef& w, double s, const VecCRef& ye, const VecCRef&, VecRef v) override {
+    Index off = 0;
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(L_.x_offset(k), nx);
+      for (int j = 0; j < nz; ++j)
+        for (int i = j; i < nz; ++i) {
+          double val = s * W_(i, j);
+          if (i == j && i < nx) val += ye(nx * (k + 1) + i) * h_ * eps_ * std::sin(x(i));  // -(-sin) of -F
+          v(off++) = val;
+        }
+    }
+    for (int j = 0; j < nx; ++j)
+      for (int i = j; i < nx; ++i) v(off++) = i == j ? s : 0.0;
+    return true;
+  }
+
+ private:
+  int N_;
+  proxima::solver::MultipleShootingLayout L_;
+  Mat A_, B_, W_, Fx_;
+  Vec xbar_, xterm_, tz_, ez_, tx_;
+  double h_ = 0.05, eps_ = 0.1, mu_ = 0.3;
+};
+
+proxima::solver::Ordering ordering_of(int64_t a) {
+  return a == 0 ? proxima::solver::Ordering::Natural
+                : (a == 1 ? proxima::solver::Ordering::Amd : proxima::solver::Ordering::Metis);
+}
+
+/// The KKT of MsOcp at its starting point, with interior-point weights, assembled once.
+struct KktFixture {
+  MsOcp ocp;
+  proxima::solver::SparsityPattern H, Jc, Jg;
+  std::unique_ptr<proxima::solver::KktSystem> kkt;
+  Vec h, jc, jg, w_ineq, pd, dd, rhs, sol;
+
+  KktFixture(int N, proxima::solver::Ordering o) : ocp(N) {
+    ocp.hessian_pattern(H);
+    ocp.jacobian_eq_pattern(Jc);
+    ocp.jacobian_ineq_pattern(Jg);
+    proxima::solver::KktOptions opt;
+    opt.ordering = o;
+    kkt.reset(new proxima::solver::KktSystem(H, Jc, Jg, ocp.variable_stages(), opt));
+    const auto d = ocp.dims();
+    Vec w(d.n);
+    ocp.initial_point(w);
+    h.resize(H.nnz());
+    jc.resize(Jc.nnz());
+    jg.resize(Jg.nnz());
+    proxima::Rng rng(1);
+    Vec ye(d.m_eq), yi(d.m_ineq);
+    for (Index i = 0; i < ye.size(); ++i) ye(i) = rng.normal();
+    yi.setZero();
+    ocp.hessian(w, 1.0, ye, yi, h);
+    ocp.jacobian_eq(w, jc);
+    ocp.jacobian_ineq(w, jg);
+    w_ineq.resize(d.m_ineq);
+    for (Index i = 0; i < w_ineq.size(); ++i) w_ineq(i) = std::exp(rng.uniform(-4, 4));  // Sigma_s
+    pd = Vec::Zero(d.n);
+    dd = Vec::Zero(d.m_eq);
+    rhs.resize(d.n + d.m_eq);
+    for (Index i = 0; i < rhs.size(); ++i) rhs(i) = rng.normal();
+    sol.resize(rhs.size());
+    kkt->assemble(h.data(), 1.0, jc.data(), jg.data(), w_ineq.data(), pd.data(), dd.data());
+  }
+};
+
+void add_info(benchmark::State& st, const proxima::solver::KktSystem& kkt) {
+  st.counters["dim"] = double(kkt.dim());
+  st.counters["nnz_K"] = double(kkt.info().nnz);
+  st.counters["nnz_L"] = kkt.info().lnz;
+  st.counters["Mflop"] = kkt.info().flops * 1e-6;
+}
+
+// Numeric LDL^T only. Arg: N, ordering (0 natural/stage, 1 AMD, 2 METIS).
+void BM_KktFactorize(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)));
+  for (auto _ : st) {
+    const bool ok = f.kkt->factorize(0.0, 0.0);
+    benchmark::DoNotOptimize(ok);
+  }
+  if (!f.kkt->inertia_is_correct()) st.SkipWithError("wrong inertia");
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_KktFactorize)->Args({500, 0})->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond);
+
+// The acceptance figure: numeric factorisation + solve (with iterative refinement to 1e-14).
+void BM_KktFactorizeSolve(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)));
+  double res = 0;
+  for (auto _ : st) {
+    f.kkt->factorize(0.0, 0.0);
+    res = f.kkt->solve(f.rhs, f.sol);
+    benchmark::DoNotOptimize(f.sol.data());
+  }
+  st.counters["rel_residual"] = res;
+  st.counters["unrefined_residual"] = f.kkt->last_unrefined_residual();
+  st.counters["refinement_steps"] = f.kkt->last_refinement_steps();
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_KktFactorizeSolve)->Args({500, 0})->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond);
+
+// Solve with refinement only (the factorisation done once).
+void BM_KktSolve(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)));
+  f.kkt->factorize(0.0, 0.0);
+  for (auto _ : st) {
+    const double r = f.kkt->solve(f.rhs, f.sol);
+    benchmark::DoNotOptimize(r);
+  }
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_KktSolve)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
+
+// One forward/diagonal/backward substitution with the factor (no refinement).
+void BM_LdltTriangularSolves(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)));
+  f.kkt->factorize(0.0, 0.0);
+  for (auto _ : st) {
+    f.kkt->ldlt().solve(f.rhs.data(), f.sol.data());
+    benchmark::DoNotOptimize(f.sol.data());
+  }
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_LdltTriangularSolves)->Args({500, 0})->Unit(benchmark::kMillisecond);
+
+// Assembly through the value maps (Hessian, Jacobian, condensed friction rows, diagonals).
+void BM_KktAssemble(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), proxima::solver::Ordering::Natural);
+  for (auto _ : st) {
+    f.kkt->assemble(f.h.data(), 1.0, f.jc.data(), f.jg.data(), f.w_ineq.data(), f.pd.data(), f.dd.data());
+    benchmark::ClobberMemory();
+  }
+  st.counters["pair_terms"] = double(f.kkt->info().pair_terms);
+}
+BENCHMARK(BM_KktAssemble)->Arg(500)->Unit(benchmark::kMillisecond);
+
+// One SQP iteration on MsOcp (barrier update, assembly, inertia-checked factorisation, step, filter
+// line search, evaluations); the counters split it into the factorisation and the rest.
+void BM_SqpIteration(benchmark::State& st) {
+  MsOcp ocp(int(st.range(0)));
+  proxima::solver::SqpOptions opt;
+  opt.kkt.ordering = ordering_of(st.range(1));
+  proxima::solver::SqpSolver solver(ocp, opt);
+  Vec w0(ocp.dims().n);
+  ocp.initial_point(w0);
+  solver.start(w0, nullptr);
+  double fact = 0, evals = 0, la = 0, total = 0;
+  int iters = 0;
+  for (auto _ : st) {
+    if (solver.finished()) {
+      st.PauseTiming();
+      solver.start(w0, nullptr);
+      st.ResumeTiming();
+    }
+    const auto s0 = solver.result().stats;
+    const auto t0 = std::chrono::steady_clock::now();
+    solver.iterate();
+    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto s1 = solver.result().stats;
+    fact += s1.time_factorization - s0.time_factorization;
+    evals += s1.time_evaluations - s0.time_evaluations;
+    la += s1.time_linear_algebra - s0.time_linear_algebra;
+    ++iters;
+  }
+  st.counters["factorization_ms"] = 1e3 * fact / iters;
+  st.counters["rest_ms"] = 1e3 * (total - fact) / iters;
+  st.counters["evaluations_ms"] = 1e3 * evals / iters;
+  st.counters["linalg_other_ms"] = 1e3 * (la - fact) / iters;
+}
+BENCHMARK(BM_SqpIteration)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
+
+// A full solve of MsOcp from its starting point.
+void BM_SqpSolve(benchmark::State& st) {
+  MsOcp ocp(int(st.range(0)));
+  proxima::solver::SqpSolver solver(ocp);
+  Vec w0(ocp.dims().n);
+  ocp.initial_point(w0);
+  proxima::solver::SqpResult r;
+  for (auto _ : st) r = solver.solve(w0);
+  if (r.status != proxima::SolveStatus::Converged) st.SkipWithError("SQP did not converge");
+  st.counters["iterations"] = r.stats.iterations;
+  st.counters["objective"] = r.objective;
+  st.counters["factorizations"] = r.stats.factorizations;
+  st.counters["soc_steps"] = r.stats.soc_steps;
+  st.counters["factorization_ms"] = 1e3 * r.stats.time_factorization;
+  st.counters["linear_algebra_ms"] = 1e3 * r.stats.time_linear_algebra;
+  st.counters["evaluations_ms"] = 1e3 * r.stats.time_evaluations;
+}
+BENCHMARK(BM_SqpSolve)->Arg(500)->Unit(benchmark::kMillisecond);
+
+#ifdef PROXIMA_HAVE_IPOPT
+// The same solve with IPOPT (MUMPS), side by side.
+void BM_IpoptSolve(benchmark::State& st) {
+  MsOcp ocp(int(st.range(0)));
+  Vec w0(ocp.dims().n);
+  ocp.initial_point(w0);
+  proxima::solver::IpoptResult r;
+  for (auto _ : st) r = proxima::solver::solve_with_ipopt(ocp, {}, w0);
+  if (r.status != proxima::SolveStatus::Converged) st.SkipWithError("IPOPT did not converge");
+  st.counters["iterations"] = r.iterations;
+  st.counters["objective"] = r.objective;
+}
+BENCHMARK(BM_IpoptSolve)->Arg(500)->Unit(benchmark::kMillisecond);
+#endif
+
+}  // namespace
+
+BENCHMARK_MAIN();
