@@ -189,7 +189,16 @@ TEST(Kkt, StageOrderingIsBandedForMultipleShooting) {
   double fl_min = 1e300;
   for (const auto* o : {&in.natural, &in.amd, &in.metis})
     if (o->available) fl_min = std::min(fl_min, o->flops);
-  EXPECT_EQ(in.flops, fl_min);
+  // Best keeps the banded natural ordering when it is within 5% of the fewest flops
+  EXPECT_LE(in.natural.flops, 1.05 * fl_min);
+  EXPECT_EQ(in.chosen, Ordering::Natural);
+  EXPECT_EQ(in.flops, in.natural.flops);
+  // without stages (variables first, then rows) the natural order is worse and Best leaves it
+  KktSystem plain_best(H, Jc, Jg, {});
+  const auto& in2 = plain_best.info();
+  EXPECT_GT(in2.natural.flops, 1.05 * std::min(in2.amd.flops, in2.metis.flops));
+  EXPECT_NE(in2.chosen, Ordering::Natural);
+  EXPECT_EQ(in2.flops, std::min(in2.amd.flops, in2.metis.flops));
 }
 
 TEST(Kkt, BadPatternsThrow) {

@@ -187,12 +187,19 @@ TEST(SqpLqr, BoundsAndStateInequalitiesAreSatisfiedAtTheSolution) {
 // --------------------------------------------------------------------------------------------------
 
 TEST(SqpStatus, InfeasibleProblemsAreReportedInfeasible) {
-  for (const test::DenseProblem& p : {test::infeasible_circle(), test::infeasible_linear()}) {
-    DenseNlp nlp(p);
+  // where the solver stops: the minimiser of the infeasibility
+  //  circle: 1/2 (x1^2 + x2^2 - 1)^2 + 1/2 (x1 + x2 - 3)^2  ->  x1 = x2 = t, 8 t^3 = 6
+  //  linear: 1/2 (x1 + x2 - 1)^2 with x1 >= 2, x2 >= 0      ->  (2, 0)
+  const double t = std::cbrt(0.75);
+  const std::vector<std::pair<test::DenseProblem, Vec>> cases = {{test::infeasible_circle(), test::vec({t, t})},
+                                                                 {test::infeasible_linear(), test::vec({2, 0})}};
+  for (const auto& c : cases) {
+    DenseNlp nlp(c.first);
     SqpSolver solver(nlp);
     const SqpResult r = solver.solve();
-    EXPECT_EQ(r.status, SolveStatus::Infeasible) << p.name;
-    EXPECT_GT(r.primal_infeasibility, 1e-3) << p.name;
+    EXPECT_EQ(r.status, SolveStatus::Infeasible) << c.first.name;
+    EXPECT_GT(r.primal_infeasibility, 0.5) << c.first.name;
+    EXPECT_LT((r.w - c.second).lpNorm<Eigen::Infinity>(), 1e-3) << c.first.name << ": " << r.w.transpose();
   }
 }
 

@@ -34,7 +34,7 @@ enum class Ordering {
   Natural,  ///< the assembly order: stage by stage for multiple-shooting problems (banded)
   Amd,      ///< approximate minimum degree (CHOLMOD's AMD)
   Metis,    ///< nested dissection (CHOLMOD's METIS interface)
-  Best,     ///< analyse all three, keep the one with the fewest predicted flops
+  Best,     ///< analyse all three; natural unless another predicts >= 5% fewer flops (kkt.hpp)
 };
 
 inline const char* to_string(Ordering o) {

@@ -126,9 +126,13 @@ class KktSystem {
     if (want(Ordering::Amd)) info_.amd = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Amd, perm_amd);
     if (want(Ordering::Metis) && dim_ > 1)
       info_.metis = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Metis, perm_metis);
+    // Best: the fewest predicted flops, except that the natural (stage-wise, banded) ordering is kept
+    // unless another predicts at least 5% fewer: at equal flops it factorises faster (memory locality;
+    // see docs/benchmarks.md#solver).
     const OrderingInfo* best = nullptr;
     for (const OrderingInfo* oi : {&info_.natural, &info_.amd, &info_.metis})
       if (oi->available && (!best || oi->flops < best->flops)) best = oi;
+    if (best && info_.natural.available && info_.natural.flops <= 1.05 * best->flops) best = &info_.natural;
     if (!best) {  // METIS requested on a 1x1 system, or CHOLMOD refused: fall back to natural
       info_.natural = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Natural, perm_nat);
       best = &info_.natural;

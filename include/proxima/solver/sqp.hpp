@@ -15,8 +15,8 @@
 // this convexifies a non-convex cost such as -log p); delta_c > 0 only when K is singular.
 // Steps keep a fraction tau = max(0.99, 1 - mu) of the distance to the bounds; a filter line search on
 // (theta, phi_mu), theta = ||c||_1 + ||g - s||_1, with second-order corrections globalises the method,
-// and a feasibility restoration (damped Gauss-Newton on ||c||^2 + ||g - s||^2 with a proximal term and
-// its own barrier) takes over when the line search fails; when restoration converges to a stationary
+// and a feasibility restoration (damped Newton on ||c||^2 + ||g - s||^2 with a proximal term and its
+// own barrier) takes over when the line search fails; when restoration converges to a stationary
 // point of the infeasibility the problem is reported infeasible.
 //
 // The algorithm follows the structure of Waechter & Biegler, "On the implementation of an
@@ -959,9 +959,13 @@ class SqpSolver {
   //
   //   min psi(x, s) = 1/2 |c(x)|^2 + 1/2 |g(x) - s|^2 + zeta/2 |D (x - x_R)|^2 - mu_R sum log(bound slacks)
   //
-  // by damped Gauss-Newton steps on the same KKT pattern: [M, J_c^T; J_c, -I] [dx; q] = [-grad; -c],
-  // M = zeta D^2 + Sigma_x^R + J_g^T diag(sigma / (1 + sigma)) J_g (the slack step eliminated, sigma the
-  // primal barrier curvature of s), q = c + J_c dx the linearised residual.
+  // by damped Newton steps on the same KKT pattern: [M, J_c^T; J_c, -I] [dx; q] = [-grad; -c] with
+  // M = H(0, c, g - s) + zeta D^2 + Sigma_x^R + J_g^T diag(sigma / (1 + sigma)) J_g + delta_w I
+  // (H the Lagrangian Hessian with the residuals as multipliers, the slack step eliminated, sigma the
+  // primal barrier curvature of s, delta_w raised until the inertia is (n, m_eq)); q = c + J_c dx is the
+  // linearised residual. The barrier mu_R starts at min(mu, 0.01 |c|_inf^2) and shrinks by 0.2 whenever
+  // the steps become small; with mu_R <= 1e-9 and no more progress, the point is a stationary point of
+  // the infeasibility: Infeasible if |c|_inf > tol_primal.
   // ---------------------------------------------------------------------------------------------------
   double psi_of(const Vec& x, const Vec& s, const Vec& c, const Vec& g, double zeta, double mu_r) const {
     using std::log;
@@ -975,11 +979,13 @@ class SqpSolver {
 
   SolveStatus restoration() {
     in_restoration_ = true;
+    delta_w_resto_ = 0;
     filter_add(theta_, phi_);  // the current point may not be returned to
     const double theta_r = theta_;
     x_ref_ = x_;
     for (Index i = 0; i < n_; ++i) dr_(i) = std::min(1.0, 1.0 / std::max(std::fabs(x_ref_(i)), 1e-300));
-    double mu_r = std::max(mu_, primal_);
+    // barrier of the restoration problem: small against the curvature of 1/2 |c|^2 near the iterate
+    double mu_r = std::max(opt_.mu_min, std::min(mu_, 1e-2 * primal_ * primal_));
     double psi = 0;
     int stalled = 0;
     for (int it = 0; it < opt_.max_restoration_iterations; ++it) {
@@ -998,7 +1004,19 @@ class SqpSolver {
         tmp_mi2_(j) = (sig * (g_(j) - s_(j)) - b) / (1 + sig);
       }
       dual_diag_.setConstant(-1.0);
-      kkt_->assemble(nullptr, 0.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
+      // second-order part of 1/2 |c|^2 + 1/2 |g - s|^2: the Lagrangian Hessian with sigma = 0 and the
+      // residuals as multipliers (Newton rather than Gauss-Newton: large residuals at infeasible points)
+      {
+        const Clock::time_point te = Clock::now();
+        y_user_c_ = row_scale_c_.cwiseProduct(c_);
+        tmp_mi_ = g_ - s_;
+        y_user_g_ = row_scale_g_.cwiseProduct(tmp_mi_);
+        const bool hok = nlp_.hessian(x_, 0.0, y_user_c_, y_user_g_, h_vals_);
+        ++stats_.hessian_evaluations;
+        stats_.time_evaluations += seconds_since(te);
+        if (!hok || !h_vals_.allFinite()) return SolveStatus::NonFiniteValue;
+      }
+      kkt_->assemble(h_vals_.data(), 1.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
                      dual_diag_.data());
       // gradient of psi (without the J_c^T c term, carried by the q unknowns)
       for (Index i = 0; i < n_; ++i) tmp_n_(i) = zeta * dr_(i) * dr_(i) * (x_(i) - x_ref_(i));
@@ -1007,11 +1025,23 @@ class SqpSolver {
       jt_add(jg_p_, jg_vals_, tmp_mi2_, tmp_n_);
       rhs_.head(n_) = -tmp_n_;
       rhs_.tail(me_) = -c_;
-      const Clock::time_point tf = Clock::now();
-      const bool fac = kkt_->factorize(0.0, 0.0);
-      stats_.time_factorization += seconds_since(tf);
-      ++stats_.factorizations;
-      const double res = fac ? kkt_->solve(rhs_, sol_) : kInf;
+      // convexify (inertia (n, m_eq) <=> the model's Hessian is positive definite)
+      double res = kInf;
+      for (double dw = 0;;) {
+        const Clock::time_point tf = Clock::now();
+        const bool fac = kkt_->factorize(dw, 0.0);
+        stats_.time_factorization += seconds_since(tf);
+        ++stats_.factorizations;
+        if (fac && kkt_->inertia_is_correct()) {
+          res = kkt_->solve(rhs_, sol_);
+          if (res <= opt_.kkt_singular_residual) break;
+        }
+        dw = dw == 0 ? std::max(opt_.delta_w_first, 1e-2 * delta_w_resto_) : opt_.kappa_w_plus * dw;
+        ++stats_.inertia_corrections;
+        if (dw > opt_.delta_w_max) break;
+        delta_w_resto_ = dw;
+      }
+      delta_w_cur_ = delta_w_resto_;
       stats_.time_linear_algebra += seconds_since(t);
       if (!(res <= opt_.kkt_singular_residual) || !sol_.allFinite()) return SolveStatus::NumericalFailure;
       dx_ = sol_.head(n_);
@@ -1032,6 +1062,9 @@ class SqpSolver {
       for (int i : upper_) slope += mu_r / (xu_(i) - x_(i)) * dx_(i);
       for (Index j = 0; j < mi_; ++j) slope -= mu_r / (s_(j) - sl_) * ds_(j);
       const double amax = max_primal_step(dx_, ds_, std::max(opt_.tau_min, 1 - mu_r));
+      if (opt_.print_level >= 3)
+        std::fprintf(opt_.log ? opt_.log : stdout, "  restoration: psi %.6e slope %.3e mu_r %.2e zeta %.2e amax %.3e res %.1e\n",
+                     psi, slope, mu_r, zeta, amax, res);
       step_norm_ = std::max(dx_.lpNorm<Eigen::Infinity>(), mi_ ? ds_.lpNorm<Eigen::Infinity>() : 0.0);
       // --- backtracking on psi ---
       double alpha = amax;
@@ -1072,7 +1105,6 @@ class SqpSolver {
       stats_.iterations = iter_;
       theta_ = theta_of(c_, g_, s_);
       primal_ = std::max(me_ ? c_.lpNorm<Eigen::Infinity>() : 0.0, mi_ ? (g_ - s_).lpNorm<Eigen::Infinity>() : 0.0);
-      delta_w_cur_ = 0;
       if (opt_.print_level >= 1) {
         compute_primal_user();
         print_iteration('r');
@@ -1095,7 +1127,7 @@ class SqpSolver {
       if (iter_ >= opt_.max_iterations) return SolveStatus::IterationLimit;
       if (seconds_since(t_start_) > opt_.max_wall_time) return SolveStatus::TimeLimit;
     }
-    return theta_ > opt_.tol_primal ? SolveStatus::Infeasible : SolveStatus::NumericalFailure;
+    return SolveStatus::NumericalFailure;  // restoration ran out of iterations without deciding
   }
 
   void compute_primal_user() {
@@ -1176,7 +1208,7 @@ class SqpSolver {
   double theta_ = 0, phi_ = 0, theta_max_ = 0, theta_min_ = 0;
   double ft_ = 0, theta_t_ = 0, phi_t_ = 0;
   double alpha_max_ = 0, alpha_pr_ = 0, alpha_du_ = 0, step_norm_ = 0;
-  double delta_w_last_ = 0, delta_w_cur_ = 0;
+  double delta_w_last_ = 0, delta_w_cur_ = 0, delta_w_resto_ = 0;
   int perturbed_count_ = 0;
   bool f_type_ = false, accepted_f_type_ = false, eval_failures_only_ = false, tiny_step_ = false, in_restoration_ = false;
   int ls_count_ = 0;
