@@ -334,6 +334,7 @@ void BM_SqpSolve(benchmark::State& st) {
   st.counters["objective"] = r.objective;
   st.counters["factorizations"] = r.stats.factorizations;
   st.counters["soc_steps"] = r.stats.soc_steps;
+  st.counters["refinement_steps"] = r.stats.refinement_steps;
   st.counters["factorization_ms"] = 1e3 * r.stats.time_factorization;
   st.counters["linear_algebra_ms"] = 1e3 * r.stats.time_linear_algebra;
   st.counters["evaluations_ms"] = 1e3 * r.stats.time_evaluations;

@@ -135,6 +135,7 @@ struct SqpStatistics {
   int factorizations = 0;
   int inertia_corrections = 0;  ///< factorisations beyond the first of an iteration
   int soc_steps = 0;
+  int refinement_steps = 0;  ///< iterative-refinement steps of the Newton-step solves
   double time_total = 0;           ///< seconds
   double time_evaluations = 0;     ///< seconds in the NLP callbacks
   double time_linear_algebra = 0;  ///< seconds in KKT assembly, factorisation and solves
@@ -709,6 +710,7 @@ class SqpSolver {
     rhs_.head(n_) = -tmp_n_;
     rhs_.tail(me_) = -ceq;
     const double res = kkt_->solve(rhs_, sol_);
+    stats_.refinement_steps += kkt_->last_refinement_steps();
     dx = sol_.head(n_);
     dyc = sol_.tail(me_);
     j_times(jg_p_, jg_vals_, dx, ds);
