@@ -9,6 +9,9 @@
 // u block with the interior-point weights).
 #include <benchmark/benchmark.h>
 
+#include <cholmod.h>
+
+#include <Eigen/SparseCore>
 #include <cmath>
 #include <memory>
 
@@ -285,6 +288,61 @@ void BM_KktAssemble(benchmark::State& st) {
   st.counters["pair_terms"] = double(f.kkt->info().pair_terms);
 }
 BENCHMARK(BM_KktAssemble)->Arg(500)->Unit(benchmark::kMillisecond);
+
+// The alternative that was measured and rejected: the positive-definite penalty form of the same step,
+// P = W + J_g^T Sigma J_g + J_c^T J_c / delta (inertia of K correct <=> P positive definite), factorised
+// by CHOLMOD's LL^T, simplicial (Arg 0) or supernodal with BLAS-3 (Arg 1), natural ordering.
+void BM_PenaltyCholesky(benchmark::State& st) {
+  KktFixture f(500, proxima::solver::Ordering::Natural);
+  const Index n = f.ocp.dims().n, m = f.ocp.dims().m_eq;
+  using Sp = Eigen::SparseMatrix<double>;
+  std::vector<Eigen::Triplet<double>> th, tj, tg;
+  for (Index k = 0; k < f.H.nnz(); ++k) {
+    th.emplace_back(f.H.rows[std::size_t(k)], f.H.cols[std::size_t(k)], f.h(k));
+    if (f.H.rows[std::size_t(k)] != f.H.cols[std::size_t(k)])
+      th.emplace_back(f.H.cols[std::size_t(k)], f.H.rows[std::size_t(k)], f.h(k));
+  }
+  for (Index k = 0; k < f.Jc.nnz(); ++k) tj.emplace_back(f.Jc.rows[std::size_t(k)], f.Jc.cols[std::size_t(k)], f.jc(k));
+  for (Index k = 0; k < f.Jg.nnz(); ++k) tg.emplace_back(f.Jg.rows[std::size_t(k)], f.Jg.cols[std::size_t(k)], f.jg(k));
+  Sp H(n, n), J(m, n), G(f.Jg.nrows, n);
+  H.setFromTriplets(th.begin(), th.end());
+  J.setFromTriplets(tj.begin(), tj.end());
+  G.setFromTriplets(tg.begin(), tg.end());
+  Sp P = H + Sp(G.transpose() * f.w_ineq.asDiagonal() * G) + Sp(J.transpose() * J) * 1e6;
+  Sp Pu = P.triangularView<Eigen::Upper>();
+  Pu.makeCompressed();
+  cholmod_common c;
+  cholmod_start(&c);
+  c.supernodal = st.range(0) ? CHOLMOD_SUPERNODAL : CHOLMOD_SIMPLICIAL;
+  c.nmethods = 1;
+  c.method[0].ordering = CHOLMOD_NATURAL;
+  c.postorder = 0;
+  cholmod_sparse A;
+  A.nrow = A.ncol = std::size_t(n);
+  A.nzmax = std::size_t(Pu.nonZeros());
+  A.p = Pu.outerIndexPtr();
+  A.i = Pu.innerIndexPtr();
+  A.nz = nullptr;
+  A.x = Pu.valuePtr();
+  A.z = nullptr;
+  A.stype = 1;
+  A.itype = CHOLMOD_INT;
+  A.xtype = CHOLMOD_REAL;
+  A.dtype = CHOLMOD_DOUBLE;
+  A.sorted = 1;
+  A.packed = 1;
+  cholmod_factor* L = cholmod_analyze(&A, &c);
+  cholmod_factorize(&A, L, &c);
+  for (auto _ : st) {
+    cholmod_factorize(&A, L, &c);
+    benchmark::DoNotOptimize(L->x);
+  }
+  if (c.status != CHOLMOD_OK) st.SkipWithError("penalty matrix not positive definite");
+  st.counters["Mflop"] = c.fl * 1e-6;
+  cholmod_free_factor(&L, &c);
+  cholmod_finish(&c);
+}
+BENCHMARK(BM_PenaltyCholesky)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // One SQP iteration on MsOcp (barrier update, assembly, inertia-checked factorisation, step, filter
 // line search, evaluations); the counters split it into the factorisation and the rest.
