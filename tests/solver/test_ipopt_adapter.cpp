@@ -23,10 +23,19 @@ TEST(IpoptAdapter, BothSolversAgreeOnTheHockSchittkowskiSet) {
     const double fs = std::max(1.0, std::fabs(p.f_star));
     EXPECT_NEAR(ip.objective, p.f_star, 1e-6 * fs) << p.name;
     EXPECT_NEAR(r.objective, ip.objective, 1e-7 * fs) << p.name;
-    EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5) << p.name;
+    // degenerate problems (p.x_tol > 1e-6, see test_problems.hpp) get proportionally looser tolerances
+    const double loose = p.x_tol / 1e-6;
+    EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5 * loose) << p.name;
     // multipliers in the same convention (L = f + y^T c + y_ineq^T g, bound multipliers >= 0)
-    if (p.me) EXPECT_LT((r.y_eq - ip.y_eq).lpNorm<Eigen::Infinity>(), 1e-4 * (1 + ip.y_eq.lpNorm<Eigen::Infinity>())) << p.name;
-    if (p.mi) EXPECT_LT((r.y_ineq - ip.y_ineq).lpNorm<Eigen::Infinity>(), 1e-4 * (1 + ip.y_ineq.lpNorm<Eigen::Infinity>())) << p.name;
+    if (p.me) {
+      EXPECT_LT((r.y_eq - ip.y_eq).lpNorm<Eigen::Infinity>(), 1e-4 * loose * (1 + ip.y_eq.lpNorm<Eigen::Infinity>()))
+          << p.name;
+    }
+    if (p.mi) {
+      EXPECT_LT((r.y_ineq - ip.y_ineq).lpNorm<Eigen::Infinity>(),
+                1e-4 * loose * (1 + ip.y_ineq.lpNorm<Eigen::Infinity>()))
+          << p.name;
+    }
     std::printf("%-5s sqp %3d iterations, ipopt %3d iterations, |f_sqp - f_ipopt| = %.2e\n", p.name.c_str(),
                 r.stats.iterations, ip.iterations, std::fabs(r.objective - ip.objective));
   }

@@ -35,6 +35,7 @@ struct DenseProblem {
   Vec x0, xl, xu;
   double f_star = 0;
   Vec x_star;  ///< published optimal point (empty if not used)
+  double x_tol = 1e-6;  ///< tolerance on |x - x_star|_inf (looser only where the problem or the publication says why)
   std::function<double(const Vec&)> f;
   std::function<Vec(const Vec&)> grad;
   std::function<Vec(const Vec&)> c;   ///< me
@@ -598,9 +599,439 @@ inline DenseProblem hs079() {
   return p;
 }
 
+
+// --- more of the collection ---------------------------------------------------------------------------
+
+inline Vec rosenbrock_grad(const Vec& x) {
+  return vec({-400 * x(0) * (x(1) - x(0) * x(0)) - 2 * (1 - x(0)), 200 * (x(1) - x(0) * x(0))});
+}
+inline Mat rosenbrock_hess(const Vec& x) {
+  Mat H(2, 2);
+  H << 1200 * x(0) * x(0) - 400 * x(1) + 2, -400 * x(0), -400 * x(0), 200;
+  return H;
+}
+inline double rosenbrock(const Vec& x) { return 100 * std::pow(x(1) - x(0) * x(0), 2) + std::pow(1 - x(0), 2); }
+
+/// Two inequalities with constant Hessians Hg0, Hg1 (2 variables), objective Rosenbrock.
+inline void set_rosenbrock(DenseProblem& p) {
+  p.f = rosenbrock;
+  p.grad = rosenbrock_grad;
+}
+
+inline DenseProblem hs003() {
+  DenseProblem p = make_base("HS3", 2, 0, 0);
+  p.x0 = vec({10, 1});
+  p.xl(1) = 0;
+  p.f_star = 0;  // x* = (0, 0); x1 is determined only through the 1e-5 term: not compared
+  p.f = [](const Vec& x) { return x(1) + 1e-5 * std::pow(x(1) - x(0), 2); };
+  p.grad = [](const Vec& x) { return vec({-2e-5 * (x(1) - x(0)), 1 + 2e-5 * (x(1) - x(0))}); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H(2, 2);
+    H << 2e-5, -2e-5, -2e-5, 2e-5;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs004() {
+  DenseProblem p = make_base("HS4", 2, 0, 0);
+  p.x0 = vec({1.125, 0.125});
+  p.xl = vec({1, 0});
+  p.f_star = 8.0 / 3.0;
+  p.x_star = vec({1, 0});
+  p.f = [](const Vec& x) { return std::pow(x(0) + 1, 3) / 3 + x(1); };
+  p.grad = [](const Vec& x) { return vec({std::pow(x(0) + 1, 2), 1}); };
+  p.hess = [](const Vec& x, double s, const Vec&, const Vec&) {
+    Mat H = Mat::Zero(2, 2);
+    H(0, 0) = s * 2 * (x(0) + 1);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs005() {
+  DenseProblem p = make_base("HS5", 2, 0, 0);
+  const double pi = 3.14159265358979323846;
+  p.x0 = vec({0, 0});
+  p.xl = vec({-1.5, -3});
+  p.xu = vec({4, 3});
+  p.f_star = -std::sqrt(3.0) / 2 - pi / 3;
+  p.x_star = vec({-pi / 3 + 0.5, -pi / 3 - 0.5});
+  p.f = [](const Vec& x) {
+    return std::sin(x(0) + x(1)) + std::pow(x(0) - x(1), 2) - 1.5 * x(0) + 2.5 * x(1) + 1;
+  };
+  p.grad = [](const Vec& x) {
+    const double c = std::cos(x(0) + x(1)), d = 2 * (x(0) - x(1));
+    return vec({c + d - 1.5, c - d + 2.5});
+  };
+  p.hess = [](const Vec& x, double s, const Vec&, const Vec&) {
+    const double sn = std::sin(x(0) + x(1));
+    Mat H(2, 2);
+    H << -sn + 2, -sn - 2, -sn - 2, -sn + 2;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem two_ineq_rosenbrock(const std::string& name, std::function<Vec(const Vec&)> g,
+                                        std::function<Mat(const Vec&)> jg, Mat hg0, Mat hg1) {
+  DenseProblem p = make_base(name, 2, 0, 2);
+  set_rosenbrock(p);
+  p.g = std::move(g);
+  p.jg = std::move(jg);
+  p.hess = [hg0, hg1](const Vec& x, double s, const Vec&, const Vec& y) {
+    return Mat(s * rosenbrock_hess(x) + y(0) * hg0 + y(1) * hg1);
+  };
+  return p;
+}
+
+inline Mat mat2(double a, double b, double c, double d) {
+  Mat M(2, 2);
+  M << a, b, c, d;
+  return M;
+}
+
+inline DenseProblem hs015() {
+  DenseProblem p = two_ineq_rosenbrock(
+      "HS15", [](const Vec& x) { return vec({x(0) * x(1) - 1, x(0) + x(1) * x(1)}); },
+      [](const Vec& x) { return Mat(mat2(x(1), x(0), 1, 2 * x(1))); }, mat2(0, 1, 1, 0), mat2(0, 0, 0, 2));
+  p.x0 = vec({-2, 1});
+  p.xu(0) = 0.5;
+  p.f_star = 306.5;
+  p.x_star = vec({0.5, 2});
+  return p;
+}
+
+inline DenseProblem hs016() {
+  DenseProblem p = two_ineq_rosenbrock(
+      "HS16", [](const Vec& x) { return vec({x(0) + x(1) * x(1), x(0) * x(0) + x(1)}); },
+      [](const Vec& x) { return Mat(mat2(1, 2 * x(1), 2 * x(0), 1)); }, mat2(0, 0, 0, 2), mat2(2, 0, 0, 0));
+  p.x0 = vec({-2, 1});
+  p.xl(0) = -0.5;
+  p.xu = vec({0.5, 1});
+  p.f_star = 0.25;
+  p.x_star = vec({0.5, 0.25});
+  return p;
+}
+
+inline DenseProblem hs017() {
+  DenseProblem p = two_ineq_rosenbrock(
+      "HS17", [](const Vec& x) { return vec({x(1) * x(1) - x(0), x(0) * x(0) - x(1)}); },
+      [](const Vec& x) { return Mat(mat2(-1, 2 * x(1), 2 * x(0), -1)); }, mat2(0, 0, 0, 2), mat2(2, 0, 0, 0));
+  p.x0 = vec({-2, 1});
+  p.xl(0) = -0.5;
+  p.xu = vec({0.5, 1});
+  p.f_star = 1;
+  p.x_star = vec({0, 0});
+  // degenerate: x1^2 - x2 >= 0 is active with a zero multiplier (no strict complementarity), so x2 is
+  // only determined to ~sqrt(mu) by an interior-point method
+  p.x_tol = 1e-5;
+  return p;
+}
+
+inline DenseProblem hs018() {
+  DenseProblem p = make_base("HS18", 2, 0, 2);
+  p.x0 = vec({2, 2});
+  p.xl = vec({2, 0});
+  p.xu = vec({50, 50});
+  p.f_star = 5;
+  p.x_star = vec({std::sqrt(250.0), std::sqrt(2.5)});
+  p.f = [](const Vec& x) { return 0.01 * x(0) * x(0) + x(1) * x(1); };
+  p.grad = [](const Vec& x) { return vec({0.02 * x(0), 2 * x(1)}); };
+  p.g = [](const Vec& x) { return vec({x(0) * x(1) - 25, x(0) * x(0) + x(1) * x(1) - 25}); };
+  p.jg = [](const Vec& x) { return Mat(mat2(x(1), x(0), 2 * x(0), 2 * x(1))); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    return Mat(s * mat2(0.02, 0, 0, 2) + y(0) * mat2(0, 1, 1, 0) + y(1) * mat2(2, 0, 0, 2));
+  };
+  return p;
+}
+
+inline DenseProblem hs019() {
+  DenseProblem p = make_base("HS19", 2, 0, 2);
+  p.x0 = vec({20.1, 5.84});
+  p.xl = vec({13, 0});
+  p.xu = vec({100, 100});
+  p.f_star = -6961.81381;
+  // both constraints active: x1 = 14.095 exactly, x2 = 5 - sqrt(100 - 9.095^2)
+  p.x_star = vec({14.095, 5 - std::sqrt(100 - 9.095 * 9.095)});
+  p.f = [](const Vec& x) { return std::pow(x(0) - 10, 3) + std::pow(x(1) - 20, 3); };
+  p.grad = [](const Vec& x) { return vec({3 * std::pow(x(0) - 10, 2), 3 * std::pow(x(1) - 20, 2)}); };
+  p.g = [](const Vec& x) {
+    return vec({std::pow(x(0) - 5, 2) + std::pow(x(1) - 5, 2) - 100, -std::pow(x(1) - 5, 2) - std::pow(x(0) - 6, 2) + 82.81});
+  };
+  p.jg = [](const Vec& x) { return Mat(mat2(2 * (x(0) - 5), 2 * (x(1) - 5), -2 * (x(0) - 6), -2 * (x(1) - 5))); };
+  p.hess = [](const Vec& x, double s, const Vec&, const Vec& y) {
+    return Mat(s * mat2(6 * (x(0) - 10), 0, 0, 6 * (x(1) - 20)) + y(0) * mat2(2, 0, 0, 2) + y(1) * mat2(-2, 0, 0, -2));
+  };
+  return p;
+}
+
+inline DenseProblem hs022() {
+  DenseProblem p = make_base("HS22", 2, 0, 2);
+  p.x0 = vec({2, 2});
+  p.f_star = 1;
+  p.x_star = vec({1, 1});
+  p.f = [](const Vec& x) { return std::pow(x(0) - 2, 2) + std::pow(x(1) - 1, 2); };
+  p.grad = [](const Vec& x) { return vec({2 * (x(0) - 2), 2 * (x(1) - 1)}); };
+  p.g = [](const Vec& x) { return vec({-x(0) - x(1) + 2, -x(0) * x(0) + x(1)}); };
+  p.jg = [](const Vec& x) { return Mat(mat2(-1, -1, -2 * x(0), 1)); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    return Mat(s * mat2(2, 0, 0, 2) + y(1) * mat2(-2, 0, 0, 0));
+  };
+  return p;
+}
+
+inline DenseProblem hs023() {
+  DenseProblem p = make_base("HS23", 2, 0, 5);
+  p.x0 = vec({3, 1});
+  p.xl = Vec::Constant(2, -50);
+  p.xu = Vec::Constant(2, 50);
+  p.f_star = 2;
+  p.x_star = vec({1, 1});
+  p.f = [](const Vec& x) { return x.squaredNorm(); };
+  p.grad = [](const Vec& x) { return Vec(2 * x); };
+  p.g = [](const Vec& x) {
+    return vec({x(0) + x(1) - 1, x.squaredNorm() - 1, 9 * x(0) * x(0) + x(1) * x(1) - 9, x(0) * x(0) - x(1),
+                x(1) * x(1) - x(0)});
+  };
+  p.jg = [](const Vec& x) {
+    Mat J(5, 2);
+    J << 1, 1, 2 * x(0), 2 * x(1), 18 * x(0), 2 * x(1), 2 * x(0), -1, -1, 2 * x(1);
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
+    return Mat(s * mat2(2, 0, 0, 2) + y(1) * mat2(2, 0, 0, 2) + y(2) * mat2(18, 0, 0, 2) + y(3) * mat2(2, 0, 0, 0) +
+               y(4) * mat2(0, 0, 0, 2));
+  };
+  return p;
+}
+
+inline DenseProblem hs027() {
+  DenseProblem p = make_base("HS27", 3, 1, 0);
+  p.x0 = vec({2, 2, 2});
+  p.f_star = 0.04;
+  p.x_star = vec({-1, 1, 0});
+  p.f = [](const Vec& x) { return 0.01 * std::pow(x(0) - 1, 2) + std::pow(x(1) - x(0) * x(0), 2); };
+  p.grad = [](const Vec& x) {
+    return vec({0.02 * (x(0) - 1) - 4 * x(0) * (x(1) - x(0) * x(0)), 2 * (x(1) - x(0) * x(0)), 0});
+  };
+  p.c = [](const Vec& x) { return vec({x(0) + x(2) * x(2) + 1}); };
+  p.jc = [](const Vec& x) {
+    Mat J(1, 3);
+    J << 1, 0, 2 * x(2);
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec& y, const Vec&) {
+    Mat H = Mat::Zero(3, 3);
+    H(0, 0) = 0.02 - 4 * x(1) + 12 * x(0) * x(0);
+    H(0, 1) = H(1, 0) = -4 * x(0);
+    H(1, 1) = 2;
+    H *= s;
+    H(2, 2) += 2 * y(0);
+    return H;
+  };
+  return p;
+}
+
+inline DenseProblem hs028() {
+  DenseProblem p = make_base("HS28", 3, 1, 0);
+  p.x0 = vec({-4, 1, 1});
+  p.f_star = 0;
+  p.x_star = vec({0.5, -0.5, 0.5});
+  p.f = [](const Vec& x) { return std::pow(x(0) + x(1), 2) + std::pow(x(1) + x(2), 2); };
+  p.grad = [](const Vec& x) {
+    return vec({2 * (x(0) + x(1)), 2 * (x(0) + x(1)) + 2 * (x(1) + x(2)), 2 * (x(1) + x(2))});
+  };
+  p.c = [](const Vec& x) { return vec({x(0) + 2 * x(1) + 3 * x(2) - 1}); };
+  p.jc = [](const Vec&) {
+    Mat J(1, 3);
+    J << 1, 2, 3;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H(3, 3);
+    H << 2, 2, 0, 2, 4, 2, 0, 2, 2;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs050() {
+  DenseProblem p = make_base("HS50", 5, 3, 0);
+  p.x0 = vec({35, -31, 11, 5, -5});
+  p.f_star = 0;
+  p.x_star = Vec::Ones(5);
+  p.f = [](const Vec& x) {
+    return std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 2) + std::pow(x(2) - x(3), 4) + std::pow(x(3) - x(4), 2);
+  };
+  p.grad = [](const Vec& x) {
+    const double a = 2 * (x(0) - x(1)), b = 2 * (x(1) - x(2)), c = 4 * std::pow(x(2) - x(3), 3), d = 2 * (x(3) - x(4));
+    return vec({a, -a + b, -b + c, -c + d, -d});
+  };
+  p.c = [](const Vec& x) {
+    return vec({x(0) + 2 * x(1) + 3 * x(2) - 6, x(1) + 2 * x(2) + 3 * x(3) - 6, x(2) + 2 * x(3) + 3 * x(4) - 6});
+  };
+  p.jc = [](const Vec&) {
+    Mat J(3, 5);
+    J << 1, 2, 3, 0, 0, 0, 1, 2, 3, 0, 0, 0, 1, 2, 3;
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec&, const Vec&) {
+    const double q = 12 * std::pow(x(2) - x(3), 2);
+    Mat H = Mat::Zero(5, 5);
+    H(0, 0) = 2;
+    H(0, 1) = H(1, 0) = -2;
+    H(1, 1) = 4;
+    H(1, 2) = H(2, 1) = -2;
+    H(2, 2) = 2 + q;
+    H(2, 3) = H(3, 2) = -q;
+    H(3, 3) = q + 2;
+    H(3, 4) = H(4, 3) = -2;
+    H(4, 4) = 2;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs051() {
+  DenseProblem p = make_base("HS51", 5, 3, 0);
+  p.x0 = vec({2.5, 0.5, 2, -1, 0.5});
+  p.f_star = 0;
+  p.x_star = Vec::Ones(5);
+  p.f = [](const Vec& x) {
+    return std::pow(x(0) - x(1), 2) + std::pow(x(1) + x(2) - 2, 2) + std::pow(x(3) - 1, 2) + std::pow(x(4) - 1, 2);
+  };
+  p.grad = [](const Vec& x) {
+    const double a = 2 * (x(0) - x(1)), b = 2 * (x(1) + x(2) - 2);
+    return vec({a, -a + b, b, 2 * (x(3) - 1), 2 * (x(4) - 1)});
+  };
+  p.c = [](const Vec& x) { return vec({x(0) + 3 * x(1) - 4, x(2) + x(3) - 2 * x(4), x(1) - x(4)}); };
+  p.jc = [](const Vec&) {
+    Mat J(3, 5);
+    J << 1, 3, 0, 0, 0, 0, 0, 1, 1, -2, 0, 1, 0, 0, -1;
+    return J;
+  };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    Mat H = Mat::Zero(5, 5);
+    H(0, 0) = 2;
+    H(0, 1) = H(1, 0) = -2;
+    H(1, 1) = 4;
+    H(1, 2) = H(2, 1) = 2;
+    H(2, 2) = 2;
+    H(3, 3) = 2;
+    H(4, 4) = 2;
+    return Mat(s * H);
+  };
+  return p;
+}
+
+inline DenseProblem hs060() {
+  DenseProblem p = make_base("HS60", 3, 1, 0);
+  p.x0 = vec({2, 2, 2});
+  p.xl = Vec::Constant(3, -10);
+  p.xu = Vec::Constant(3, 10);
+  p.f_star = 0.0325682003;
+  p.x_star = vec({1.10485902, 1.19667419, 1.53526226});
+  const double r2 = std::sqrt(2.0);
+  p.f = [](const Vec& x) { return std::pow(x(0) - 1, 2) + std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 4); };
+  p.grad = [](const Vec& x) {
+    const double a = 2 * (x(0) - x(1)), c = 4 * std::pow(x(1) - x(2), 3);
+    return vec({2 * (x(0) - 1) + a, -a + c, -c});
+  };
+  p.c = [r2](const Vec& x) { return vec({x(0) * (1 + x(1) * x(1)) + std::pow(x(2), 4) - 4 - 3 * r2}); };
+  p.jc = [](const Vec& x) {
+    Mat J(1, 3);
+    J << 1 + x(1) * x(1), 2 * x(0) * x(1), 4 * std::pow(x(2), 3);
+    return J;
+  };
+  p.hess = [](const Vec& x, double s, const Vec& y, const Vec&) {
+    const double q = 12 * std::pow(x(1) - x(2), 2);
+    Mat H = Mat::Zero(3, 3);
+    H(0, 0) = 4;
+    H(0, 1) = H(1, 0) = -2;
+    H(1, 1) = 2 + q;
+    H(1, 2) = H(2, 1) = -q;
+    H(2, 2) = q;
+    H *= s;
+    H(0, 1) += 2 * x(1) * y(0);
+    H(1, 0) += 2 * x(1) * y(0);
+    H(1, 1) += 2 * x(0) * y(0);
+    H(2, 2) += 12 * x(2) * x(2) * y(0);
+    return H;
+  };
+  return p;
+}
+
+/// HS78 (objective prod x) and HS80 (objective exp(prod x), with bounds) share their constraints.
+inline DenseProblem hs078_080(bool exp_objective) {
+  DenseProblem p = make_base(exp_objective ? "HS80" : "HS78", 5, 3, 0);
+  p.x0 = exp_objective ? vec({-2, 2, 2, -1, -1}) : vec({-2, 1.5, 2, -1, -1});
+  if (exp_objective) {
+    p.xl = vec({-2.3, -2.3, -3.2, -3.2, -3.2});
+    p.xu = vec({2.3, 2.3, 3.2, 3.2, 3.2});
+  }
+  p.f_star = exp_objective ? 0.0539498478 : -2.91970041;
+  p.x_star = vec({-1.717143, 1.595709, 1.827247, -0.7636413, -0.7636450});
+  p.x_tol = 5e-6;  // the problem is symmetric in (x4, x5), the published x4, x5 differ by 3.7e-6
+  auto dprod = [](const Vec& x) {  // gradient and Hessian of prod x
+    Vec g(5);
+    Mat H = Mat::Zero(5, 5);
+    for (int i = 0; i < 5; ++i) {
+      double gi = 1;
+      for (int k = 0; k < 5; ++k)
+        if (k != i) gi *= x(k);
+      g(i) = gi;
+      for (int j = 0; j < 5; ++j)
+        if (j != i) {
+          double h = 1;
+          for (int k = 0; k < 5; ++k)
+            if (k != i && k != j) h *= x(k);
+          H(i, j) = h;
+        }
+    }
+    return std::make_pair(g, H);
+  };
+  if (exp_objective) {
+    p.f = [](const Vec& x) { return std::exp(x.prod()); };
+    p.grad = [dprod](const Vec& x) { return Vec(std::exp(x.prod()) * dprod(x).first); };
+  } else {
+    p.f = [](const Vec& x) { return x.prod(); };
+    p.grad = [dprod](const Vec& x) { return dprod(x).first; };
+  }
+  p.c = [](const Vec& x) {
+    return vec({x.squaredNorm() - 10, x(1) * x(2) - 5 * x(3) * x(4), std::pow(x(0), 3) + std::pow(x(1), 3) + 1});
+  };
+  p.jc = [](const Vec& x) {
+    Mat J(3, 5);
+    J << 2 * x(0), 2 * x(1), 2 * x(2), 2 * x(3), 2 * x(4),  //
+        0, x(2), x(1), -5 * x(4), -5 * x(3),                //
+        3 * x(0) * x(0), 3 * x(1) * x(1), 0, 0, 0;
+    return J;
+  };
+  p.hess = [dprod, exp_objective](const Vec& x, double s, const Vec& y, const Vec&) {
+    const auto d = dprod(x);
+    Mat H = exp_objective ? Mat(std::exp(x.prod()) * (d.first * d.first.transpose() + d.second)) : d.second;
+    H *= s;
+    H.diagonal().array() += 2 * y(0);
+    H(1, 2) += y(1);
+    H(2, 1) += y(1);
+    H(3, 4) -= 5 * y(1);
+    H(4, 3) -= 5 * y(1);
+    H(0, 0) += 6 * x(0) * y(2);
+    H(1, 1) += 6 * x(1) * y(2);
+    return H;
+  };
+  return p;
+}
+
+/// The problems run from their standard starting points to their published optima. HS16 is not in the
+/// set: from its standard start this solver stops at the local minimiser (-0.5, sqrt(1/2)) on the bound
+/// (tested separately in test_sqp.cpp), while the published optimum is (0.5, 0.25).
 inline std::vector<DenseProblem> hock_schittkowski_set() {
-  return {hs001(), hs006(), hs007(), hs010(), hs011(), hs012(), hs014(), hs021(), hs035(),
-          hs039(), hs040(), hs043(), hs048(), hs065(), hs071(), hs076(), hs079()};
+  return {hs001(), hs003(), hs004(), hs005(), hs006(), hs007(), hs010(), hs011(), hs012(), hs014(), hs015(),
+          hs017(), hs018(), hs019(), hs021(), hs022(), hs023(), hs027(), hs028(), hs035(), hs039(),
+          hs040(), hs043(), hs048(), hs050(), hs051(), hs060(), hs065(), hs071(), hs076(), hs078_080(false),
+          hs079(), hs078_080(true)};
 }
 
 // ----------------------------------------------------------------------------------------------------

@@ -24,9 +24,27 @@ TEST_P(HockSchittkowski, ReachesPublishedOptimumFromStandardStart) {
   const SqpResult r = solver.solve();
   ASSERT_EQ(r.status, SolveStatus::Converged) << p.name;
   EXPECT_NEAR(r.objective, p.f_star, 1e-6 * std::max(1.0, std::fabs(p.f_star))) << p.name;
-  if (p.x_star.size()) { EXPECT_LT((r.w - p.x_star).lpNorm<Eigen::Infinity>(), 1e-6) << p.name << "\n" << r.w.transpose(); }
+  if (p.x_star.size()) { EXPECT_LT((r.w - p.x_star).lpNorm<Eigen::Infinity>(), p.x_tol) << p.name << "\n" << r.w.transpose(); }
   std::printf("%-5s iterations %3d (restoration %d), f = %.10f\n", p.name.c_str(), r.stats.iterations,
               r.stats.restoration_iterations, r.objective);
+}
+
+// HS16 has a second KKT point, the local minimiser (-0.5, sqrt(1/2)) with f = 2.25 + 100 (sqrt(1/2) -
+// 1/4)^2 = 23.1447 (x1 on its lower bound, x1 + x2^2 >= 0 active). From the standard start (-2, 1) this
+// solver converges there (IPOPT 3.11 reaches the published optimum); from a start in the published
+// optimum's basin it finds (0.5, 0.25), f = 0.25.
+TEST(HockSchittkowski16, StandardStartLocalMinimiserAndPublishedOptimumFromItsBasin) {
+  DenseNlp nlp(test::hs016());
+  SqpSolver solver(nlp);
+  const SqpResult r = solver.solve();
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  const double x2 = std::sqrt(0.5);
+  EXPECT_LT((r.w - test::vec({-0.5, x2})).lpNorm<Eigen::Infinity>(), 1e-6) << r.w.transpose();
+  EXPECT_NEAR(r.objective, 2.25 + 100 * std::pow(x2 - 0.25, 2), 1e-6);
+  const SqpResult r2 = solver.solve(test::vec({0.3, 0.3}));
+  ASSERT_EQ(r2.status, SolveStatus::Converged);
+  EXPECT_NEAR(r2.objective, 0.25, 1e-6);
+  EXPECT_LT((r2.w - test::vec({0.5, 0.25})).lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Set, HockSchittkowski, ::testing::Range(0, int(test::hock_schittkowski_set().size())),

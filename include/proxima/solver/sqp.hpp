@@ -296,9 +296,7 @@ class SqpSolver {
       for (int i : lower_) zl_(i) = opt_.bound_mult_init;
       for (int i : upper_) zu_(i) = opt_.bound_mult_init;
       v_.setConstant(opt_.bound_mult_init);
-      yg_ = -v_;
-      yc_.setZero();
-      if (me_ > 0) least_squares_multipliers();
+      least_squares_multipliers();
     }
     if (!eval_hessian(x_)) return finish(SolveStatus::NonFiniteValue);
     theta_ = theta_of(c_, g_, s_);
@@ -545,17 +543,22 @@ class SqpSolver {
     }
   }
 
-  /// y_c from min || grad f + J_c^T y + J_g^T y_g - z_L + z_U ||: [I J_c^T; J_c 0] [w; y] = [-r; 0].
+  /// Least-squares multipliers (y_c, y_g) for fixed bound multipliers:
+  ///   min 1/2 |grad f - z_L + z_U + J_c^T y_c + J_g^T y_g|^2 + 1/2 |y_g + v|^2,
+  /// as the augmented system [I + J_g^T J_g, J_c^T; J_c, 0] [w; -y_c] = [a - J_g^T v; 0] with
+  /// a = grad f - z_L + z_U, w the stationarity residual and y_g = -v - J_g w. Set to zero when the
+  /// system is singular or the estimate exceeds constr_mult_init_max.
   void least_squares_multipliers() {
-    tmp_n_ = grad_;
-    jt_add(jg_p_, jg_vals_, yg_, tmp_n_);
-    tmp_n_ -= zl_;
-    tmp_n_ += zu_;
-    rhs_.head(n_) = -tmp_n_;
+    if (me_ + mi_ == 0) return;
+    tmp_n_ = grad_ - zl_ + zu_;
+    tmp_mi2_ = -v_;
+    jt_add(jg_p_, jg_vals_, tmp_mi2_, tmp_n_);  // a + J_g^T b, b = -v
+    rhs_.head(n_) = tmp_n_;
     rhs_.tail(me_).setZero();
     dual_diag_.setZero();
+    tmp_mi_.setOnes();
     const Clock::time_point t = Clock::now();
-    kkt_->assemble(nullptr, 0.0, jc_vals_.data(), nullptr, nullptr, ones_.data(), dual_diag_.data());
+    kkt_->assemble(nullptr, 0.0, jc_vals_.data(), jg_vals_.data(), tmp_mi_.data(), ones_.data(), dual_diag_.data());
     const Clock::time_point tf = Clock::now();
     bool ok = kkt_->factorize(0.0, 0.0);
     stats_.time_factorization += seconds_since(tf);
@@ -563,10 +566,16 @@ class SqpSolver {
     double res = kInf;
     if (ok && kkt_->inertia_is_correct()) res = kkt_->solve(rhs_, sol_);
     stats_.time_linear_algebra += seconds_since(t);
-    if (res <= opt_.kkt_singular_residual && sol_.tail(me_).lpNorm<Eigen::Infinity>() <= opt_.constr_mult_init_max)
-      yc_ = sol_.tail(me_);
-    else
-      yc_.setZero();
+    if (res <= opt_.kkt_singular_residual && sol_.allFinite()) {
+      yc_ = -sol_.tail(me_);
+      tmp_n_ = sol_.head(n_);
+      j_times(jg_p_, jg_vals_, tmp_n_, yg_);
+      yg_ = -v_ - yg_;
+      const double ymax = std::max(me_ ? yc_.lpNorm<Eigen::Infinity>() : 0.0, mi_ ? yg_.lpNorm<Eigen::Infinity>() : 0.0);
+      if (ymax <= opt_.constr_mult_init_max) return;
+    }
+    yc_.setZero();
+    yg_.setZero();
   }
 
   // ---------------------------------------------------------------------------------------------------
@@ -1144,9 +1153,7 @@ class SqpSolver {
     for (int i : lower_) zl_(i) = std::min(mu_ / (x_(i) - xl_(i)), 1e3);
     for (int i : upper_) zu_(i) = std::min(mu_ / (xu_(i) - x_(i)), 1e3);
     for (Index j = 0; j < mi_; ++j) v_(j) = std::min(mu_ / (s_(j) - sl_), 1e3);
-    yg_ = -v_;
-    yc_.setZero();
-    if (me_ > 0) least_squares_multipliers();
+    least_squares_multipliers();
     if (!eval_hessian(x_)) return SolveStatus::NonFiniteValue;
     theta_ = theta_of(c_, g_, s_);
     phi_ = phi_of(f_, x_, s_);
