@@ -47,6 +47,39 @@ TEST(HockSchittkowski16, StandardStartLocalMinimiserAndPublishedOptimumFromItsBa
   EXPECT_LT((r2.w - test::vec({0.5, 0.25})).lpNorm<Eigen::Infinity>(), 1e-6);
 }
 
+// Robustness: every problem of the set from 10 random starting points around the standard one
+// (each coordinate moved by up to max(1, |x0_i|)). Non-convex problems may end at another local
+// solution; what is asserted is that every solve ends at a KKT point (status Converged).
+TEST(HockSchittkowskiRobustness, RandomStartingPointsAllConverge) {
+  Rng rng(5);
+  int runs = 0, at_published = 0;
+  for (const test::DenseProblem& p : test::hock_schittkowski_set()) {
+    DenseNlp nlp(p);
+    SqpSolver solver(nlp);
+    for (int t = 0; t < 10; ++t) {
+      solver::Vec x0 = p.x0;
+      for (Eigen::Index i = 0; i < x0.size(); ++i) x0(i) += rng.uniform(-1, 1) * std::max(1.0, std::fabs(x0(i)));
+      const SqpResult r = solver.solve(x0);
+      EXPECT_EQ(r.status, SolveStatus::Converged) << p.name << " from " << x0.transpose();
+      ++runs;
+      at_published += std::fabs(r.objective - p.f_star) <= 1e-6 * std::max(1.0, std::fabs(p.f_star));
+    }
+  }
+  std::printf("random starts: %d solves, %d at the published optimum\n", runs, at_published);
+  EXPECT_GT(at_published, runs * 9 / 10);
+}
+
+// A start from which the line search fails and the restoration reaches a feasible point that the filter
+// rejects (higher phi): the filter is restarted and the solve converges (it used to stop "infeasible").
+TEST(SqpRestoration, FeasiblePointRejectedByTheFilterIsNotInfeasibility) {
+  DenseNlp nlp(test::hs027());
+  SqpSolver solver(nlp);
+  const SqpResult r = solver.solve(test::vec({2.4148347743688769, 2.5975529358847678, 0.46722818917094644}));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_GT(r.stats.restoration_iterations, 0);
+  EXPECT_NEAR(r.objective, 0.04, 1e-6);
+}
+
 INSTANTIATE_TEST_SUITE_P(Set, HockSchittkowski, ::testing::Range(0, int(test::hock_schittkowski_set().size())),
                          [](const ::testing::TestParamInfo<int>& info) {
                            return test::hock_schittkowski_set()[std::size_t(info.param)].name;

@@ -1126,19 +1126,49 @@ class SqpSolver {
         if (!eval_derivatives(x_)) return SolveStatus::NonFiniteValue;
         return leave_restoration();
       }
+      compute_primal_user();
+      if (accepted && primal_user_ <= opt_.tol_primal && primal_ <= opt_.tol_primal) {
+        // feasible, but not acceptable to the filter (its phi is too high): start the filter afresh
+        filter_.clear();
+        if (!eval_derivatives(x_)) return SolveStatus::NonFiniteValue;
+        return leave_restoration();
+      }
       // barrier of the restoration problem: decrease when its subproblem is nearly solved
       if (rel_step < 1e-3 || !accepted) mu_r = std::max(1e-2 * opt_.mu_min, 0.2 * mu_r);
       // stationary point of the infeasibility?
       if ((rel_step < 1e-10 || stalled >= 3) && mu_r <= 1e-9) {
         if (!eval_derivatives(x_)) return SolveStatus::NonFiniteValue;
         compute_primal_user();
-        if (primal_user_ > opt_.tol_primal) return SolveStatus::Infeasible;
-        return leave_restoration();
+        if (primal_user_ <= opt_.tol_primal) return leave_restoration();
+        if (infeasibility_gradient() <= 1e-4 * primal_) return SolveStatus::Infeasible;
+        // not stationary: the proximal term holds the iterate back; re-centre it and go on
+        x_ref_ = x_;
+        for (Index i = 0; i < n_; ++i) dr_(i) = std::min(1.0, 1.0 / std::max(std::fabs(x_ref_(i)), 1e-300));
+        stalled = 0;
       }
       if (iter_ >= opt_.max_iterations) return SolveStatus::IterationLimit;
       if (seconds_since(t_start_) > opt_.max_wall_time) return SolveStatus::TimeLimit;
     }
     return SolveStatus::NumericalFailure;  // restoration ran out of iterations without deciding
+  }
+
+  /// max-norm of the gradient of 1/2 |c|^2 + 1/2 |g - s|^2 in (x, s), projected on the bounds that are
+  /// (numerically) active: zero at a stationary point of the infeasibility.
+  double infeasibility_gradient() {
+    tmp_n_.setZero();
+    jt_add(jc_p_, jc_vals_, c_, tmp_n_);
+    tmp_mi_ = g_ - s_;
+    jt_add(jg_p_, jg_vals_, tmp_mi_, tmp_n_);
+    for (int i : lower_)
+      if (x_(i) - xl_(i) <= 1e-6 * std::max(1.0, std::fabs(xl_(i))) && tmp_n_(i) > 0) tmp_n_(i) = 0;
+    for (int i : upper_)
+      if (xu_(i) - x_(i) <= 1e-6 * std::max(1.0, std::fabs(xu_(i))) && tmp_n_(i) < 0) tmp_n_(i) = 0;
+    double gmax = tmp_n_.lpNorm<Eigen::Infinity>();
+    for (Index j = 0; j < mi_; ++j) {
+      const double gs = -tmp_mi_(j);  // d/ds of 1/2 (g - s)^2
+      if (!(s_(j) - sl_ <= 1e-6 && gs > 0)) gmax = std::max(gmax, std::fabs(gs));
+    }
+    return gmax;
   }
 
   void compute_primal_user() {
