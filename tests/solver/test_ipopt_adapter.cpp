@@ -41,7 +41,7 @@ TEST(IpoptAdapter, BothSolversAgreeOnTheHockSchittkowskiSet) {
   }
 }
 
-TEST(IpoptAdapter, SparseMultipleShootingAndInfeasibleProblem) {
+TEST(IpoptAdapter, SparseMultipleShootingNonConvexAndInfeasibleProblems) {
   test::LqOcp ocp(30, 9, 24, 2, 0.25, -0.1);
   const solver::IpoptResult ip = solver::solve_with_ipopt(ocp, {}, Vec::Zero(ocp.dims().n));
   ASSERT_EQ(ip.status, SolveStatus::Converged);
@@ -50,6 +50,15 @@ TEST(IpoptAdapter, SparseMultipleShootingAndInfeasibleProblem) {
   ASSERT_EQ(r.status, SolveStatus::Converged);
   EXPECT_NEAR(r.objective, ip.objective, 1e-7 * std::max(1.0, std::fabs(ip.objective)));
   EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5);
+  test::PendulumOcp pend(150, 15.0, 0.35);  // non-convex
+  const Vec z = Vec::Zero(pend.dims().n);
+  const solver::IpoptResult ipp = solver::solve_with_ipopt(pend, {}, z);
+  ASSERT_EQ(ipp.status, SolveStatus::Converged);
+  solver::SqpSolver sqpp(pend);
+  const solver::SqpResult rp = sqpp.solve(z);
+  ASSERT_EQ(rp.status, SolveStatus::Converged);
+  EXPECT_NEAR(rp.objective, ipp.objective, 1e-7 * std::max(1.0, std::fabs(ipp.objective)));
+  EXPECT_LT((rp.w - ipp.w).lpNorm<Eigen::Infinity>(), 1e-5);
   test::DenseNlp inf(test::infeasible_circle());
   EXPECT_EQ(solver::solve_with_ipopt(inf).status, SolveStatus::Infeasible);
 }

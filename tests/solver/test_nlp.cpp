@@ -50,6 +50,16 @@ TEST(NlpDerivatives, SparseOcpMatchesFiniteDifferences) {
   EXPECT_LT(solver::check_derivatives(ocp, w, 0.7, ye, yi).max(), 1e-7);
 }
 
+TEST(NlpDerivatives, PendulumOcpMatchesFiniteDifferences) {
+  test::PendulumOcp ocp(12, 1.2, 0.5);
+  const solver::NlpDims d = ocp.dims();
+  Rng rng(8);
+  Vec w(d.n), ye(d.m_eq);
+  for (Eigen::Index i = 0; i < d.n; ++i) w(i) = rng.uniform(-2, 2);
+  for (Eigen::Index i = 0; i < d.m_eq; ++i) ye(i) = rng.normal();
+  EXPECT_LT(solver::check_derivatives(ocp, w, 1.3, ye, Vec(0)).max(), 1e-7);
+}
+
 // The checker itself must catch a wrong derivative.
 class WrongHessian : public test::DenseNlp {
  public:

@@ -1302,5 +1302,101 @@ class LqOcp : public solver::Nlp {
   Vec xbar_, tx_, tu_;
 };
 
+// ----------------------------------------------------------------------------------------------------
+// Pendulum swing-up, multiple shooting, non-convex (allocation-free evaluations):
+//   x = (theta, omega), u = torque, x_{k+1} = x_k + h (omega, u - sin theta)  (explicit Euler)
+//   min sum_k h u_k^2  s.t.  x_0 = (0, 0),  x_N = (pi, 0),  |u_k| <= umax
+// The defects' second derivative -h sin(theta) makes the Lagrangian Hessian indefinite.
+// ----------------------------------------------------------------------------------------------------
+class PendulumOcp : public solver::Nlp {
+ public:
+  PendulumOcp(int N, double T, double umax) : layout_(N, 2, 1), N_(N), h_(T / N), umax_(umax) {}
+  const solver::MultipleShootingLayout& layout() const { return layout_; }
+  double umax() const { return umax_; }
+
+  solver::NlpDims dims() const override { return {layout_.num_variables(), Eigen::Index(2 * (N_ + 2)), 0}; }
+  std::vector<Eigen::Index> variable_stages() const override { return layout_.variable_stages(); }
+  void hessian_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(layout_.num_variables(), layout_.num_variables());
+    for (int k = 0; k < N_; ++k) {
+      s.add(layout_.x_offset(k), layout_.x_offset(k));  // theta_k
+      s.add(layout_.u_offset(k), layout_.u_offset(k));  // u_k
+    }
+  }
+  void jacobian_eq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(dims().m_eq, layout_.num_variables());
+    s.add_diagonal(0, 0, 2);
+    for (int k = 0; k < N_; ++k) layout_.add_defect_pattern(s, 2 * (k + 1), k);
+    s.add_diagonal(2 * (N_ + 1), layout_.x_offset(N_), 2);
+  }
+  void bounds(solver::VecRef l, solver::VecRef u) const override {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+    for (int k = 0; k < N_; ++k) {
+      l(layout_.u_offset(k)) = -umax_;
+      u(layout_.u_offset(k)) = umax_;
+    }
+  }
+  bool objective(const solver::VecCRef& w, double& f) override {
+    f = 0;
+    for (int k = 0; k < N_; ++k) f += h_ * std::pow(w(layout_.u_offset(k)), 2);
+    return true;
+  }
+  bool gradient(const solver::VecCRef& w, solver::VecRef g) override {
+    g.setZero();
+    for (int k = 0; k < N_; ++k) g(layout_.u_offset(k)) = 2 * h_ * w(layout_.u_offset(k));
+    return true;
+  }
+  bool constraints_eq(const solver::VecCRef& w, solver::VecRef c) override {
+    c(0) = w(0);
+    c(1) = w(1);
+    for (int k = 0; k < N_; ++k) {
+      const Eigen::Index xk = layout_.x_offset(k), xn = layout_.x_offset(k + 1);
+      const double th = w(xk), om = w(xk + 1), u = w(layout_.u_offset(k));
+      c(2 * (k + 1)) = w(xn) - (th + h_ * om);
+      c(2 * (k + 1) + 1) = w(xn + 1) - (om + h_ * (u - std::sin(th)));
+    }
+    const double pi = 3.14159265358979323846;
+    c(2 * (N_ + 1)) = w(layout_.x_offset(N_)) - pi;
+    c(2 * (N_ + 1) + 1) = w(layout_.x_offset(N_) + 1);
+    return true;
+  }
+  bool jacobian_eq(const solver::VecCRef& w, solver::VecRef v) override {
+    Eigen::Index off = 0;
+    v(off++) = 1;
+    v(off++) = 1;
+    for (int k = 0; k < N_; ++k) {
+      const double th = w(layout_.x_offset(k));
+      // -dF/dx, column-major 2 x 2: [[-1, -h], [h cos th, -1]]
+      v(off++) = -1;
+      v(off++) = h_ * std::cos(th);
+      v(off++) = -h_;
+      v(off++) = -1;
+      // -dF/du: (0, -h)
+      v(off++) = 0;
+      v(off++) = -h_;
+      v(off++) = 1;
+      v(off++) = 1;
+    }
+    v(off++) = 1;
+    v(off++) = 1;
+    return true;
+  }
+  bool hessian(const solver::VecCRef& w, double s, const solver::VecCRef& y, const solver::VecCRef&,
+               solver::VecRef v) override {
+    for (int k = 0; k < N_; ++k) {
+      const double th = w(layout_.x_offset(k));
+      v(2 * k) = -y(2 * (k + 1) + 1) * h_ * std::sin(th);  // d2/dtheta2 of -(omega + h (u - sin theta))
+      v(2 * k + 1) = 2 * h_ * s;
+    }
+    return true;
+  }
+
+ private:
+  solver::MultipleShootingLayout layout_;
+  int N_;
+  double h_, umax_;
+};
+
 }  // namespace test
 }  // namespace proxima

@@ -233,6 +233,23 @@ TEST(SqpLqr, BoundsAndStateInequalitiesAreSatisfiedAtTheSolution) {
   EXPECT_LE(r.primal_infeasibility, 1e-8);
 }
 
+TEST(SqpPendulum, NonConvexSwingUpConvergesWithInertiaCorrection) {
+  // 150 Euler intervals of 0.1 s, torque <= 0.35 (gravity torque 1): the swing-up needs several swings
+  // (the optimal torque stays below the bound, max 0.28; IPOPT finds the same optimum, see test_ipopt_adapter)
+  test::PendulumOcp ocp(150, 15.0, 0.35);
+  SqpSolver solver(ocp);
+  EXPECT_EQ(solver.kkt().info().chosen, solver::Ordering::Natural);  // banded stage ordering
+  const SqpResult r = solver.solve(Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_GT(r.stats.inertia_corrections, 0) << "the indefinite Hessian should need convexification";
+  EXPECT_LE(r.primal_infeasibility, 1e-8);  // includes x_N = (pi, 0)
+  const auto& L = ocp.layout();
+  EXPECT_NEAR(r.w(L.x_offset(150)), 3.14159265358979323846, 1e-8);
+  double umax = 0;
+  for (int k = 0; k < 150; ++k) umax = std::max(umax, std::fabs(r.w(L.u_offset(k))));
+  EXPECT_LE(umax, 0.35 + 1e-7);
+}
+
 // --------------------------------------------------------------------------------------------------
 // Failure modes: status, not crash
 // --------------------------------------------------------------------------------------------------

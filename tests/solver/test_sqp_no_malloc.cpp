@@ -162,14 +162,13 @@ struct Counts {
   long news = 0, suitesparse = 0;
 };
 
-/// Runs the whole solve after set-up and start() under the no-malloc scope.
+/// Runs the whole solve after set-up and start() under the no-malloc scope (a second solve with the same
+/// solver, from start() on, is covered as well).
 template <class NlpT>
 solver::SqpResult solve_counting(NlpT& nlp, Counts& counts, const solver::SqpOptions& opt = {}) {
-  solver::SqpSolver solver(nlp, opt);
+  solver::SqpSolver solver(nlp, opt);  // set-up: every allocation happens here
   Vec w0(nlp.dims().n);
   nlp.initial_point(w0);
-  // a first solve warms up CHOLMOD's solve buffers (allocated on first use)
-  solver.solve(w0);
   solver.start(w0, nullptr);
   const long ss0 = g_ss_allocs.load();
   {
@@ -179,7 +178,17 @@ solver::SqpResult solve_counting(NlpT& nlp, Counts& counts, const solver::SqpOpt
     counts.news = guard.allocations();
   }
   counts.suitesparse = g_ss_allocs.load() - ss0;
-  return solver.result();
+  const solver::SqpResult first = solver.result();
+  const long ss1 = g_ss_allocs.load();
+  {
+    test::NoMallocScope guard;
+    solver.start(w0, nullptr);
+    while (solver.iterate()) {
+    }
+    counts.news += guard.allocations();
+  }
+  counts.suitesparse += g_ss_allocs.load() - ss1;
+  return first;
 }
 
 TEST(SqpNoMalloc, Hs71IterationsAllocateNothing) {
@@ -212,13 +221,22 @@ TEST(SqpNoMalloc, MultipleShootingWithBoundsAndInequalitiesAllocatesNothing) {
   EXPECT_EQ(c.suitesparse, 0);
 }
 
+TEST(SqpNoMalloc, NonConvexPendulumWithInertiaCorrectionAllocatesNothing) {
+  test::PendulumOcp ocp(150, 15.0, 0.35);
+  Counts c;
+  const solver::SqpResult r = solve_counting(ocp, c);
+  EXPECT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_GT(r.stats.inertia_corrections, 0);
+  EXPECT_EQ(c.news, 0);
+  EXPECT_EQ(c.suitesparse, 0);
+}
+
 TEST(SqpNoMalloc, OneIterationAfterSetUp) {
   // the acceptance's literal case: set-up and start, then exactly one iteration
   Hs71 nlp;
   solver::SqpSolver solver(nlp);
   Vec w0(4);
   nlp.initial_point(w0);
-  solver.solve(w0);
   ASSERT_TRUE(solver.start(w0, nullptr));
   const long ss0 = g_ss_allocs.load();
   long news = 0;

@@ -175,6 +175,13 @@ class KktSystem {
     work_x_.setZero(dim_);
     work_r_.setZero(dim_);
     work_d_.setZero(dim_);
+    // one numeric factorisation of diag(I, -I) now, so that CHOLMOD allocates the numeric factor and its
+    // workspace here and never in an iteration
+    assemble(nullptr, 0.0, nullptr, nullptr, nullptr, nullptr, nullptr);
+    for (Index u = 0; u < dim_; ++u) base_diag_(u) = u < n_ ? 1.0 : -1.0;
+    factorize(0.0, 0.0);
+    num_factorizations_ = 0;
+    factorized_ = false;
   }
 
   Index num_primal() const { return n_; }
