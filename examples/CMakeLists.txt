@@ -27,3 +27,34 @@ else()
 endif()
 
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
+
+# --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------
+proxima_add_example(learn_proxy learn_proxy.cpp)
+# Figures of docs/learning.md (paper's Figs. 2-4): runs learn_proxy for both robots into the build tree,
+# then examples/plot/learning_figures.py with Debian's python3 (matplotlib is installed for it only).
+# Optional, never part of the test suite: `cmake --build build --target learning_figures`.
+find_program(PROXIMA_SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+set(_learning_out "${CMAKE_BINARY_DIR}/learning")
+set(_have_matplotlib OFF)
+if(PROXIMA_SYSTEM_PYTHON)
+  execute_process(COMMAND ${PROXIMA_SYSTEM_PYTHON} -c "import matplotlib, numpy"
+                  RESULT_VARIABLE _mpl_rc OUTPUT_QUIET ERROR_QUIET)
+  if(_mpl_rc EQUAL 0)
+    set(_have_matplotlib ON)
+  endif()
+endif()
+if(_have_matplotlib)
+  add_custom_target(learning_figures
+    COMMAND learn_proxy --robot talos --out ${_learning_out}/talos --quiet
+    COMMAND learn_proxy --robot hrp2 --out ${_learning_out}/hrp2 --quiet
+    COMMAND ${PROXIMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot/learning_figures.py
+            --talos ${_learning_out}/talos --hrp2 ${_learning_out}/hrp2 --out ${PROJECT_SOURCE_DIR}/docs/figures
+    DEPENDS learn_proxy
+    COMMENT "Learning both robots' proxies and drawing docs/figures/{talos,hrp2}_{rf_density,kl}.png"
+    VERBATIM)
+else()
+  add_custom_target(learning_figures
+    COMMAND ${CMAKE_COMMAND} -E echo
+            "learning_figures skipped: /usr/bin/python3 with matplotlib and numpy not found (apt-get install python3-matplotlib)"
+    VERBATIM)
+endif()

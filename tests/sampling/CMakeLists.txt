@@ -1,0 +1,2 @@
+proxima_add_test(test_config_sampler test_config_sampler.cpp)
+proxima_add_test(test_sampling_no_malloc test_no_malloc.cpp)
