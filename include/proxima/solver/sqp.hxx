@@ -54,6 +54,9 @@ inline SqpSolver::SqpSolver(Nlp& nlp, const SqpOptions& options) : nlp_(nlp), op
   if (opt_.print_level >= 2) print_setup();
 }
 
+// ---------------------------------------------------------------------------------------------------
+// public interface
+// ---------------------------------------------------------------------------------------------------
 inline SqpResult SqpSolver::solve() {
   Vec w0(n_);
   nlp_.initial_point(w0);
@@ -276,6 +279,9 @@ inline void SqpSolver::allocate() {
   }
 }
 
+// ---------------------------------------------------------------------------------------------------
+// evaluations of the scaled problem (false on failure or non-finite values) and scaling
+// ---------------------------------------------------------------------------------------------------
 inline bool SqpSolver::eval_fcg(const Vec& x, double& f, Vec& c, Vec& g) {
   const Clock::time_point t = Clock::now();
   bool ok = nlp_.objective(x, f);
@@ -350,6 +356,9 @@ inline void SqpSolver::j_times(const SparsityPattern& p, const Vec& vals, const 
   for (Index k = 0; k < p.nnz(); ++k) out(p.rows[std::size_t(k)]) += vals(k) * x(p.cols[std::size_t(k)]);
 }
 
+// ---------------------------------------------------------------------------------------------------
+// initial point and least-squares multipliers
+// ---------------------------------------------------------------------------------------------------
 inline void SqpSolver::push_into_bounds(double k1, double k2) {
   for (Index i = 0; i < n_; ++i) {
     const double l = xl_(i), u = xu_(i);
@@ -395,6 +404,9 @@ inline void SqpSolver::least_squares_multipliers() {
   yg_.setZero();
 }
 
+// ---------------------------------------------------------------------------------------------------
+// merit quantities: theta, phi_mu and its slope
+// ---------------------------------------------------------------------------------------------------
 inline double SqpSolver::theta_of(const Vec& c, const Vec& g, const Vec& s) const {
   return c.lpNorm<1>() + (g - s).lpNorm<1>();
 }
@@ -428,6 +440,9 @@ inline double SqpSolver::phi_slope(const Vec& dx, const Vec& ds) const {
   return d;
 }
 
+// ---------------------------------------------------------------------------------------------------
+// optimality errors and termination
+// ---------------------------------------------------------------------------------------------------
 inline void SqpSolver::compute_errors() {
   // dual residual of the scaled problem
   grad_lag_ = grad_;  // grad f + J_c^T y_c + J_g^T y_g, reused by assemble_newton()
@@ -494,6 +509,9 @@ inline bool SqpSolver::finish(SolveStatus s) {
   return false;
 }
 
+// ---------------------------------------------------------------------------------------------------
+// Newton step: assembly, inertia-corrected factorisation, fraction to the boundary
+// ---------------------------------------------------------------------------------------------------
 inline void SqpSolver::assemble_newton() {
   primal_diag_.setZero();
   for (int i : lower_) primal_diag_(i) += zl_(i) / (x_(i) - xl_(i));
@@ -608,6 +626,9 @@ inline double SqpSolver::max_dual_step(double tau) const {
   return a;
 }
 
+// ---------------------------------------------------------------------------------------------------
+// filter line search with second-order corrections
+// ---------------------------------------------------------------------------------------------------
 inline bool SqpSolver::filter_acceptable(double theta, double phi) const {
   if (!(theta <= theta_max_)) return false;
   for (const auto& e : filter_)
@@ -760,6 +781,9 @@ inline void SqpSolver::safeguard_bound_multipliers() {
   }
 }
 
+// ---------------------------------------------------------------------------------------------------
+// feasibility restoration (see the comment in sqp.hpp)
+// ---------------------------------------------------------------------------------------------------
 inline double SqpSolver::psi_of(const Vec& x, const Vec& s, const Vec& c, const Vec& g, double zeta, double mu_r) const {
   using std::log;
   double v = 0.5 * c.squaredNorm() + 0.5 * (g - s).squaredNorm();
@@ -969,6 +993,9 @@ inline SolveStatus SqpSolver::leave_restoration() {
   return SolveStatus::Converged;
 }
 
+// ---------------------------------------------------------------------------------------------------
+// output
+// ---------------------------------------------------------------------------------------------------
 inline void SqpSolver::print_setup() const {
   std::FILE* out = opt_.log ? opt_.log : stdout;
   const KktInfo& k = kkt_->info();
