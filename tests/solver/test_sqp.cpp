@@ -324,6 +324,20 @@ TEST(SqpStatus, IterationLimit) {
   EXPECT_EQ(r.stats.iterations, 3);
 }
 
+TEST(SqpStatus, AcceptableAndTimeLimit) {
+  DenseNlp nlp(test::hs071());
+  SqpOptions tight;
+  tight.tol_primal = tight.tol_dual = tight.tol_compl = 1e-30;  // unreachable
+  SqpSolver solver(nlp, tight);
+  const SqpResult r = solver.solve();
+  EXPECT_EQ(r.status, SolveStatus::Acceptable);
+  EXPECT_NEAR(r.objective, test::hs071().f_star, 1e-5);
+  SqpOptions no_time;
+  no_time.max_wall_time = 0;
+  SqpSolver timed(nlp, no_time);
+  EXPECT_EQ(timed.solve().status, SolveStatus::TimeLimit);
+}
+
 TEST(SqpWarmStart, FromTheSolutionConvergesInFewIterations) {
   for (const test::DenseProblem& p : {test::hs071(), test::hs043(), test::hs076()}) {
     DenseNlp nlp(p);

@@ -193,6 +193,11 @@ inline bool SqpSolver::iterate() {
   if (ls == LineSearchOutcome::Failed && eval_failures_only_) {
     return finish(SolveStatus::NonFiniteValue);  // every trial point failed to evaluate
   } else if (ls == LineSearchOutcome::Failed) {
+    // no progress possible at a point that meets the acceptable tolerances: stop there (restoration
+    // could only move away from it)
+    if (primal_user_ <= opt_.acceptable_primal && dual_scaled_ <= opt_.acceptable_dual &&
+        compl_scaled_ <= opt_.acceptable_compl)
+      return finish(SolveStatus::Acceptable);
     tag = 'r';
     const SolveStatus rs = restoration();
     if (rs != SolveStatus::Converged) return finish(rs);
