@@ -12,6 +12,7 @@
 #include <cholmod.h>
 
 #include <Eigen/SparseCore>
+#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -362,11 +363,11 @@ void BM_SqpIteration(benchmark::State& st) {
       solver.start(w0, nullptr);
       st.ResumeTiming();
     }
-    const auto s0 = solver.result().stats;
+    const proxima::solver::SqpStatistics s0 = solver.statistics();
     const auto t0 = std::chrono::steady_clock::now();
     solver.iterate();
     total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto s1 = solver.result().stats;
+    const proxima::solver::SqpStatistics& s1 = solver.statistics();
     fact += s1.time_factorization - s0.time_factorization;
     evals += s1.time_evaluations - s0.time_evaluations;
     la += s1.time_linear_algebra - s0.time_linear_algebra;

@@ -166,6 +166,8 @@ class SqpSolver {
   SolveStatus status() const { return status_; }
   bool finished() const { return finished_; }
   int iteration() const { return iter_; }
+  /// Statistics of the current solve so far (no copy of the iterate, unlike result()).
+  const SqpStatistics& statistics() const { return stats_; }
 
   /// Solves from Nlp::initial_point().
   SqpResult solve();
