@@ -177,6 +177,23 @@ TEST(SqpQp, InequalityQpWithPlantedSolution) {
   }
 }
 
+TEST(SqpQp, LinearProgramWithoutHessian) {
+  // min -x1 - x2  s.t.  x1 + 2 x2 <= 4,  3 x1 + x2 <= 6,  x >= 0: the vertex (1.6, 1.2), f = -2.8
+  test::SpMat P(2, 2), A(0, 2), G(2, 2);
+  G.insert(0, 0) = -1;
+  G.insert(0, 1) = -2;
+  G.insert(1, 0) = -3;
+  G.insert(1, 1) = -1;
+  test::QpNlp lp(P, test::vec({-1, -1}), A, Vec(0), G, test::vec({-4, -6}), Vec::Zero(2), test::inf_vec(2, 1));
+  SqpSolver solver(lp);
+  const SqpResult r = solver.solve(Vec::Zero(2));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_LT((r.w - test::vec({1.6, 1.2})).lpNorm<Eigen::Infinity>(), 1e-7);
+  EXPECT_NEAR(r.objective, -2.8, 1e-7);
+  // multipliers of g = G x - h >= 0 (convention y <= 0): -y solves G^T (-y) = -q, i.e. (0.4, 0.2)
+  EXPECT_LT((r.y_ineq - test::vec({-0.4, -0.2})).lpNorm<Eigen::Infinity>(), 1e-6);
+}
+
 // --------------------------------------------------------------------------------------------------
 // Linear-quadratic optimal control against the Riccati recursion
 // --------------------------------------------------------------------------------------------------
