@@ -86,7 +86,9 @@ if(PROXIMA_NATIVE)
   include(CheckCXXCompilerFlag)
   check_cxx_compiler_flag(-march=native PROXIMA_HAS_MARCH_NATIVE)
   if(PROXIMA_HAS_MARCH_NATIVE)
-    target_compile_options(proxima_native INTERFACE -march=native)
+    # g++ 12 reports _mm512_undefined_pd() in Eigen's AVX-512 code as uninitialised (a false positive);
+    # the tests, built for the baseline ISA, keep the warning.
+    target_compile_options(proxima_native INTERFACE -march=native $<$<CXX_COMPILER_ID:GNU>:-Wno-uninitialized>)
   endif()
 endif()
 
