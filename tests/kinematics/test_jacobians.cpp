@@ -101,6 +101,32 @@ TYPED_TEST(Jacobians, ComInEndEffectorJacobiansMatchFiniteDifferences) {
   }
 }
 
+TYPED_TEST(Jacobians, ComInAnyFrameAndItsJacobianMatchFiniteDifferences) {
+  const auto& model = TypeParam::model();
+  using St = typename TypeParam::Structure;
+  TreeData<double, St> data(model);
+  Rng rng(6);
+  const auto q = random_pose(model, rng);
+  center_of_mass(model, data, q);
+  com_jacobian(model, data);
+  for (int f = 0; f < int(model.frames.size()); f += 3) {
+    Eigen::Matrix<double, 3, St::nj> J;
+    com_in_frame_jacobian(model, data, f, J);
+    auto cf = [&](const VecXd& qa) -> VecXd {
+      TreeData<double, St> d(model);
+      auto qq = q;
+      qq.template tail<St::nj>() = qa;
+      center_of_mass(model, d, qq);
+      return com_in_frame(model, d, f);
+    };
+    // Definition: R_f^T (c - p_f).
+    const SE3<double> M = frame_placement(model, data, f);
+    EXPECT_LE((M.R * com_in_frame(model, data, f) + M.p - data.com).norm(), 1e-12);
+    EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(cf, VecXd(q.template tail<St::nj>()))), 1e-6)
+        << "frame " << model.frames[f].name;
+  }
+}
+
 TYPED_TEST(Jacobians, ComJacobianMatchesAutomaticDifferentiation) {
   using AD = Eigen::AutoDiffScalar<Eigen::VectorXd>;
   using St = typename TypeParam::Structure;

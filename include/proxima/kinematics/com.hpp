@@ -115,23 +115,35 @@ void frame_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, 
   }
 }
 
+/// The CoM expressed in frame f: R_f^T (c - p_f). Requires forward_kinematics and center_of_mass.
+template <class S, class St>
+Vec3<S> com_in_frame(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f) {
+  return frame_placement(model, data, f).act_inv(data.com);
+}
+
+/// J = d(R_f^T (c - p_f))/dq_a (3 x nj), the Jacobian of the CoM in frame f with respect to the
+/// actuated joints. Requires forward_kinematics, center_of_mass and com_jacobian; uses
+/// data.frame_jacobian_tmp.
+template <class S, class St>
+void com_in_frame_jacobian(const TreeModel<S, St>& model, TreeData<S, St>& data, int f,
+                           Eigen::Matrix<S, 3, St::nj>& J) {
+  const SE3<S> M = frame_placement(model, data, f);
+  auto& Jf = data.frame_jacobian_tmp;
+  frame_jacobian(model, data, f, Jf);
+  const Mat3<S> Rt = M.R.transpose();
+  const Mat3<S> K = skew(data.com - M.p);
+  J.noalias() = Rt * data.com_jacobian.template rightCols<St::nj>();
+  J.noalias() -= Rt * Jf.template block<3, St::nj>(0, 6);
+  J.noalias() += (Rt * K) * Jf.template block<3, St::nj>(3, 6);
+}
+
 /// data.com_in_end_effector_jacobian[i] = dc_i/dq_a (3 x nj) for RF, LF, RH, LH.
-/// Requires forward_kinematics, center_of_mass and com_in_end_effectors. Also updates com_jacobian.
+/// Requires forward_kinematics and center_of_mass. Also updates com_jacobian.
 template <class S, class St>
 void com_in_end_effector_jacobians(const TreeModel<S, St>& model, TreeData<S, St>& data) {
   com_jacobian(model, data);
-  for (int i = 0; i < 4; ++i) {
-    const int f = model.end_effector_frames[i];
-    const SE3<S>& M = data.end_effector_placement[i];
-    auto& Jf = data.frame_jacobian_tmp;
-    frame_jacobian(model, data, f, Jf);
-    const Mat3<S> Rt = M.R.transpose();
-    const Mat3<S> K = skew(data.com - M.p);
-    auto& Ji = data.com_in_end_effector_jacobian[i];
-    Ji.noalias() = Rt * data.com_jacobian.template rightCols<St::nj>();
-    Ji.noalias() -= Rt * Jf.template block<3, St::nj>(0, 6);
-    Ji.noalias() += (Rt * K) * Jf.template block<3, St::nj>(3, 6);
-  }
+  for (int i = 0; i < 4; ++i)
+    com_in_frame_jacobian(model, data, model.end_effector_frames[i], data.com_in_end_effector_jacobian[i]);
 }
 
 }  // namespace proxima
