@@ -30,6 +30,7 @@ proxima_add_example(kinematics_demo kinematics_demo.cpp)
 
 # --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------
 proxima_add_example(learn_proxy learn_proxy.cpp)
+proxima_add_example(fit_gmm learn_proxy/fit_gmm.cpp)  # one timed EM fit (benchmarks/compare_sklearn.py)
 # Figures of docs/learning.md (paper's Figs. 2-4): runs learn_proxy for both robots into the build tree,
 # then examples/plot/learning_figures.py with Debian's python3 (matplotlib is installed for it only).
 # Optional, never part of the test suite: `cmake --build build --target learning_figures`.
@@ -44,13 +45,24 @@ if(PROXIMA_SYSTEM_PYTHON)
   endif()
 endif()
 if(_have_matplotlib)
+  # The default runs (what data/ ships), then narrower KDE bandwidths for the sensitivity figure.
+  set(_fig_commands)
+  set(_sensitivity)
+  foreach(_robot talos hrp2)
+    list(APPEND _fig_commands COMMAND learn_proxy --robot ${_robot} --out ${_learning_out}/${_robot} --quiet)
+    foreach(_h 0.03 0.015)
+      list(APPEND _fig_commands COMMAND learn_proxy --robot ${_robot} --bandwidth ${_h}
+                                        --out ${_learning_out}/${_robot}_h${_h} --quiet)
+      list(APPEND _sensitivity "${_robot}:given=${_learning_out}/${_robot}_h${_h}")
+    endforeach()
+  endforeach()
   add_custom_target(learning_figures
-    COMMAND learn_proxy --robot talos --out ${_learning_out}/talos --quiet
-    COMMAND learn_proxy --robot hrp2 --out ${_learning_out}/hrp2 --quiet
+    ${_fig_commands}
     COMMAND ${PROXIMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot/learning_figures.py
             --talos ${_learning_out}/talos --hrp2 ${_learning_out}/hrp2 --out ${PROJECT_SOURCE_DIR}/docs/figures
+            --sensitivity ${_sensitivity}
     DEPENDS learn_proxy
-    COMMENT "Learning both robots' proxies and drawing docs/figures/{talos,hrp2}_{rf_density,kl}.png"
+    COMMENT "Learning the proxies (6 runs, a few minutes) and drawing docs/figures/*.png"
     VERBATIM)
 else()
   add_custom_target(learning_figures

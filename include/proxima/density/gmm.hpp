@@ -304,12 +304,16 @@ struct GmmData {
 
 namespace detail {
 
+[[noreturn]] inline void throw_gmm_data_mismatch(const char* where, Index data_k, Index model_k) {
+  PROXIMA_THROW(DimensionError,
+                where << ": GmmData built for " << data_k << " components, the model has " << model_k);
+}
+
+/// The check of every evaluation: inline, with the message built out of line (keeps the hot path small).
 template <class S, int D>
-void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data, const char* where) {
-  PROXIMA_CHECK(data.num_components == model.num_components() && data.chunks.size() == model.chunks().size(),
-                DimensionError,
-                where << ": GmmData built for " << data.num_components << " components, the model has "
-                      << model.num_components());
+PROXIMA_GMM_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data, const char* where) {
+  if (data.num_components != model.num_components() || data.chunks.size() != model.chunks().size())
+    throw_gmm_data_mismatch(where, data.num_components, model.num_components());
 }
 
 /// Smallest sum of exponentials the unshifted evaluation accepts: sqrt of the smallest normal number,
@@ -353,19 +357,23 @@ double scalar_value(const T& x) {
   }
 }
 
-/// a_k and l_k for the components of one chunk.
+/// a_k and l_k for the components of one chunk, computed in local arrays (registers for D = 3) and
+/// written once.
 template <class S, int D, class Dx>
 PROXIMA_GMM_INLINE void gmm_chunk_terms(const GmmChunk<S, D>& ch, const Eigen::MatrixBase<Dx>& x,
-                                        Eigen::Array<S, D, kGmmChunk, Eigen::RowMajor>& a,
-                                        Eigen::Array<S, 1, kGmmChunk>& l) {
-  Eigen::Array<S, D, kGmmChunk, Eigen::RowMajor> diff;
-  for (int i = 0; i < D; ++i) diff.row(i) = S(x(i)) - ch.mean.row(i);
+                                        Eigen::Array<S, D, kGmmChunk, Eigen::RowMajor>& a_out,
+                                        Eigen::Array<S, 1, kGmmChunk>& l_out) {
+  using Lanes = Eigen::Array<S, 1, kGmmChunk>;
+  Lanes diff[D], a[D];
+  for (int i = 0; i < D; ++i) diff[i] = S(x(i)) - ch.mean.row(i);
   for (int i = 0; i < D; ++i) {
-    a.row(i) = -ch.precision.row(sym_index(D, i, 0)) * diff.row(0);
-    for (int j = 1; j < D; ++j) a.row(i) -= ch.precision.row(sym_index(D, i, j)) * diff.row(j);
+    a[i] = -ch.precision.row(sym_index(D, i, 0)) * diff[0];
+    for (int j = 1; j < D; ++j) a[i] -= ch.precision.row(sym_index(D, i, j)) * diff[j];
   }
-  l = ch.log_coefficient;
-  for (int i = 0; i < D; ++i) l += S(0.5) * diff.row(i) * a.row(i);
+  Lanes l = ch.log_coefficient;
+  for (int i = 0; i < D; ++i) l += S(0.5) * diff[i] * a[i];
+  for (int i = 0; i < D; ++i) a_out.row(i) = a[i];
+  l_out = l;
 }
 
 /// Evaluates log p and, for Order >= 1, the gradient; for Order >= 2, the Hessian. Fills data.
@@ -431,17 +439,30 @@ S gmm_evaluate(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen::Ma
   data.log_p = log_sum;
   if constexpr (Order >= 1) data.dlogp_dx = ga * inv;
   if constexpr (Order >= 2) {
+    // H = (1/sum) sum_k e_k [(a_k - g)(a_k - g)^T - P_k]: the packed upper triangle accumulated lane by
+    // lane over the chunks, one horizontal reduction per entry at the end.
+    constexpr int T = D * (D + 1) / 2;
     const auto& g = data.dlogp_dx;
+    Eigen::Array<S, 1, kGmmChunk> acc[T], c[D], ec[D];
+    for (int t = 0; t < T; ++t) acc[t].setZero();
+    for (std::size_t b = 0; b < nc; ++b) {
+      const auto& cd = data.chunks[b];
+      const auto& P = chunks[b].precision;
+      for (int i = 0; i < D; ++i) {
+        c[i] = cd.a.row(i) - g(i);
+        ec[i] = cd.e * c[i];
+      }
+      for (int i = 0; i < D; ++i)
+        for (int j = i; j < D; ++j) {
+          const int t = sym_index(D, i, j);
+          acc[t] += ec[i] * c[j] - cd.e * P.row(t);
+        }
+    }
     for (int i = 0; i < D; ++i)
       for (int j = i; j < D; ++j) {
-        S hij(0);
-        for (std::size_t b = 0; b < nc; ++b) {
-          const auto& cd = data.chunks[b];
-          hij += (cd.e * ((cd.a.row(i) - g(i)) * (cd.a.row(j) - g(j)) - chunks[b].precision.row(sym_index(D, i, j))))
-                     .sum();
-        }
-        data.d2logp_dx2(i, j) = hij * inv;
-        data.d2logp_dx2(j, i) = hij * inv;
+        const S hij = acc[sym_index(D, i, j)].sum() * inv;
+        data.d2logp_dx2(i, j) = hij;
+        data.d2logp_dx2(j, i) = hij;
       }
   }
   return log_sum;
