@@ -1,2 +1,3 @@
 proxima_add_test(test_stairs test_stairs.cpp)
 proxima_add_test(test_scenario_io test_scenario_io.cpp)
+proxima_add_test(test_examples_match_robots test_examples_match_robots.cpp)
