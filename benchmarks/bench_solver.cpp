@@ -14,6 +14,7 @@
 #include <Eigen/SparseCore>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 
 #include "proxima/core/random.hpp"
@@ -61,6 +62,7 @@ class MsOcp : public proxima::solver::Nlp {
     return {L_.num_variables(), Index(nx) * (N_ + 2), Index(npts * nfacets) * N_};
   }
   std::vector<Index> variable_stages() const override { return L_.variable_stages(); }
+  std::vector<proxima::solver::VariableBlock> control_blocks() const override { return L_.control_blocks(); }
   void hessian_pattern(proxima::solver::SparsityPattern& s) const override {
     s = proxima::solver::SparsityPattern(L_.num_variables(), L_.num_variables());
     for (int k = 0; k <= N_; ++k) L_.add_stage_hessian_pattern(s, k);
@@ -189,13 +191,14 @@ struct KktFixture {
   std::unique_ptr<proxima::solver::KktSystem> kkt;
   Vec h, jc, jg, w_ineq, pd, dd, rhs, sol;
 
-  KktFixture(int N, proxima::solver::Ordering o) : ocp(N) {
+  KktFixture(int N, proxima::solver::Ordering o, bool eliminate = false) : ocp(N) {
     ocp.hessian_pattern(H);
     ocp.jacobian_eq_pattern(Jc);
     ocp.jacobian_ineq_pattern(Jg);
     proxima::solver::KktOptions opt;
     opt.ordering = o;
-    kkt.reset(new proxima::solver::KktSystem(H, Jc, Jg, ocp.variable_stages(), opt));
+    opt.eliminate_controls = eliminate;
+    kkt.reset(new proxima::solver::KktSystem(H, Jc, Jg, ocp.variable_stages(), ocp.control_blocks(), opt));
     const auto d = ocp.dims();
     Vec w(d.n);
     ocp.initial_point(w);
@@ -225,6 +228,11 @@ void add_info(benchmark::State& st, const proxima::solver::KktSystem& kkt) {
   st.counters["nnz_K"] = double(kkt.info().nnz);
   st.counters["nnz_L"] = kkt.info().lnz;
   st.counters["Mflop"] = kkt.info().flops * 1e-6;
+  if (kkt.eliminates()) {
+    st.counters["dim_S"] = double(kkt.info().reduced_dim);
+    st.counters["nnz_S"] = double(kkt.info().reduced_nnz);
+    st.counters["dense_Mflop"] = kkt.info().dense_flops * 1e-6;
+  }
 }
 
 // Numeric LDL^T only. Arg: N, ordering (0 natural/stage, 1 AMD, 2 METIS).
@@ -254,6 +262,45 @@ void BM_KktFactorizeSolve(benchmark::State& st) {
   add_info(st, *f.kkt);
 }
 BENCHMARK(BM_KktFactorizeSolve)->Args({500, 0})->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond);
+
+// The same with the control blocks eliminated (KktOptions::eliminate_controls). Arg: N, ordering of S.
+void BM_KktCondensedFactorizeSolve(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)), true);
+  double res = 0;
+  for (auto _ : st) {
+    f.kkt->factorize(0.0, 0.0);
+    res = f.kkt->solve(f.rhs, f.sol);
+    benchmark::DoNotOptimize(f.sol.data());
+  }
+  if (!f.kkt->inertia_is_correct()) st.SkipWithError("wrong inertia");
+  st.counters["rel_residual"] = res;
+  st.counters["unrefined_residual"] = f.kkt->last_unrefined_residual();
+  st.counters["refinement_steps"] = f.kkt->last_refinement_steps();
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_KktCondensedFactorizeSolve)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
+
+void BM_KktCondensedFactorize(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)), true);
+  for (auto _ : st) {
+    const bool ok = f.kkt->factorize(0.0, 0.0);
+    benchmark::DoNotOptimize(ok);
+  }
+  if (!f.kkt->inertia_is_correct()) st.SkipWithError("wrong inertia");
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_KktCondensedFactorize)->Args({500, 0})->Unit(benchmark::kMillisecond);
+
+void BM_KktCondensedSolve(benchmark::State& st) {
+  KktFixture f(int(st.range(0)), ordering_of(st.range(1)), true);
+  f.kkt->factorize(0.0, 0.0);
+  for (auto _ : st) {
+    const double r = f.kkt->solve(f.rhs, f.sol);
+    benchmark::DoNotOptimize(r);
+  }
+  add_info(st, *f.kkt);
+}
+BENCHMARK(BM_KktCondensedSolve)->Args({500, 0})->Unit(benchmark::kMillisecond);
 
 // Solve with refinement only (the factorisation done once).
 void BM_KktSolve(benchmark::State& st) {
@@ -345,18 +392,28 @@ void BM_PenaltyCholesky(benchmark::State& st) {
 }
 BENCHMARK(BM_PenaltyCholesky)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
+double thread_cpu_seconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 // One SQP iteration on MsOcp (barrier update, assembly, inertia-checked factorisation, step, filter
-// line search, evaluations); the counters split it into the factorisation and the rest.
+// line search, evaluations); the counters split it into the factorisation and the rest, in thread CPU
+// time. Args: N, ordering, eliminate_controls (0/1). With elimination, "factorisation" is all of
+// KktSystem::factorize: the dense block Cholesky factors, the Schur complement and CHOLMOD's LDL^T.
 void BM_SqpIteration(benchmark::State& st) {
   MsOcp ocp(int(st.range(0)));
   proxima::solver::SqpOptions opt;
   opt.kkt.ordering = ordering_of(st.range(1));
+  opt.kkt.eliminate_controls = st.range(2) != 0;
+  opt.cpu_time_statistics = true;
   proxima::solver::SqpSolver solver(ocp, opt);
   Vec w0(ocp.dims().n);
   ocp.initial_point(w0);
   solver.start(w0, nullptr);
   double fact = 0, evals = 0, la = 0, total = 0;
-  int iters = 0;
+  int iters = 0, facts = 0;
   for (auto _ : st) {
     if (solver.finished()) {
       st.PauseTiming();
@@ -364,21 +421,24 @@ void BM_SqpIteration(benchmark::State& st) {
       st.ResumeTiming();
     }
     const proxima::solver::SqpStatistics s0 = solver.statistics();
-    const auto t0 = std::chrono::steady_clock::now();
+    const double t0 = thread_cpu_seconds();
     solver.iterate();
-    total += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    total += thread_cpu_seconds() - t0;
     const proxima::solver::SqpStatistics& s1 = solver.statistics();
     fact += s1.time_factorization - s0.time_factorization;
     evals += s1.time_evaluations - s0.time_evaluations;
     la += s1.time_linear_algebra - s0.time_linear_algebra;
+    facts += s1.factorizations - s0.factorizations;
     ++iters;
   }
   st.counters["factorization_ms"] = 1e3 * fact / iters;
   st.counters["rest_ms"] = 1e3 * (total - fact) / iters;
+  st.counters["rest_over_fact"] = (total - fact) / fact;
   st.counters["evaluations_ms"] = 1e3 * evals / iters;
   st.counters["linalg_other_ms"] = 1e3 * (la - fact) / iters;
+  st.counters["factorizations"] = double(facts) / iters;
 }
-BENCHMARK(BM_SqpIteration)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SqpIteration)->Args({500, 0, 0})->Args({500, 1, 0})->Args({500, 0, 1})->Unit(benchmark::kMillisecond);
 
 // A full solve of MsOcp from its starting point.
 void BM_SqpSolve(benchmark::State& st) {

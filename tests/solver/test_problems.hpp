@@ -1198,6 +1198,7 @@ class LqOcp : public solver::Nlp {
     return {layout_.num_variables(), Eigen::Index(nx_) * (N_ + 1), has_ineq_ ? Eigen::Index(N_) : 0};
   }
   std::vector<Eigen::Index> variable_stages() const override { return layout_.variable_stages(); }
+  std::vector<solver::VariableBlock> control_blocks() const override { return layout_.control_blocks(); }
   void hessian_pattern(solver::SparsityPattern& s) const override {
     s = solver::SparsityPattern(layout_.num_variables(), layout_.num_variables());
     for (int k = 0; k <= N_; ++k) layout_.add_stage_hessian_pattern(s, k);
@@ -1316,6 +1317,7 @@ class PendulumOcp : public solver::Nlp {
 
   solver::NlpDims dims() const override { return {layout_.num_variables(), Eigen::Index(2 * (N_ + 2)), 0}; }
   std::vector<Eigen::Index> variable_stages() const override { return layout_.variable_stages(); }
+  std::vector<solver::VariableBlock> control_blocks() const override { return layout_.control_blocks(); }
   void hessian_pattern(solver::SparsityPattern& s) const override {
     s = solver::SparsityPattern(layout_.num_variables(), layout_.num_variables());
     for (int k = 0; k < N_; ++k) {

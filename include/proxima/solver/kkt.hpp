@@ -1,6 +1,6 @@
-// proxima/solver/kkt.hpp: the sparse symmetric KKT matrix of an interior-point SQP step, assembled in
-// CSC through value maps computed once, and solved by CHOLMOD's simplicial LDL^T with iterative
-// refinement.
+// proxima/solver/kkt.hpp: the sparse symmetric KKT matrix of an interior-point SQP step, assembled
+// through value maps computed once, factorised by CHOLMOD's simplicial LDL^T (after an optional dense
+// elimination of control blocks) and solved with iterative refinement.
 //
 //   K = [ s_H H + J_g^T diag(w) J_g + diag(d_x) + delta_w I      J_c^T               ]   (n rows)
 //       [ J_c                                                     diag(d_y) - delta_c I ]   (m_eq rows)
@@ -15,10 +15,40 @@
 // its constraints) are floored at +-pivot_floor by CHOLMOD, and an optional primal shift eps_p can be
 // added to the factorised matrix; iterative refinement against K itself removes both.
 //
+// Control elimination (KktOptions::eliminate_controls, on by default; applies when blocks are given,
+// Nlp::control_blocks()). Order the unknowns as (u, r), u the union of the eliminated blocks u_1..u_B,
+// r the rest (kept variables and all equality rows):
+//
+//   K = [ K_uu  K_ur ]      K_uu = blockdiag(K_1, ..., K_B),  K_b = (s_H H + J_g^T W J_g + Sigma_x)_{u_b u_b}
+//       [ K_ru  K_rr ]                                               + delta_w I      (dense, p_b x p_b)
+//
+// Each K_b couples only with a small set N_b of kept unknowns (its neighbours: the state x_k through
+// H_xu, the defect rows of interval k through -B_k, any other row touching u_b), so K_ur restricted to
+// block b is a dense p_b x q_b block C_b. With the dense Cholesky factor K_b = L_b L_b^T and
+// V_b = L_b^{-1} C_b (one left-looking Cholesky of the tall block [K_b; C_b^T] gives [L_b; V_b^T]),
+// the Schur complement is
+//
+//   S = K_rr - sum_b P_b^T (V_b^T V_b) P_b          (P_b selects N_b; the update is dense on N_b x N_b)
+//
+// whose pattern (the kept part of K's pattern and the cliques N_b x N_b) is computed once; S is
+// factorised by CHOLMOD (symbolic analysis once, one numeric LDL^T per factorisation). By Haynsworth's
+// inertia additivity, inertia(K) = inertia(K_uu) + inertia(S); every K_b is required to be positive
+// definite (its Cholesky factorisation succeeding), so inertia(K) = (sum p_b + n_+(S), n_-(S), n_0(S))
+// and K has the SQP's required inertia (n, m_eq) iff S has (n - sum p_b, m_eq). A K_b that is not
+// positive definite is reported (eliminated_block_indefinite()): the SQP then raises delta_w, as for a
+// wrong inertia (this is sufficient, not necessary, for the inertia of K: K can have the right inertia
+// with an indefinite K_b, in which case the full path would accept a smaller delta_w). Solve:
+// forward t_b = L_b^{-1} b_{u_b}; S x_r = b_r - sum_b P_b^T V_b^T t_b; back x_{u_b} = L_b^{-T}(t_b - V_b P_b x_r).
+// Iterative refinement uses the residual of K itself (all blocks), so the solution and multipliers
+// are those of the full system. Blocks that couple with another eliminated block (through H or a
+// condensed inequality row) are not eliminated (the first of two coupled blocks is); equality rows may
+// touch any number of blocks.
+//
 // Orderings: the natural ordering is stage-wise when the NLP gives variable stages (the variables of
 // stage k, then the equality rows whose leftmost variable is in stage k), banded for multiple shooting;
-// AMD and METIS are computed by CHOLMOD. The chosen permutation is applied to the pattern once, so the
-// numeric factorisation and the solves run in CHOLMOD's natural order and allocate nothing.
+// AMD and METIS are computed by CHOLMOD. The chosen permutation is applied to the pattern of the
+// factorised matrix (S, or K when nothing is eliminated) once, so the numeric factorisation and the
+// solves run in CHOLMOD's natural order and allocate nothing.
 #pragma once
 
 #include <algorithm>
@@ -27,8 +57,10 @@
 #include <limits>
 #include <memory>
 #include <numeric>
+#include <utility>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include "proxima/core/exception.hpp"
@@ -50,346 +82,178 @@ struct KktOptions {
   double pivot_floor = 1e-10;
   int max_refinement_steps = 10;
   double refinement_tol = 1e-11;  ///< stop refining when ||b - K x||_inf <= tol * ||b||_inf
+  /// Eliminate the control blocks passed to the constructor (Nlp::control_blocks()) by dense Cholesky
+  /// factors before CHOLMOD factorises the Schur complement; false: CHOLMOD factorises all of K.
+  bool eliminate_controls = true;
 };
 
 /// What the set-up measured: the analysed orderings and the chosen one.
 struct KktInfo {
-  Index dim = 0;        ///< n + m_eq
-  Index nnz = 0;        ///< stored entries of the upper triangle of K
-  Index pair_terms = 0; ///< products J_g(i,a) J_g(i,b) accumulated per assembly
+  Index dim = 0;         ///< n + m_eq
+  Index nnz = 0;         ///< stored entries of the upper triangle of K
+  Index pair_terms = 0;  ///< products J_g(i,a) J_g(i,b) accumulated per assembly
+  /// Orderings of the matrix CHOLMOD factorises: K, or the Schur complement S when blocks are eliminated.
   OrderingInfo natural, amd, metis;
   Ordering chosen = Ordering::Natural;
-  double lnz = 0;    ///< nonzeros of L with the chosen ordering
-  double flops = 0;  ///< predicted flops with the chosen ordering
+  double lnz = 0;    ///< nonzeros of CHOLMOD's L with the chosen ordering
+  double flops = 0;  ///< CHOLMOD's predicted flops with the chosen ordering
+  // --- control elimination ---
+  Index eliminated_blocks = 0;     ///< blocks eliminated by dense Cholesky factors
+  Index coupled_blocks = 0;        ///< blocks given but kept (coupled with an eliminated block)
+  Index eliminated_variables = 0;  ///< sum of their sizes
+  Index reduced_dim = 0;           ///< order of the matrix CHOLMOD factorises (dim when none is eliminated)
+  Index reduced_nnz = 0;           ///< its stored upper-triangle entries
+  Index max_neighbours = 0;        ///< largest q_b = |N_b|
+  double dense_flops = 0;          ///< sum_b p_b^3/3 + p_b^2 q_b + p_b q_b^2 per factorisation
 };
 
 class KktSystem {
  public:
   /// hess: lower triangle, n x n; jac_eq: m_eq x n; jac_ineq: m_ineq x n; stages: empty or one per
   /// variable. Builds the natural ordering, analyses the requested ordering(s), builds the permuted
-  /// upper CSC pattern and all value maps, and runs the symbolic analysis.
+  /// upper CSC pattern and all value maps, and runs the symbolic analysis. Nothing is eliminated.
   KktSystem(const SparsityPattern& hess, const SparsityPattern& jac_eq, const SparsityPattern& jac_ineq,
             const std::vector<Index>& stages, const KktOptions& options = KktOptions())
-      : opt_(options), n_(hess.ncols), m_(jac_eq.nrows), mi_(jac_ineq.nrows) {
-    hess.check("KktSystem: Hessian pattern", n_, n_, true);
-    jac_eq.check("KktSystem: equality Jacobian pattern", m_, n_, false);
-    jac_ineq.check("KktSystem: inequality Jacobian pattern", mi_, n_, false);
-    PROXIMA_CHECK(stages.empty() || Index(stages.size()) == n_, DimensionError,
-                  "KktSystem: stages has " << stages.size() << " entries, expected 0 or n = " << n_);
-    PROXIMA_CHECK(n_ + m_ < Index(std::numeric_limits<int>::max()), DimensionError,
-                  "KktSystem: dimension " << n_ + m_ << " exceeds CHOLMOD's int indices");
-    PROXIMA_CHECK(opt_.static_reg_primal >= 0 && opt_.static_reg_dual >= 0 && opt_.pivot_floor >= 0, ValueError,
-                  "KktOptions: static_reg_primal = " << opt_.static_reg_primal << ", static_reg_dual = "
-                                                     << opt_.static_reg_dual << ", pivot_floor = "
-                                                     << opt_.pivot_floor << "; expected >= 0");
-    PROXIMA_CHECK(opt_.max_refinement_steps >= 0, ValueError,
-                  "KktOptions::max_refinement_steps = " << opt_.max_refinement_steps << ", expected >= 0");
-    dim_ = n_ + m_;
-    // --- natural (stage-wise) ordering of the unknowns: u < n primal, u >= n equality row u - n ------
-    std::vector<Index> key(static_cast<std::size_t>(dim_));
-    {
-      std::vector<Index> row_stage(std::size_t(m_), std::numeric_limits<Index>::max());
-      if (!stages.empty()) {
-        for (Index k = 0; k < jac_eq.nnz(); ++k) {
-          Index& rs = row_stage[std::size_t(jac_eq.rows[std::size_t(k)])];
-          rs = std::min(rs, stages[std::size_t(jac_eq.cols[std::size_t(k)])]);
-        }
-        Index smax = 0;
-        for (Index s : stages) smax = std::max(smax, s);
-        for (Index& rs : row_stage)
-          if (rs == std::numeric_limits<Index>::max()) rs = smax;
-      }
-      for (Index u = 0; u < dim_; ++u) {
-        const Index st = stages.empty() ? 0 : (u < n_ ? stages[std::size_t(u)] : row_stage[std::size_t(u - n_)]);
-        key[std::size_t(u)] = 2 * st + (u < n_ ? 0 : 1);
-      }
-    }
-    std::vector<Index> natural(static_cast<std::size_t>(dim_));
-    std::iota(natural.begin(), natural.end(), Index(0));
-    std::stable_sort(natural.begin(), natural.end(),
-                     [&](Index a, Index b) { return key[std::size_t(a)] < key[std::size_t(b)]; });
-    std::vector<int> pos(static_cast<std::size_t>(dim_));  // position of unknown u
-    for (Index p = 0; p < dim_; ++p) pos[std::size_t(natural[std::size_t(p)])] = int(p);
+      : KktSystem(hess, jac_eq, jac_ineq, stages, std::vector<VariableBlock>{}, options) {}
 
-    // --- the entries of K as unknown pairs ----------------------------------------------------------
-    collect_pairs(jac_ineq);
-    std::vector<int> colptr, rowind;
-    build_upper_pattern(hess, jac_eq, pos, colptr, rowind);
-
-    // --- orderings ------------------------------------------------------------------------------------
-    ldlt_.reset(new CholmodLdlt());
-    ldlt_->common().dbound = opt_.pivot_floor;
-    std::vector<int> perm_nat, perm_amd, perm_metis;
-    info_.dim = dim_;
-    auto want = [&](Ordering o) { return opt_.ordering == o || opt_.ordering == Ordering::Best; };
-    if (want(Ordering::Natural)) info_.natural = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Natural, perm_nat);
-    if (want(Ordering::Amd)) info_.amd = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Amd, perm_amd);
-    if (want(Ordering::Metis) && dim_ > 1)
-      info_.metis = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Metis, perm_metis);
-    // Best: the fewest predicted flops, except that the natural (stage-wise, banded) ordering is kept
-    // unless another predicts at least 5% fewer: at equal flops it factorises faster (memory locality;
-    // see docs/benchmarks.md#solver).
-    const OrderingInfo* best = nullptr;
-    for (const OrderingInfo* oi : {&info_.natural, &info_.amd, &info_.metis})
-      if (oi->available && (!best || oi->flops < best->flops)) best = oi;
-    if (best && info_.natural.available && info_.natural.flops <= 1.05 * best->flops) best = &info_.natural;
-    if (!best) {  // METIS requested on a 1x1 system, or CHOLMOD refused: fall back to natural
-      info_.natural = ldlt_->compute_ordering(dim_, colptr, rowind, Ordering::Natural, perm_nat);
-      best = &info_.natural;
-    }
-    info_.chosen = best->ordering;
-    const std::vector<int>& perm =
-        best->ordering == Ordering::Natural ? perm_nat : (best->ordering == Ordering::Amd ? perm_amd : perm_metis);
-    // final position of unknown u: natural position p = pos[u], final q with perm[q] = p
-    std::vector<int> inv(static_cast<std::size_t>(dim_));
-    for (Index q = 0; q < dim_; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
-    final_pos_.resize(std::size_t(dim_));
-    for (Index u = 0; u < dim_; ++u) final_pos_[std::size_t(u)] = inv[std::size_t(pos[std::size_t(u)])];
-    build_upper_pattern(hess, jac_eq, final_pos_, colptr, rowind);
-    ldlt_->analyze(dim_, colptr, rowind);
-    info_.nnz = ldlt_->nnz();
-    info_.lnz = ldlt_->factor_nnz();
-    info_.flops = ldlt_->predicted_flops();
-
-    // --- value maps -------------------------------------------------------------------------------------
-    auto locate = [&](Index ua, Index ub) -> int {
-      int qa = final_pos_[std::size_t(ua)], qb = final_pos_[std::size_t(ub)];
-      if (qa > qb) std::swap(qa, qb);  // upper: row qa <= col qb
-      const int* first = rowind.data() + colptr[std::size_t(qb)];
-      const int* last = rowind.data() + colptr[std::size_t(qb) + 1];
-      const int* it = std::lower_bound(first, last, qa);
-      return int(it - rowind.data());
-    };
-    hess_map_.resize(std::size_t(hess.nnz()));
-    for (Index k = 0; k < hess.nnz(); ++k)
-      hess_map_[std::size_t(k)] = locate(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
-    jac_map_.resize(std::size_t(jac_eq.nnz()));
-    for (Index k = 0; k < jac_eq.nnz(); ++k)
-      jac_map_[std::size_t(k)] = locate(n_ + jac_eq.rows[std::size_t(k)], jac_eq.cols[std::size_t(k)]);
-    diag_map_.resize(std::size_t(dim_));
-    for (Index u = 0; u < dim_; ++u) diag_map_[std::size_t(u)] = locate(u, u);
-    for (PairTerm& t : pairs_) t.k = locate(t.ca, t.cb);
-    info_.pair_terms = Index(pairs_.size());
-    base_diag_.setZero(dim_);
-    work_b_.setZero(dim_);
-    work_x_.setZero(dim_);
-    work_r_.setZero(dim_);
-    work_d_.setZero(dim_);
-    // one numeric factorisation of diag(I, -I) now, so that CHOLMOD allocates the numeric factor and its
-    // workspace here and never in an iteration
-    assemble(nullptr, 0.0, nullptr, nullptr, nullptr, nullptr, nullptr);
-    for (Index u = 0; u < dim_; ++u) base_diag_(u) = u < n_ ? 1.0 : -1.0;
-    factorize(0.0, 0.0);
-    num_factorizations_ = 0;
-    factorized_ = false;
-  }
+  /// As above, with control blocks to eliminate (when options.eliminate_controls): blocks must lie in
+  /// [0, n) and not overlap (DimensionError/ValueError otherwise); empty blocks are ignored.
+  KktSystem(const SparsityPattern& hess, const SparsityPattern& jac_eq, const SparsityPattern& jac_ineq,
+            const std::vector<Index>& stages, const std::vector<VariableBlock>& blocks,
+            const KktOptions& options);
 
   Index num_primal() const { return n_; }
   Index num_dual() const { return m_; }
   Index dim() const { return dim_; }
   const KktInfo& info() const { return info_; }
   const KktOptions& options() const { return opt_; }
+  /// True when control blocks are eliminated (CHOLMOD factorises the Schur complement).
+  bool eliminates() const { return !eblocks_.empty(); }
+  /// CHOLMOD's factorisation of K, or of the Schur complement S when eliminating.
   CholmodLdlt& ldlt() { return *ldlt_; }
 
   /// K_base = [hess_scale H + J_g^T diag(ineq_weight) J_g + diag(primal_diag), J_c^T; J_c, diag(dual_diag)].
   /// Any pointer may be null (that term is zero). No allocation.
   void assemble(const double* hess_values, double hess_scale, const double* jac_eq_values,
                 const double* jac_ineq_values, const double* ineq_weight, const double* primal_diag,
-                const double* dual_diag) {
-    double* v = ldlt_->values();
-    std::memset(v, 0, sizeof(double) * std::size_t(ldlt_->nnz()));
-    if (hess_values)
-      for (std::size_t k = 0; k < hess_map_.size(); ++k) v[hess_map_[k]] += hess_scale * hess_values[k];
-    if (jac_eq_values)
-      for (std::size_t k = 0; k < jac_map_.size(); ++k) v[jac_map_[k]] += jac_eq_values[k];
-    if (jac_ineq_values && ineq_weight)
-      for (const PairTerm& t : pairs_) v[t.k] += ineq_weight[t.row] * jac_ineq_values[t.ja] * jac_ineq_values[t.jb];
-    if (primal_diag)
-      for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] += primal_diag[u];
-    if (dual_diag)
-      for (Index r = 0; r < m_; ++r) v[diag_map_[std::size_t(n_ + r)]] += dual_diag[r];
-    for (Index u = 0; u < dim_; ++u) base_diag_(u) = v[diag_map_[std::size_t(u)]];
-    factorized_ = false;
-  }
+                const double* dual_diag);
 
   /// Factorises K = K_base + diag(delta_w I, -(delta_c + eps_d) I) (plus eps_p on the primal diagonal,
-  /// and pivots floored at pivot_floor, both removed again by the refinement of solve()). Returns false
-  /// if CHOLMOD failed; the inertia is then reported with every pivot zero.
-  bool factorize(double delta_w, double delta_c) {
-    double* v = ldlt_->values();
-    for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) + delta_w + opt_.static_reg_primal;
-    for (Index u = n_; u < dim_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) - delta_c - opt_.static_reg_dual;
-    factorized_ = ldlt_->factorize();
-    // A now holds K itself (without the static part): the refinement multiplies by it.
-    for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) + delta_w;
-    ++num_factorizations_;
-    return factorized_;
-  }
+  /// and pivots floored at pivot_floor, both removed again by the refinement of solve()): the dense
+  /// Cholesky factors of the eliminated blocks, the Schur complement and its LDL^T. Returns false if
+  /// CHOLMOD failed or an eliminated block is not positive definite; the inertia is then reported with
+  /// every pivot zero (and eliminated_block_indefinite() tells the second case). No allocation.
+  bool factorize(double delta_w, double delta_c);
 
-  Inertia inertia() const { return ldlt_->inertia(); }
+  /// Inertia of K (Haynsworth: the eliminated blocks' sizes are added to the positive pivots of S).
+  Inertia inertia() const;
   /// True when the factorised matrix has n positive and m_eq negative pivots.
   bool inertia_is_correct() const {
     const Inertia in = inertia();
     return factorized_ && in.zero == 0 && in.positive == n_ && in.negative == m_;
   }
+  /// True when the last factorize() stopped at an eliminated block that is not positive definite.
+  bool eliminated_block_indefinite() const { return failed_block_ >= 0; }
+  /// Index of that block among the eliminated ones (-1 if none).
+  Index failed_block() const { return failed_block_; }
   long num_factorizations() const { return num_factorizations_; }
   /// Refinement steps taken by the last solve, and its relative residual before refinement.
   int last_refinement_steps() const { return refinement_steps_; }
   double last_unrefined_residual() const { return first_residual_; }
 
   /// Solves K sol = rhs (unknowns ordered primal, then equality rows) with iterative refinement against
-  /// K (with eps_d, without eps_p and the pivot floor). Returns ||rhs - K sol||_inf / ||rhs||_inf (0 for rhs = 0),
-  /// or +inf when the solve failed. sol may not alias rhs. No allocation.
-  double solve(const VecCRef& rhs, VecRef sol) {
-    const double bnorm = rhs.lpNorm<Eigen::Infinity>();
-    if (!factorized_ || !std::isfinite(bnorm)) {
-      sol.setConstant(std::numeric_limits<double>::quiet_NaN());
-      return std::numeric_limits<double>::infinity();
-    }
-    if (bnorm == 0) {
-      sol.setZero();
-      return 0;
-    }
-    for (Index u = 0; u < dim_; ++u) work_b_(final_pos_[std::size_t(u)]) = rhs(u);
-    if (!ldlt_->solve(work_b_.data(), work_x_.data())) {
-      sol.setConstant(std::numeric_limits<double>::quiet_NaN());
-      return std::numeric_limits<double>::infinity();
-    }
-    residual(work_b_, work_x_, work_r_);
-    double rnorm = finite_norm(work_r_);
-    first_residual_ = rnorm / bnorm;
-    refinement_steps_ = 0;
-    for (int it = 0; it < opt_.max_refinement_steps && rnorm > opt_.refinement_tol * bnorm; ++it) {
-      if (!ldlt_->solve(work_r_.data(), work_d_.data())) break;
-      work_d_ += work_x_;  // candidate
-      residual(work_b_, work_d_, work_r_);
-      const double rnew = finite_norm(work_r_);
-      if (!(rnew < rnorm)) break;  // no progress: keep the best iterate
-      work_x_.swap(work_d_);
-      ++refinement_steps_;
-      const bool slow = rnew > 0.25 * rnorm;
-      rnorm = rnew;
-      if (slow) break;  // contraction too weak to be worth another solve
-    }
-    last_refinement_residual_ = rnorm / bnorm;
-    for (Index u = 0; u < dim_; ++u) sol(u) = work_x_(final_pos_[std::size_t(u)]);
-    return last_refinement_residual_;
-  }
+  /// K (with eps_d, without eps_p and the pivot floor). Returns ||rhs - K sol||_inf / ||rhs||_inf (0 for
+  /// rhs = 0), or +inf when the solve failed. sol may not alias rhs. No allocation.
+  double solve(const VecCRef& rhs, VecRef sol);
 
   /// y = K x (unknowns ordered primal, then equality rows), K as last factorised (with eps_d, without
   /// eps_p). No allocation.
-  void multiply(const VecCRef& x, VecRef y) {
-    for (Index u = 0; u < dim_; ++u) work_b_(final_pos_[std::size_t(u)]) = x(u);
-    matvec(work_b_, work_r_);
-    for (Index u = 0; u < dim_; ++u) y(u) = work_r_(final_pos_[std::size_t(u)]);
-  }
+  void multiply(const VecCRef& x, VecRef y);
 
   /// Dense copy of K (as last factorised, with eps_d, without eps_p), unknown order. For tests.
-  Eigen::MatrixXd to_dense() const {
-    Eigen::MatrixXd K = Eigen::MatrixXd::Zero(dim_, dim_);
-    std::vector<int> unknown(static_cast<std::size_t>(dim_));
-    for (Index u = 0; u < dim_; ++u) unknown[std::size_t(final_pos_[std::size_t(u)])] = int(u);
-    const int* cp = ldlt_->colptr();
-    const int* ri = ldlt_->rowind();
-    const double* v = ldlt_->values();
-    for (Index j = 0; j < dim_; ++j)
-      for (int p = cp[j]; p < cp[j + 1]; ++p) {
-        const int a = unknown[std::size_t(ri[p])], b = unknown[std::size_t(j)];
-        K(a, b) = v[p];
-        K(b, a) = v[p];
-      }
-    return K;
-  }
+  Eigen::MatrixXd to_dense() const;
 
  private:
   struct PairTerm {
-    int k;       // CSC index
+    int k;       // value index
     int row;     // inequality row
     int ja, jb;  // value indices into J_g
     Index ca, cb;
   };
+  /// An eliminated block: variables [var0, var0 + p), neighbours nb_pos_[nb0 .. nb0 + q) (positions
+  /// in the factorised matrix). Its columns of K are stored as the tall m x p column-major matrix
+  /// [K_b; C_b^T] (m = p + q, K_b's lower triangle) at vals_[kf], and their partial Cholesky factor
+  /// [L_b; V_b^T] at fac_[ff] (with 1 / diag(L_b) on the diagonal once factorised); its unknowns are
+  /// at internal positions [x0, x0 + p).
+  struct EBlock {
+    Index var0, p, q, m, nb0, kf, ff, x0, clique0;
+  };
+  using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+  using ConstBlockMap = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+
+  /// Left-looking Cholesky of the first p columns of the tall m x p matrix F (in place): F = [L; W]
+  /// with L L^T the top p x p block and W = (bottom q x p block) L^{-T}. False if a pivot is not > 0.
+  static bool partial_cholesky(BlockMap F);
+  static double short_dot(const double* a, const double* b, Index n);
+  /// z = [L^{-1} z_u; z_N - W L^{-1} z_u] for F = [L; W] (m x p, leading dimension m, the diagonal
+  /// of L stored as its reciprocals): one forward pass.
+  static void block_forward(const double* F, Index m, Index p, double* z);
+  /// z_u = L^{-T} (z_u - W^T z_N) for F = [L; W]: one backward pass (z_N unchanged).
+  static void block_backward(const double* F, Index m, Index p, double* z);
+  /// y = [K z_u + C z_N; C^T z_u] for F = [K; C^T] holding K's lower triangle: one pass over F.
+  static void block_multiply(const double* F, Index m, Index p, const double* z, double* y);
 
   static double finite_norm(const Vec& r) {
     const double n = r.lpNorm<Eigen::Infinity>();
     return std::isfinite(n) ? n : std::numeric_limits<double>::infinity();
   }
 
-  // r = b - K x in the final (permuted) order.
+  const double* kvalues() const { return eliminates() ? vals_.data() : ldlt_->values(); }
+  double* kvalues() { return eliminates() ? vals_.data() : ldlt_->values(); }
+
+  void select_blocks(const SparsityPattern& hess, const std::vector<VariableBlock>& blocks,
+                     std::vector<int>& block_of);
+
+  /// x = K^{-1} b in the internal order (factorised matrix first, then the eliminated unknowns) with
+  /// the current factors; b and x must not alias.
+  bool internal_solve(const double* b, double* x);
+
+  // r = b - K x in the internal order.
   void residual(const Vec& b, const Vec& x, Vec& r) const {
     matvec(x, r);
     r = b - r;
   }
 
-  // y = K x for the upper-triangular CSC storage; the diagonal is the last entry of each column (rows
-  // are sorted and every diagonal entry is stored).
-  void matvec(const Vec& x, Vec& y) const {
-    const int* cp = ldlt_->colptr();
-    const int* ri = ldlt_->rowind();
-    const double* v = ldlt_->values();
-    const double* xp = x.data();
-    double* yp = y.data();
-    for (Index j = 0; j < dim_; ++j) {
-      const int last = cp[j + 1] - 1;
-      const double xj = xp[j];
-      double yj = v[last] * xj;
-      for (int p = cp[j]; p < last; ++p) {
-        const int i = ri[p];
-        yj += v[p] * xp[i];
-        yp[i] += v[p] * xj;
-      }
-      yp[j] = yj;  // later columns (rows j of columns > j) add to y_j afterwards
-    }
-  }
+  /// y = K x in the internal order: the upper-triangular CSC part (diagonal last in each column: rows
+  /// are sorted and every diagonal entry is stored), then the eliminated blocks.
+  void matvec(const Vec& x, Vec& y) const;
 
-  void collect_pairs(const SparsityPattern& jg) {
-    // nonzeros of each inequality row
-    std::vector<std::vector<int>> row_entries(static_cast<std::size_t>(mi_));
-    for (Index k = 0; k < jg.nnz(); ++k) row_entries[std::size_t(jg.rows[std::size_t(k)])].push_back(int(k));
-    pairs_.clear();
-    for (Index i = 0; i < mi_; ++i) {
-      const auto& e = row_entries[std::size_t(i)];
-      for (int a : e)
-        for (int b : e) {
-          const Index ca = jg.cols[std::size_t(a)], cb = jg.cols[std::size_t(b)];
-          // one orientation per unordered pair of distinct columns; every (a, b) on a shared column
-          if (ca < cb || ca == cb) pairs_.push_back(PairTerm{-1, int(i), a, b, ca, cb});
-        }
-    }
-  }
+  void collect_pairs(const SparsityPattern& jg);
 
-  // Upper-triangular CSC (sorted, unique rows) of the pattern of K with unknown u at position pos[u].
-  void build_upper_pattern(const SparsityPattern& hess, const SparsityPattern& jac,
-                           const std::vector<int>& pos, std::vector<int>& colptr, std::vector<int>& rowind) const {
-    std::vector<std::pair<int, int>> e;  // (col, row), row <= col
-    e.reserve(std::size_t(hess.nnz() + jac.nnz() + dim_) + pairs_.size());
-    auto add = [&](Index ua, Index ub) {
-      int a = pos[std::size_t(ua)], b = pos[std::size_t(ub)];
-      if (a > b) std::swap(a, b);
-      e.emplace_back(b, a);
-    };
-    for (Index k = 0; k < hess.nnz(); ++k) add(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
-    for (Index k = 0; k < jac.nnz(); ++k) add(n_ + jac.rows[std::size_t(k)], jac.cols[std::size_t(k)]);
-    for (const PairTerm& t : pairs_) add(t.ca, t.cb);
-    for (Index u = 0; u < dim_; ++u) add(u, u);
-    std::sort(e.begin(), e.end());
-    e.erase(std::unique(e.begin(), e.end()), e.end());
-    colptr.assign(std::size_t(dim_) + 1, 0);
-    rowind.resize(e.size());
-    for (std::size_t k = 0; k < e.size(); ++k) {
-      ++colptr[std::size_t(e[k].first) + 1];
-      rowind[k] = e[k].second;
-    }
-    for (Index j = 0; j < dim_; ++j) colptr[std::size_t(j) + 1] += colptr[std::size_t(j)];
-  }
+  /// Upper-triangular CSC (sorted, unique rows) of the entries (pos[a], pos[b]) for the unknown pairs
+  /// of `edges` (unknowns with pos < 0 are skipped), plus every diagonal entry 0..dim-1.
+  static void build_upper_pattern(const std::vector<std::pair<Index, Index>>& edges, const std::vector<int>& pos,
+                                  Index dim, std::vector<int>& colptr, std::vector<int>& rowind);
 
   KktOptions opt_;
-  Index n_, m_, mi_, dim_ = 0;
+  Index n_, m_, mi_, dim_ = 0, dim_r_ = 0;
   std::unique_ptr<CholmodLdlt> ldlt_;
   KktInfo info_;
-  std::vector<int> final_pos_;
-  std::vector<int> hess_map_, jac_map_, diag_map_;
+  std::vector<int> final_pos_;  // unknown -> internal position
+  std::vector<int> hess_map_, jac_map_, diag_map_;  // -> value index in kvalues()
   std::vector<PairTerm> pairs_;
   Vec base_diag_, work_b_, work_x_, work_r_, work_d_;
+  // control elimination
+  std::vector<EBlock> eblocks_;
+  std::vector<int> nb_pos_;      // neighbours' positions in the factorised matrix, block after block
+  std::vector<int> clique_map_;  // CHOLMOD value index of each lower entry of each block's V^T V
+  Vec vals_;                     // [K restricted to the kept unknowns (CSC of S's pattern) | [K_b; C_b^T] per block]
+  Vec fac_;                      // [L_b; V_b^T] per block
+  Eigen::MatrixXd schur_;        // q_max x q_max scratch for V_b^T V_b
+  mutable Vec tmp_z_, tmp_y_;    // m_max scratch (also used by the const matvec)
+  Index nnz_r_ = 0;
+  Index failed_block_ = -1;
+  Index eliminated_ = 0;
   bool factorized_ = false;
   long num_factorizations_ = 0;
   double last_refinement_residual_ = 0, first_residual_ = 0;
@@ -398,3 +262,5 @@ class KktSystem {
 
 }  // namespace solver
 }  // namespace proxima
+
+#include "proxima/solver/kkt.hxx"  // member function bodies

@@ -21,6 +21,13 @@
 // computes these offsets and stages; SparsityPattern::add_block() hands out value offsets so that an
 // evaluation writes each dense block (A_k, B_k, Hessian blocks) with one Eigen::Map.
 //
+// Control blocks: `control_blocks()` may name contiguous blocks of variables (the controls u_k of a
+// multiple-shooting problem, MultipleShootingLayout::control_blocks()) that the KKT layer eliminates
+// before the sparse factorisation (kkt.hpp, KktOptions::eliminate_controls): each block's KKT rows
+// then form a dense symmetric block whose Cholesky factor and Schur complement are computed with dense
+// kernels. Any blocks are valid; a block whose Hessian entries or condensed inequality rows couple it
+// with another eliminated block is kept in the sparse system instead.
+//
 // All numerical code of the solver is in double: CHOLMOD factorises double (and complex) matrices only,
 // so the NLP interface is not templated on the scalar (a documented exception to STYLE.md (3)).
 #pragma once
@@ -124,6 +131,12 @@ void write_lower_block(VecRef values, Index offset, const Eigen::MatrixBase<D>& 
     for (Index i = j; i < block.rows(); ++i) values(k++) = block(i, j);
 }
 
+/// A contiguous block of variables [offset, offset + size).
+struct VariableBlock {
+  Index offset = 0;
+  Index size = 0;
+};
+
 struct NlpDims {
   Index n = 0;       ///< variables
   Index m_eq = 0;    ///< equality rows c(w) = 0
@@ -163,6 +176,9 @@ class Nlp {
   virtual void initial_point(VecRef w) const { w.setZero(); }
   /// Stage index of each variable (non-decreasing along w is not required); empty: no stage structure.
   virtual std::vector<Index> variable_stages() const { return {}; }
+  /// Blocks of variables the KKT layer may eliminate first (the controls u_k of a multiple-shooting
+  /// problem: MultipleShootingLayout::control_blocks()); empty: none. See kkt.hpp.
+  virtual std::vector<VariableBlock> control_blocks() const { return {}; }
 
   virtual bool objective(const VecCRef& w, double& f) = 0;
   virtual bool gradient(const VecCRef& w, VecRef grad) = 0;
@@ -228,6 +244,14 @@ class MultipleShootingLayout {
       for (Index i = 0; i < len; ++i) st[std::size_t(x_offset(k) + i)] = k;
     }
     return st;
+  }
+
+  /// The control blocks u_0, ..., u_{N-1} (intervals with nu[k] = 0 have none), for Nlp::control_blocks().
+  std::vector<VariableBlock> control_blocks() const {
+    std::vector<VariableBlock> b;
+    for (Index k = 0; k < N_; ++k)
+      if (nu(k) > 0) b.push_back(VariableBlock{u_offset(k), nu(k)});
+    return b;
   }
 
   /// Appends the Jacobian pattern of the defect of interval k, occupying rows [row0, row0 + nx).

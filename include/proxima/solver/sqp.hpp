@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -114,6 +115,10 @@ struct SqpOptions {
 
   KktOptions kkt;
 
+  /// Time the statistics (SqpStatistics::time_*) in this thread's CPU time instead of wall time (the
+  /// time limit max_wall_time is always wall time).
+  bool cpu_time_statistics = false;
+
   // --- output ---
   int print_level = 0;        ///< 0: silent; 1: one line per iteration; 2: also the set-up
   std::FILE* log = nullptr;   ///< where the log goes (stdout if null)
@@ -136,6 +141,7 @@ struct SqpStatistics {
   int inertia_corrections = 0;  ///< factorisations beyond the first of an iteration
   int soc_steps = 0;
   int refinement_steps = 0;  ///< iterative-refinement steps of the Newton-step solves
+  // seconds: wall time, or this thread's CPU time with SqpOptions::cpu_time_statistics
   double time_total = 0;           ///< seconds
   double time_evaluations = 0;     ///< seconds in the NLP callbacks
   double time_linear_algebra = 0;  ///< seconds in KKT assembly, factorisation and solves
@@ -194,6 +200,10 @@ class SqpSolver {
   enum class LineSearchOutcome { Accepted, AcceptedSoc, Failed };
 
   static double seconds_since(Clock::time_point t);
+  /// True when every entry of v is finite.
+  static bool all_finite(const Vec& v);
+  /// Seconds on the clock of the statistics: wall (steady) or this thread's CPU time.
+  double stat_clock() const;
 
   void check_options() const;
 
@@ -369,6 +379,7 @@ class SqpSolver {
   SolveStatus status_ = SolveStatus::InvalidProblem;
   SqpStatistics stats_;
   Clock::time_point t_start_;
+  double t_stat_start_ = 0;
   long lines_printed_ = 0;
 };
 

@@ -49,7 +49,8 @@ inline SqpSolver::SqpSolver(Nlp& nlp, const SqpOptions& options) : nlp_(nlp), op
     }
   }
   sl_ = -opt_.bound_relax;
-  kkt_.reset(new KktSystem(hess_p_, jc_p_, jg_p_, stages, opt_.kkt));
+  const std::vector<VariableBlock> blocks = nlp.control_blocks();
+  kkt_.reset(new KktSystem(hess_p_, jc_p_, jg_p_, stages, blocks, opt_.kkt));
   allocate();
   if (opt_.print_level >= 2) print_setup();
 }
@@ -91,6 +92,7 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* ws) {
   }
   stats_ = SqpStatistics();
   t_start_ = Clock::now();
+  t_stat_start_ = stat_clock();
   iter_ = 0;
   finished_ = false;
   status_ = SolveStatus::InvalidProblem;
@@ -103,7 +105,7 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* ws) {
 
   // primal point pushed into the (relaxed) bounds
   x_ = w0;
-  if (!x_.allFinite()) return finish(SolveStatus::NonFiniteValue);
+  if (!all_finite(x_)) return finish(SolveStatus::NonFiniteValue);
   const double push = ws ? opt_.warm_start_bound_push : opt_.bound_push;
   const double frac = ws ? opt_.warm_start_bound_push : opt_.bound_frac;
   push_into_bounds(push, frac);
@@ -177,12 +179,12 @@ inline bool SqpSolver::iterate() {
     }
   }
   // --- Newton step -------------------------------------------------------------------------------
-  const Clock::time_point t_la = Clock::now();
+  const double t_la = stat_clock();
   assemble_newton();
   const bool ok = factorize_and_solve_step();
-  stats_.time_linear_algebra += seconds_since(t_la);
+  stats_.time_linear_algebra += (stat_clock() - t_la);
   if (!ok) return finish(SolveStatus::NumericalFailure);
-  if (!dx_.allFinite() || !ds_.allFinite() || !dyc_.allFinite()) return finish(SolveStatus::NumericalFailure);
+  if (!all_finite(dx_) || !all_finite(ds_) || !all_finite(dyc_)) return finish(SolveStatus::NumericalFailure);
 
   // --- fraction to the boundary and line search ----------------------------------------------------
   alpha_max_ = max_primal_step(dx_, ds_, tau_);
@@ -238,6 +240,20 @@ inline double SqpSolver::seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+inline bool SqpSolver::all_finite(const Vec& v) {
+  // x * 0 is 0 for finite x and NaN for inf and NaN; Eigen vectorises the sum (allFinite() does not)
+  return (v.array() * 0.0).sum() == 0.0;
+}
+
+inline double SqpSolver::stat_clock() const {
+  if (opt_.cpu_time_statistics) {
+    timespec ts;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  }
+  return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+}
+
 inline void SqpSolver::check_options() const {
   PROXIMA_CHECK(opt_.max_iterations >= 0, ValueError, "SqpOptions::max_iterations = " << opt_.max_iterations);
   PROXIMA_CHECK(opt_.tol_primal > 0 && opt_.tol_dual > 0 && opt_.tol_compl > 0, ValueError,
@@ -288,14 +304,14 @@ inline void SqpSolver::allocate() {
 // evaluations of the scaled problem (false on failure or non-finite values) and scaling
 // ---------------------------------------------------------------------------------------------------
 inline bool SqpSolver::eval_fcg(const Vec& x, double& f, Vec& c, Vec& g) {
-  const Clock::time_point t = Clock::now();
+  const double t = stat_clock();
   bool ok = nlp_.objective(x, f);
   ++stats_.objective_evaluations;
   if (ok && me_ > 0) ok = nlp_.constraints_eq(x, c);
   if (ok && mi_ > 0) ok = nlp_.constraints_ineq(x, g);
   ++stats_.constraint_evaluations;
-  stats_.time_evaluations += seconds_since(t);
-  if (!ok || !std::isfinite(f) || !c.allFinite() || !g.allFinite()) return false;
+  stats_.time_evaluations += (stat_clock() - t);
+  if (!ok || !std::isfinite(f) || !all_finite(c) || !all_finite(g)) return false;
   f *= obj_scale_;
   c.array() *= row_scale_c_.array();
   g.array() *= row_scale_g_.array();
@@ -303,13 +319,13 @@ inline bool SqpSolver::eval_fcg(const Vec& x, double& f, Vec& c, Vec& g) {
 }
 
 inline bool SqpSolver::eval_derivatives(const Vec& x) {
-  const Clock::time_point t = Clock::now();
+  const double t = stat_clock();
   bool ok = nlp_.gradient(x, grad_);
   if (ok && me_ > 0) ok = nlp_.jacobian_eq(x, jc_vals_);
   if (ok && mi_ > 0) ok = nlp_.jacobian_ineq(x, jg_vals_);
   ++stats_.derivative_evaluations;
-  stats_.time_evaluations += seconds_since(t);
-  if (!ok || !grad_.allFinite() || !jc_vals_.allFinite() || !jg_vals_.allFinite()) return false;
+  stats_.time_evaluations += (stat_clock() - t);
+  if (!ok || !all_finite(grad_) || !all_finite(jc_vals_) || !all_finite(jg_vals_)) return false;
   grad_ *= obj_scale_;
   for (Index k = 0; k < jc_p_.nnz(); ++k) jc_vals_(k) *= row_scale_c_(jc_p_.rows[std::size_t(k)]);
   for (Index k = 0; k < jg_p_.nnz(); ++k) jg_vals_(k) *= row_scale_g_(jg_p_.rows[std::size_t(k)]);
@@ -319,11 +335,11 @@ inline bool SqpSolver::eval_derivatives(const Vec& x) {
 inline bool SqpSolver::eval_hessian(const Vec& x) {
   y_user_c_ = row_scale_c_.cwiseProduct(yc_);
   y_user_g_ = row_scale_g_.cwiseProduct(yg_);
-  const Clock::time_point t = Clock::now();
+  const double t = stat_clock();
   const bool ok = nlp_.hessian(x, obj_scale_, y_user_c_, y_user_g_, h_vals_);
   ++stats_.hessian_evaluations;
-  stats_.time_evaluations += seconds_since(t);
-  return ok && h_vals_.allFinite();
+  stats_.time_evaluations += (stat_clock() - t);
+  return ok && all_finite(h_vals_);
 }
 
 inline void SqpSolver::compute_scaling() {
@@ -388,16 +404,16 @@ inline void SqpSolver::least_squares_multipliers() {
   rhs_.tail(me_).setZero();
   dual_diag_.setZero();
   tmp_mi_.setOnes();
-  const Clock::time_point t = Clock::now();
+  const double t = stat_clock();
   kkt_->assemble(nullptr, 0.0, jc_vals_.data(), jg_vals_.data(), tmp_mi_.data(), ones_.data(), dual_diag_.data());
-  const Clock::time_point tf = Clock::now();
+  const double tf = stat_clock();
   bool ok = kkt_->factorize(0.0, 0.0);
-  stats_.time_factorization += seconds_since(tf);
+  stats_.time_factorization += (stat_clock() - tf);
   ++stats_.factorizations;
   double res = kInf;
   if (ok && kkt_->inertia_is_correct()) res = kkt_->solve(rhs_, sol_);
-  stats_.time_linear_algebra += seconds_since(t);
-  if (res <= opt_.kkt_singular_residual && sol_.allFinite()) {
+  stats_.time_linear_algebra += (stat_clock() - t);
+  if (res <= opt_.kkt_singular_residual && all_finite(sol_)) {
     yc_ = -sol_.tail(me_);
     tmp_n_ = sol_.head(n_);
     j_times(jg_p_, jg_vals_, tmp_n_, yg_);
@@ -502,7 +518,7 @@ inline bool SqpSolver::check_termination() {
 inline bool SqpSolver::finish(SolveStatus s) {
   status_ = s;
   finished_ = true;
-  stats_.time_total = seconds_since(t_start_);
+  stats_.time_total = stat_clock() - t_stat_start_;
   stats_.iterations = iter_;
   if (opt_.print_level >= 1) {
     std::FILE* out = opt_.log ? opt_.log : stdout;
@@ -561,14 +577,17 @@ inline bool SqpSolver::factorize_and_solve_step() {
   if (perturbed_count_ >= 2 && delta_w_last_ > 0) dw = std::max(opt_.delta_w_min, opt_.kappa_w_minus * delta_w_last_);
   int attempts = 0;
   while (true) {
-    const Clock::time_point tf = Clock::now();
+    const double tf = stat_clock();
     const bool fac = kkt_->factorize(dw, dc);
-    stats_.time_factorization += seconds_since(tf);
+    stats_.time_factorization += (stat_clock() - tf);
     ++stats_.factorizations;
     if (attempts++ > 0) ++stats_.inertia_corrections;
     const Inertia in = kkt_->inertia();
-    const bool singular = !fac || in.zero > 0;
-    bool inertia_ok = !singular && in.positive == n_ && in.negative == me_;
+    // an eliminated control block that is not positive definite: the inertia of K is not established
+    // and delta_w is raised, as for a wrong inertia (kkt.hpp)
+    const bool block_indefinite = kkt_->eliminated_block_indefinite();
+    const bool singular = !block_indefinite && (!fac || in.zero > 0);
+    bool inertia_ok = !singular && !block_indefinite && in.positive == n_ && in.negative == me_;
     bool accurate = false;
     if (inertia_ok) {
       const double res = solve_with_residuals(c_, tmp_mi_, dx_, dyc_, ds_, dyg_);
@@ -727,9 +746,9 @@ inline bool SqpSolver::second_order_correction(double alpha, double slope) {
   r_soc_ = alpha * (g_ - s_) + (gt_ - st_);
   double theta_old = theta_of(ct_, gt_, st_);
   for (int p = 0; p < opt_.max_soc; ++p) {
-    const Clock::time_point t = Clock::now();
+    const double t = stat_clock();
     const double res = solve_with_residuals(c_soc_, r_soc_, dx_soc_, tmp_c_dummy(), ds_soc_, tmp_mi_);
-    stats_.time_linear_algebra += seconds_since(t);
+    stats_.time_linear_algebra += (stat_clock() - t);
     if (!(res <= opt_.kkt_singular_residual)) return false;
     const double a_soc = max_primal_step(dx_soc_, ds_soc_, tau_);
     double ft, tt, pt;
@@ -815,7 +834,7 @@ inline SolveStatus SqpSolver::restoration() {
     if (it > 0 && !eval_derivatives(x_)) return SolveStatus::NonFiniteValue;
     psi = psi_of(x_, s_, c_, g_, zeta, mu_r);
     // --- Gauss-Newton system ---
-    const Clock::time_point t = Clock::now();
+    const double t = stat_clock();
     for (Index i = 0; i < n_; ++i) primal_diag_(i) = zeta * dr_(i) * dr_(i);
     for (int i : lower_) primal_diag_(i) += mu_r / std::pow(x_(i) - xl_(i), 2);
     for (int i : upper_) primal_diag_(i) += mu_r / std::pow(xu_(i) - x_(i), 2);
@@ -829,14 +848,14 @@ inline SolveStatus SqpSolver::restoration() {
     // second-order part of 1/2 |c|^2 + 1/2 |g - s|^2: the Lagrangian Hessian with sigma = 0 and the
     // residuals as multipliers (Newton rather than Gauss-Newton: large residuals at infeasible points)
     {
-      const Clock::time_point te = Clock::now();
+      const double te = stat_clock();
       y_user_c_ = row_scale_c_.cwiseProduct(c_);
       tmp_mi_ = g_ - s_;
       y_user_g_ = row_scale_g_.cwiseProduct(tmp_mi_);
       const bool hok = nlp_.hessian(x_, 0.0, y_user_c_, y_user_g_, h_vals_);
       ++stats_.hessian_evaluations;
-      stats_.time_evaluations += seconds_since(te);
-      if (!hok || !h_vals_.allFinite()) return SolveStatus::NonFiniteValue;
+      stats_.time_evaluations += (stat_clock() - te);
+      if (!hok || !all_finite(h_vals_)) return SolveStatus::NonFiniteValue;
     }
     kkt_->assemble(h_vals_.data(), 1.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
                    dual_diag_.data());
@@ -850,9 +869,9 @@ inline SolveStatus SqpSolver::restoration() {
     // convexify (inertia (n, m_eq) <=> the model's Hessian is positive definite)
     double res = kInf;
     for (double dw = 0;;) {
-      const Clock::time_point tf = Clock::now();
+      const double tf = stat_clock();
       const bool fac = kkt_->factorize(dw, 0.0);
-      stats_.time_factorization += seconds_since(tf);
+      stats_.time_factorization += (stat_clock() - tf);
       ++stats_.factorizations;
       if (fac && kkt_->inertia_is_correct()) {
         res = kkt_->solve(rhs_, sol_);
@@ -864,8 +883,8 @@ inline SolveStatus SqpSolver::restoration() {
       delta_w_resto_ = dw;
     }
     delta_w_cur_ = delta_w_resto_;
-    stats_.time_linear_algebra += seconds_since(t);
-    if (!(res <= opt_.kkt_singular_residual) || !sol_.allFinite()) return SolveStatus::NumericalFailure;
+    stats_.time_linear_algebra += (stat_clock() - t);
+    if (!(res <= opt_.kkt_singular_residual) || !all_finite(sol_)) return SolveStatus::NumericalFailure;
     dx_ = sol_.head(n_);
     j_times(jg_p_, jg_vals_, dx_, ds_);
     for (Index j = 0; j < mi_; ++j) {
@@ -1009,6 +1028,11 @@ inline void SqpSolver::print_setup() const {
                long(n_), long(me_), long(mi_), long(k.dim), long(k.dim), long(k.nnz), to_string(k.chosen),
                k.natural.available ? k.natural.flops : -1.0, k.amd.available ? k.amd.flops : -1.0,
                k.metis.available ? k.metis.flops : -1.0, k.lnz);
+  if (k.eliminated_blocks > 0)
+    std::fprintf(out, "SqpSolver: %ld control blocks (%ld variables) eliminated by dense Cholesky (%.3g flops, at "
+                      "most %ld neighbours each), %ld coupled blocks kept; CHOLMOD factorises %ld x %ld, nnz %ld\n",
+                 long(k.eliminated_blocks), long(k.eliminated_variables), k.dense_flops, long(k.max_neighbours),
+                 long(k.coupled_blocks), long(k.reduced_dim), long(k.reduced_dim), long(k.reduced_nnz));
 }
 
 inline void SqpSolver::print_iteration(char tag) {
