@@ -46,7 +46,7 @@ TEST(FastExp, ClampedVersionsAgreeWithTheScalarOne) {
   for (int t = 0; t < 1000; ++t) {
     for (double& v : x) v = -1000.0 + 1700.0 * rng.uniform();
     detail::exp8_clamped(x, y);
-    for (int j = 0; j < 8; ++j) EXPECT_EQ(y[j], detail::exp_reduced(std::max(x[j], -700.0)));
+    for (int j = 0; j < 8; ++j) EXPECT_EQ(y[j], detail::exp_reduced(std::max(x[j], -600.0)));
   }
   std::vector<double> p(101), shift(101);
   for (std::size_t k = 0; k < p.size(); ++k) {
@@ -55,12 +55,13 @@ TEST(FastExp, ClampedVersionsAgreeWithTheScalarOne) {
   }
   std::vector<double> q = p;
   detail::exp_clamped_in_place(q.data(), shift.data(), long(q.size()));
+  int clamped = 0;
   for (std::size_t k = 0; k < p.size(); ++k) {
-    const double a = std::max(p[k] + shift[k], -700.0);
-    EXPECT_EQ(q[k], detail::exp_reduced(a));
-    EXPECT_GT(q[k], 0.0);
-    EXPECT_TRUE(std::isnormal(q[k]));  // never subnormal
+    EXPECT_EQ(q[k], detail::exp_reduced(std::max(p[k] + shift[k], -600.0)));
+    EXPECT_GE(q[k], 2.6e-261);  // exp(-600): products with it stay normal numbers
+    clamped += p[k] + shift[k] < -600.0;
   }
+  EXPECT_GT(clamped, 0);
 }
 
 }  // namespace

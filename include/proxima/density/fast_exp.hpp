@@ -5,9 +5,9 @@
 // exp(r) on |r| <= ln2 / 2 by its Taylor series to degree 12 (truncation r^13 / 13! < 1.7e-16
 // relative; Estrin's scheme), times 2^k written into the exponent bits. Measured error against libm
 // (tests/density/test_fast_exp, 2e6 points over the range): <= 3 ulp. No division and no branch: one loop over 8 lanes becomes a few
-// SIMD instructions (AVX-512: one register), where Eigen's exp has a division. Arguments below -700
-// must be clamped by the caller (the density kernels clamp, see gmm.hpp), which also keeps every result
-// a normal number (subnormal results cost a ~20 ns microcode assist on x86).
+// SIMD instructions (AVX-512: one register), where Eigen's exp has a division. The density kernels
+// clamp the arguments at kExpClamp = -600, which keeps every result and every product with it a normal
+// number (subnormal operations cost a ~20 ns microcode assist on x86).
 #pragma once
 
 #include <algorithm>
@@ -49,18 +49,24 @@ inline double exp_reduced(double x) {
   return p * scale;
 }
 
-/// y[j] = exp(max(x[j], -700)) for j < 8 (x <= 709 and not NaN). The clamp is a loop of its own:
+/// The density kernels clamp their exponents at -600: exp(-600) = 2.7e-261 is far enough above the
+/// subnormal range (< 2.2e-308) that neither the exponentials nor their products with the other
+/// factors of a density's derivatives are subnormal; every subnormal operation costs a microcode
+/// assist (~20 ns) on x86. The clamped terms weigh < 1e-106 of the sums the kernels accept.
+constexpr double kExpClamp = -600.0;
+
+/// y[j] = exp(max(x[j], kExpClamp)) for j < 8 (x <= 709 and not NaN). The clamp is a loop of its own:
 /// fused with the exponential, g++ 12 does not vectorise it for baseline x86-64 (SSE2).
 inline void exp8_clamped(const double* x, double* y) {
   double c[8];
-  for (int j = 0; j < 8; ++j) c[j] = std::max(x[j], -700.0);
+  for (int j = 0; j < 8; ++j) c[j] = std::max(x[j], kExpClamp);
   for (int j = 0; j < 8; ++j) y[j] = exp_reduced(c[j]);
 }
 
-/// p[k] = exp(max(p[k] + shift[k], -700)) for k < n (in place; the arguments <= 709, not NaN). Two
-/// simple loops, both vectorised.
+/// p[k] = exp(max(p[k] + shift[k], kExpClamp)) for k < n, in place (the arguments <= 709, not NaN).
+/// Two simple loops, both vectorised.
 inline void exp_clamped_in_place(double* p, const double* shift, long n) {
-  for (long k = 0; k < n; ++k) p[k] = std::max(p[k] + shift[k], -700.0);
+  for (long k = 0; k < n; ++k) p[k] = std::max(p[k] + shift[k], kExpClamp);
   for (long k = 0; k < n; ++k) p[k] = exp_reduced(p[k]);
 }
 

@@ -21,7 +21,8 @@
 // evaluation the components are also stored "structure of arrays" in chunks of kGmmChunk (8) components
 // with the chunk dimension contiguous, so that one point against 8 components is a handful of SIMD
 // instructions (and one vectorised exponential); the last chunk is padded with masked components
-// (zero precision, multiplied by 0), which contribute exactly 0 to every sum.
+// (zero precision, multiplied by 0), which contribute exactly 0 to every sum. Exponents are clamped at -600
+// (no subnormal arithmetic; see exp_clamp).
 // Templated on the scalar S (double, float, Eigen::AutoDiffScalar; `using std::exp;` for ADL).
 #pragma once
 
@@ -34,6 +35,7 @@
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/random.hpp"
+#include "proxima/density/fast_exp.hpp"
 
 #if defined(__GNUC__)
 #define PROXIMA_GMM_INLINE inline __attribute__((always_inline))
@@ -327,25 +329,28 @@ double unshifted_floor() {
   }
 }
 
-/// Lower clamp of the exponents: exp of it is still a normal number. Exponentials of smaller arguments
-/// would be subnormal, which costs a microcode assist of ~20 ns per instruction on x86; clamping
-/// changes a term by less than exp(-700) = 1e-304 (double) or exp(-80) = 2e-35 (float), negligible
-/// against a sum accepted only above unshifted_floor (fast path) or >= 1 (shifted path).
+/// Lower clamp of the exponents: exp(-600) = 2.7e-261 (double), exp(-70) = 4e-31 (float). Far below
+/// the normal range's end, so that neither the exponential nor its products with the a_k and the
+/// Hessian terms are subnormal numbers, each of which costs a microcode assist on x86 (measured: with
+/// a clamp at -700, such assists cost 10-20 ns per evaluation at some points).
+/// A clamped term changes the sum by less than 2.7e-261, i.e. < 1e-106 relative to a sum accepted
+/// above unshifted_floor (fast path) or >= 1 (shifted path); float: < 4e-12.
 template <class S>
 double exp_clamp() {
   if constexpr (std::is_same<S, float>::value) {
-    return -80.0;
+    return -70.0;
   } else {
-    return -700.0;
+    return kExpClamp;
   }
 }
 
-/// e = exp(max(l, exp_clamp)) over a chunk, by Eigen's vectorised exp. (The polynomial exp of
+/// e = mask * exp(max(l, exp_clamp)) over a chunk, by Eigen's vectorised exp. (The polynomial exp of
 /// fast_exp.hpp has the higher throughput, which the KDE and EM loops need, but a longer latency: this
 /// kernel evaluates one chunk per point and waits for it, and measured slower with it.)
 template <class S>
-PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l, Eigen::Array<S, 1, kGmmChunk>& e) {
-  e = l.max(S(exp_clamp<S>())).exp();
+PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l, const Eigen::Array<S, 1, kGmmChunk>& mask,
+                                  Eigen::Array<S, 1, kGmmChunk>& e) {
+  e = l.max(S(exp_clamp<S>())).exp() * mask;
 }
 
 template <class T>
@@ -402,8 +407,7 @@ S gmm_evaluate(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen::Ma
   for (std::size_t b = 0; b < nc; ++b) {
     auto& cd = data.chunks[b];
     gmm_chunk_terms(chunks[b], x, cd.a, l);
-    chunk_exp(l, cd.e);
-    cd.e *= chunks[b].mask;
+    chunk_exp(l, chunks[b].mask, cd.e);
     sum += cd.e.sum();
     if constexpr (Order >= 1)
       for (int i = 0; i < D; ++i) ga(i) += (cd.e * cd.a.row(i)).sum();
@@ -426,8 +430,7 @@ S gmm_evaluate(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen::Ma
       auto& cd = data.chunks[b];
       gmm_chunk_terms(chunks[b], x, cd.a, l);
       l -= lmax;
-      chunk_exp(l, cd.e);
-      cd.e *= chunks[b].mask;
+      chunk_exp(l, chunks[b].mask, cd.e);
       sum += cd.e.sum();
       if constexpr (Order >= 1)
         for (int i = 0; i < D; ++i) ga(i) += (cd.e * cd.a.row(i)).sum();

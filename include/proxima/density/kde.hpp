@@ -152,7 +152,7 @@ struct KdeData {
 
 namespace detail {
 
-/// sum_n mask_n exp(max((shift - |x - x_n|^2) c, -700)) and, with Grad, sum_n (same) (x_n - x) into g,
+/// sum_n mask_n exp(max((shift - |x - x_n|^2) c, kExpClamp)) and, with Grad, sum_n (same) (x_n - x) into g,
 /// over the padded samples (a multiple of 8), in blocks of 64: simple loops the compiler vectorises,
 /// accumulated into 8 partial sums (lane j takes the samples n = j mod 8), folded in a fixed order.
 template <int D, bool Grad>
@@ -177,7 +177,7 @@ double kde_blocked_sum(const Eigen::Matrix<double, Eigen::Dynamic, D>& P, const 
         const double d = col[i][n0 + k] - x[i];
         d2 += d * d;
       }
-      w[k] = std::max((shift - d2) * c, -700.0);
+      w[k] = std::max((shift - d2) * c, kExpClamp);
     }
     for (Index k = 0; k < len; ++k) w[k] = exp_reduced(w[k]) * m[n0 + k];
     for (Index b = 0; b < len; b += 8)
@@ -235,13 +235,14 @@ S kde_evaluate(const KdeModel<S, D>& model, KdeData<S, D>& data, const Eigen::Ma
   for (int i = 1; i < D; ++i) d2 += (P.col(i).array() - x(i)).square();
   const S dmin = d2.minCoeff();
   const S c = model.inv_two_h2();
-  // exp(-(d2 - dmin) / (2 h^2)) in (0, 1], the nearest sample giving 1; arguments clamped at -700 so
-  // that no exponential is subnormal (x86 assists; the clamped terms weigh < 1e-304 each).
+  // exp(-(d2 - dmin) / (2 h^2)) in (0, 1], the nearest sample giving 1; arguments clamped (-600 for
+  // double, -70 for float; see fast_exp.hpp) so that no operation is on subnormal numbers.
+  const S clamp = S(std::is_same<S, float>::value ? -70.0 : kExpClamp);
   if (!gradient) {
-    const S sum = ((dmin - d2) * c).max(S(-700)).exp().sum();
+    const S sum = ((dmin - d2) * c).max(clamp).exp().sum();
     return model.log_normalizer() - dmin * c + log(sum);
   }
-  d2 = ((dmin - d2) * c).max(S(-700)).exp();
+  d2 = ((dmin - d2) * c).max(clamp).exp();
   const S sum = d2.sum();
   const S scale = S(2) * c / sum;  // 1 / (h^2 sum)
   for (int i = 0; i < D; ++i) data.dlogp_dx(i) = scale * ((P.col(i).array() - x(i)) * d2).sum();

@@ -187,13 +187,11 @@ std::vector<int> pilot_pair_order(const Model& model, std::uint64_t seed, Index 
     }
     if (any) hits.push_back(row);
   }
+  // Greedy set cover, with the cover counts of the pairs updated as configurations are removed.
   std::vector<int> order;
   std::vector<char> used(P, 0), alive(hits.size(), 1);
+  std::vector<Index> cover = freq;
   for (;;) {
-    std::vector<Index> cover(P, 0);
-    for (std::size_t h = 0; h < hits.size(); ++h)
-      if (alive[h])
-        for (std::size_t k = 0; k < P; ++k) cover[k] += hits[h][k];
     std::size_t best = P;
     for (std::size_t k = 0; k < P; ++k)
       if (!used[k] && cover[k] > 0 && (best == P || cover[k] > cover[best])) best = k;
@@ -201,7 +199,10 @@ std::vector<int> pilot_pair_order(const Model& model, std::uint64_t seed, Index 
     used[best] = 1;
     order.push_back(int(best));
     for (std::size_t h = 0; h < hits.size(); ++h)
-      if (hits[h][best]) alive[h] = 0;
+      if (alive[h] && hits[h][best]) {
+        alive[h] = 0;
+        for (std::size_t k = 0; k < P; ++k) cover[k] -= hits[h][k];
+      }
   }
   std::vector<int> rest;
   for (std::size_t k = 0; k < P; ++k)
