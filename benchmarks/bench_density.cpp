@@ -186,8 +186,12 @@ void bench_sampler(benchmark::State& state, const Model& model) {
   state.counters["acceptance"] = rate;
   state.SetLabel("20000 accepted samples");
 }
-void BM_SamplerTalos(benchmark::State& state) { bench_sampler(state, robots::talos()); }
-void BM_SamplerHrp2(benchmark::State& state) { bench_sampler(state, robots::hrp2()); }
+void BM_SamplerTalos(benchmark::State& state) {
+  bench_sampler(state, robots::talos());
+}
+void BM_SamplerHrp2(benchmark::State& state) {
+  bench_sampler(state, robots::hrp2());
+}
 
 }  // namespace
 

@@ -77,10 +77,10 @@ int learn(const Model& model, const Args& a) {
   so.progress = !a.quiet;
   const auto samples = sample_com(model, so);
   PROXIMA_CHECK(samples.status == SolveStatus::Converged, ValueError,
-                "learn_proxy: only " << samples.size() << " collision-free configurations in " << samples.candidates
-                                     << " candidates; expected " << a.samples);
-  say("%s: %lld samples from %lld candidates (acceptance %.2f %%) in %.3f s on %d threads\n", model.name.c_str(),
-      static_cast<long long>(samples.size()), static_cast<long long>(samples.candidates),
+                "learn_proxy: only " << samples.size() << " collision-free configurations in "
+                                     << samples.candidates << " candidates; expected " << a.samples);
+  say("%s: %lld samples from %lld candidates (acceptance %.2f %%) in %.3f s on %d threads\n",
+      model.name.c_str(), static_cast<long long>(samples.size()), static_cast<long long>(samples.candidates),
       100.0 * samples.acceptance_rate(), samples.seconds, threads);
   auto t = std::chrono::steady_clock::now();
   write_samples_csv((fs::path(a.out) / "samples.csv").string(), samples);
@@ -147,8 +147,8 @@ int learn(const Model& model, const Args& a) {
     info.mean_log_likelihood = chosen.fit.mean_log_likelihood;
     info.samples = samples.size();
     info.seed = a.seed;
-    write_gmm_json((fs::path(a.out) / (std::string("gmm_") + to_string(e) + ".json")).string(), chosen.fit.model,
-                   info);
+    write_gmm_json((fs::path(a.out) / (std::string("gmm_") + to_string(e) + ".json")).string(),
+                   chosen.fit.model, info);
     int total_iterations = 0, not_converged = 0;
     for (const auto& c : sel.candidates) {
       total_iterations += c.fit.iterations;
@@ -170,7 +170,8 @@ int learn(const Model& model, const Args& a) {
     ees[to_string(e)] = je;
     times[std::string("kde_reference_") + to_string(e)] = t_ref;
     times[std::string("selection_") + to_string(e)] = t_sel;
-    say("  %s (%s): h = %.4f m, K = %d (best %d), KL = %.4f +- %.4f, mean log-likelihood %.4f; %.2f s + %.2f s\n",
+    say("  %s (%s): h = %.4f m, K = %d (best %d), KL = %.4f +- %.4f, mean log-likelihood %.4f; %.2f s + %.2f "
+        "s\n",
         to_string(e), info.frame.c_str(), h, sel.chosen_components, sel.best_components, chosen.kl.kl,
         chosen.kl.standard_error, chosen.fit.mean_log_likelihood, t_ref, t_sel);
   }
@@ -185,9 +186,11 @@ int learn(const Model& model, const Args& a) {
   {
     std::ofstream f(fs::path(a.out) / "summary.json", std::ios::binary);
     f << summary.dump(2) << "\n";
-    PROXIMA_CHECK(f.good(), IoError, "learn_proxy: cannot write " << (fs::path(a.out) / "summary.json").string());
+    PROXIMA_CHECK(f.good(), IoError,
+                  "learn_proxy: cannot write " << (fs::path(a.out) / "summary.json").string());
   }
-  say("wrote %s/{samples.csv, gmm_rf.json, gmm_lf.json, gmm_rh.json, gmm_lh.json, kl.csv, summary.json} in %.2f s\n",
+  say("wrote %s/{samples.csv, gmm_rf.json, gmm_lf.json, gmm_rh.json, gmm_lh.json, kl.csv, summary.json} in "
+      "%.2f s\n",
       a.out.c_str(), times["total"].get<double>());
   return 0;
 }
@@ -226,20 +229,24 @@ CLI::Validator number_at_least_zero(bool strict) {
 
 int main(int argc, char** argv) {
   Args a;
-  CLI::App app{"learn_proxy: sample a robot's configurations and learn the GMM of its CoM in each end-effector frame"};
+  CLI::App app{
+      "learn_proxy: sample a robot's configurations and learn the GMM of its CoM in each end-effector frame"};
   app.add_option("--robot", a.robot, "talos or hrp2")->required()->check(CLI::IsMember({"talos", "hrp2"}));
   app.add_option("--out", a.out, "output directory (created if missing)")->required();
   app.add_option("--samples", a.samples, "collision-free configurations to sample (> 0)")
       ->check(integer_at_least(1))
       ->capture_default_str();
-  app.add_option("--seed", a.seed, "seed of the sampler, the KL draws and the EM fits")->capture_default_str();
+  app.add_option("--seed", a.seed, "seed of the sampler, the KL draws and the EM fits")
+      ->capture_default_str();
   app.add_option("--kmax", a.kmax, "largest number of Gaussians tried (>= 1, <= samples)")
       ->check(integer_at_least(1))
       ->capture_default_str();
   app.add_option("--select", a.select, "scan (K = 1..kmax) or bisection")
       ->check(CLI::IsMember({"scan", "bisection"}))
       ->capture_default_str();
-  app.add_option("--threads", a.threads, "threads (0: all cores)")->check(integer_at_least(0))->capture_default_str();
+  app.add_option("--threads", a.threads, "threads (0: all cores)")
+      ->check(integer_at_least(0))
+      ->capture_default_str();
   app.add_option("--restarts", a.restarts, "EM initialisations per K (>= 1)")
       ->check(integer_at_least(1))
       ->capture_default_str();

@@ -39,7 +39,8 @@ Mat3X<double> read_cloud(const std::string& path, const std::string& ee) {
   const char* axes[3] = {"_x", "_y", "_z"};
   for (int i = 0; i < 3; ++i) {
     const auto it = std::find(header.begin(), header.end(), ee + axes[i]);
-    PROXIMA_CHECK(it != header.end(), ParseError, path << ": no column '" << ee << axes[i] << "' in the header");
+    PROXIMA_CHECK(it != header.end(), ParseError,
+                  path << ": no column '" << ee << axes[i] << "' in the header");
     col[i] = int(it - header.begin());
   }
   std::vector<double> values;
@@ -64,7 +65,8 @@ Mat3X<double> read_cloud(const std::string& path, const std::string& ee) {
         }
       ++c;
     }
-    PROXIMA_CHECK(found == 3, ParseError, path << ": row " << row << " has " << c << " columns, expected " << header.size());
+    PROXIMA_CHECK(found == 3, ParseError,
+                  path << ": row " << row << " has " << c << " columns, expected " << header.size());
     values.insert(values.end(), v, v + 3);
   }
   return Eigen::Map<const Mat3X<double>>(values.data(), 3, Index(values.size() / 3));
@@ -79,13 +81,15 @@ int main(int argc, char** argv) {
   double tolerance = 1e-6, floor = 1e-6;
   CLI::App app{"fit_gmm: one timed EM fit on a learn_proxy samples.csv"};
   app.add_option("--csv", csv, "samples.csv written by learn_proxy")->required();
-  app.add_option("--ee", ee, "end-effector: rf, lf, rh or lh")->check(CLI::IsMember({"rf", "lf", "rh", "lh"}));
+  app.add_option("--ee", ee, "end-effector: rf, lf, rh or lh")
+      ->check(CLI::IsMember({"rf", "lf", "rh", "lh"}));
   app.add_option("--components", K, "K")->check(CLI::Range(1, 1000000));
   app.add_option("--seed", seed, "learn_proxy's seed (the EM seed is derived from it and K)");
   app.add_option("--restarts", restarts, "EM initialisations")->check(CLI::Range(1, 1000));
   app.add_option("--tolerance", tolerance, "on the mean log-likelihood")->check(CLI::Range(0.0, 1.0));
   app.add_option("--max-iterations", max_iterations, "EM iteration cap")->check(CLI::Range(1, 100000000));
-  app.add_option("--covariance-floor", floor, "smallest covariance eigenvalue, m^2")->check(CLI::Range(1e-300, 1.0));
+  app.add_option("--covariance-floor", floor, "smallest covariance eigenvalue, m^2")
+      ->check(CLI::Range(1e-300, 1.0));
   app.add_option("--repeat", repeat, "fits timed (the median is printed)")->check(CLI::Range(1, 1000));
   app.add_option("--out", out, "write the GMM as JSON here");
   CLI11_PARSE(app, argc, argv);
@@ -114,10 +118,11 @@ int main(int argc, char** argv) {
       info.seed = seed;
       write_gmm_json(out, r.model, info);
     }
-    std::printf("{\"samples\": %lld, \"components\": %d, \"seconds\": %.9g, \"iterations\": %d, "
-                "\"mean_log_likelihood\": %.17g, \"status\": \"%s\"}\n",
-                static_cast<long long>(X.cols()), K, times[times.size() / 2], r.iterations, r.mean_log_likelihood,
-                to_string(r.status));
+    std::printf(
+        "{\"samples\": %lld, \"components\": %d, \"seconds\": %.9g, \"iterations\": %d, "
+        "\"mean_log_likelihood\": %.17g, \"status\": \"%s\"}\n",
+        static_cast<long long>(X.cols()), K, times[times.size() / 2], r.iterations, r.mean_log_likelihood,
+        to_string(r.status));
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fit_gmm: %s\n", e.what());

@@ -20,7 +20,8 @@ GmmModel3d known_mixture() {
   S0 << 0.010, 0.004, 0.000, 0.004, 0.006, 0.001, 0.000, 0.001, 0.003;
   S1 << 0.004, -0.001, 0.000, -0.001, 0.009, 0.002, 0.000, 0.002, 0.005;
   S2 << 0.002, 0.000, 0.000, 0.000, 0.002, 0.000, 0.000, 0.000, 0.012;
-  return GmmModel3d({0.5, 0.3, 0.2}, {Vec3(0.0, 0.0, 0.0), Vec3(0.6, 0.1, 0.0), Vec3(0.2, 0.7, 0.3)}, {S0, S1, S2});
+  return GmmModel3d({0.5, 0.3, 0.2}, {Vec3(0.0, 0.0, 0.0), Vec3(0.6, 0.1, 0.0), Vec3(0.2, 0.7, 0.3)},
+                    {S0, S1, S2});
 }
 
 /// Index of the fitted component nearest (in mean) to each true component.
@@ -50,7 +51,8 @@ TEST(Em, RecoversAKnownThreeComponentMixture) {
   const auto m = match(truth, r.model);
   std::vector<Index> sorted = m;
   std::sort(sorted.begin(), sorted.end());
-  ASSERT_EQ(std::unique(sorted.begin(), sorted.end()) - sorted.begin(), 3) << "two true components share a fit";
+  ASSERT_EQ(std::unique(sorted.begin(), sorted.end()) - sorted.begin(), 3)
+      << "two true components share a fit";
   for (std::size_t k = 0; k < 3; ++k) {
     const auto& t = truth.component(Index(k));
     const auto& f = r.model.component(m[k]);
@@ -91,11 +93,13 @@ TEST(Em, ReportedValuesAreThoseOfTheReturnedModel) {
   o.components = 4;
   o.restarts = 3;
   const auto r = fit_gmm<double, 3>(X, o);
-  EXPECT_NEAR(r.mean_log_likelihood, mean_log_likelihood(r.model, X), 1e-12 * std::abs(r.mean_log_likelihood));
+  EXPECT_NEAR(r.mean_log_likelihood, mean_log_likelihood(r.model, X),
+              1e-12 * std::abs(r.mean_log_likelihood));
   EXPECT_EQ(r.history.back(), r.mean_log_likelihood);
   EXPECT_EQ(int(r.history.size()), r.iterations + 1);
   ASSERT_EQ(r.restart_log_likelihoods.size(), 3u);
-  EXPECT_EQ(r.mean_log_likelihood, *std::max_element(r.restart_log_likelihoods.begin(), r.restart_log_likelihoods.end()));
+  EXPECT_EQ(r.mean_log_likelihood,
+            *std::max_element(r.restart_log_likelihoods.begin(), r.restart_log_likelihoods.end()));
   EXPECT_EQ(r.restart_log_likelihoods[std::size_t(r.restart)], r.mean_log_likelihood);
   double wsum = 0;
   for (const auto& c : r.model.components()) wsum += c.weight;
@@ -220,9 +224,9 @@ TEST(Em, RejectsInvalidInput) {
 }
 
 TEST(Em, TwoDimensionalDataUsesTheGenericPath) {
-  const GmmModel<double, 2> truth(
-      {0.4, 0.6}, {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0.5)},
-      {Eigen::Matrix2d(Eigen::Vector2d(0.01, 0.02).asDiagonal()), Eigen::Matrix2d(Eigen::Vector2d(0.03, 0.01).asDiagonal())});
+  const GmmModel<double, 2> truth({0.4, 0.6}, {Eigen::Vector2d(0, 0), Eigen::Vector2d(1, 0.5)},
+                                  {Eigen::Matrix2d(Eigen::Vector2d(0.01, 0.02).asDiagonal()),
+                                   Eigen::Matrix2d(Eigen::Vector2d(0.03, 0.01).asDiagonal())});
   Rng rng(8);
   const Eigen::Matrix2Xd X = draw(truth, rng, 20000);
   EmOptions o;
@@ -232,7 +236,8 @@ TEST(Em, TwoDimensionalDataUsesTheGenericPath) {
   const Index a = (r.model.component(0).mean.norm() < r.model.component(1).mean.norm()) ? 0 : 1;
   EXPECT_NEAR(r.model.component(a).weight, 0.4, 0.015);
   EXPECT_LT((r.model.component(1 - a).mean - Eigen::Vector2d(1, 0.5)).norm(), 0.006);
-  EXPECT_NEAR(r.mean_log_likelihood, mean_log_likelihood(r.model, X), 1e-12 * std::abs(r.mean_log_likelihood));
+  EXPECT_NEAR(r.mean_log_likelihood, mean_log_likelihood(r.model, X),
+              1e-12 * std::abs(r.mean_log_likelihood));
 }
 
 }  // namespace

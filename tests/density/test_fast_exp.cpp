@@ -26,8 +26,8 @@ TEST(FastExp, WithinThreeUlpOfLibmOverTheRange) {
   double worst_x = 0;
   std::vector<double> xs;
   for (int k = 0; k < 2000000; ++k) xs.push_back(-700.0 + 1409.0 * rng.uniform());
-  for (double x : {-700.0, -699.999, -1e-300, 0.0, 1e-300, 0.34657359027997264, -0.34657359027997264, 1.0, 709.0,
-                   708.9999, -0.5, 0.5})
+  for (double x : {-700.0, -699.999, -1e-300, 0.0, 1e-300, 0.34657359027997264, -0.34657359027997264, 1.0,
+                   709.0, 708.9999, -0.5, 0.5})
     xs.push_back(x);
   for (double x : xs) {
     const std::int64_t u = ulp_distance(detail::exp_reduced(x), std::exp(x));

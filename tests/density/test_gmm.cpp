@@ -4,9 +4,9 @@
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
-#include <unsupported/Eigen/AutoDiff>
 #include <cmath>
 #include <string>
+#include <unsupported/Eigen/AutoDiff>
 
 #include "density_fixtures.hpp"
 #include "proxima/core/numdiff.hpp"
@@ -267,22 +267,43 @@ TEST(Gmm, ConstructorRejectsInvalidInput) {
     }
   };
   expect_message([&] { GmmModel3d({}, {}, {}); }, "no components");
-  expect_message([&] { GmmModel3d({0.5, 0.5}, {Vec3::Zero()}, cov); }, "2 weights, 1 means and 2 covariances");
-  expect_message([&] { GmmModel3d({1.2, -0.2}, mu, cov); }, "weights[1] = -0.2, expected a finite number > 0");
+  expect_message(
+      [&] {
+        GmmModel3d({0.5, 0.5}, {Vec3::Zero()}, cov);
+      },
+      "2 weights, 1 means and 2 covariances");
+  expect_message(
+      [&] {
+        GmmModel3d({1.2, -0.2}, mu, cov);
+      },
+      "weights[1] = -0.2, expected a finite number > 0");
   expect_message([&] { GmmModel3d({0.5, 0.4}, mu, cov); }, "the weights sum to 0.9");
-  expect_message([&] { GmmModel3d({0.5, 0.5}, {Vec3::Zero(), Vec3(0, NAN, 0)}, cov); },
-                 "means[1][1] = nan, expected a finite number");
+  expect_message(
+      [&] {
+        GmmModel3d({0.5, 0.5}, {Vec3::Zero(), Vec3(0, NAN, 0)}, cov);
+      },
+      "means[1][1] = nan, expected a finite number");
   Mat3 nonpd = Mat3::Identity();
   nonpd(2, 2) = -1e-3;
-  expect_message([&] { GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), nonpd}); },
-                 "covariances[1] is not positive definite");
+  expect_message(
+      [&] {
+        GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), nonpd});
+      },
+      "covariances[1] is not positive definite");
   Mat3 asym = Mat3::Identity();
   asym(0, 1) = 0.1;
-  expect_message([&] { GmmModel3d({0.5, 0.5}, mu, {asym, Mat3::Identity()}); }, "covariances[0] is not symmetric");
+  expect_message(
+      [&] {
+        GmmModel3d({0.5, 0.5}, mu, {asym, Mat3::Identity()});
+      },
+      "covariances[0] is not symmetric");
   Mat3 inf = Mat3::Identity();
   inf(1, 1) = INFINITY;
-  expect_message([&] { GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), inf}); },
-                 "covariances[1][1][1] = inf, expected a finite number");
+  expect_message(
+      [&] {
+        GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), inf});
+      },
+      "covariances[1][1][1] = inf, expected a finite number");
   EXPECT_THROW(GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), nonpd}), ValueError);
 }
 

@@ -52,8 +52,8 @@ TEST(DensityIo, RoundTripIsExact) {
   const auto j = nlohmann::ordered_json::parse(gmm_to_json(m, info()));
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"robot", "end_effector", "frame", "dim", "weights", "means", "covariances",
-                                            "mean_log_likelihood", "samples", "seed"}));
+  EXPECT_EQ(keys, (std::vector<std::string>{"robot", "end_effector", "frame", "dim", "weights", "means",
+                                            "covariances", "mean_log_likelihood", "samples", "seed"}));
   std::remove(path.c_str());
 }
 
@@ -156,12 +156,13 @@ TEST(DensityIo, InvalidFilesAreRejectedWithTheField) {
     read_gmm_json<3>("/nonexistent/gmm_rf.json");
     ADD_FAILURE() << "no exception";
   } catch (const IoError& e) {
-    EXPECT_NE(std::string(e.what()).find("cannot open '/nonexistent/gmm_rf.json'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("cannot open '/nonexistent/gmm_rf.json'"), std::string::npos)
+        << e.what();
   }
-  EXPECT_THROW(write_gmm_json("/nonexistent/dir/gmm.json", GmmModel3d({1.0}, {Eigen::Vector3d::Zero()},
-                                                                        {Eigen::Matrix3d::Identity()}),
-                              info()),
-               IoError);
+  EXPECT_THROW(
+      write_gmm_json("/nonexistent/dir/gmm.json",
+                     GmmModel3d({1.0}, {Eigen::Vector3d::Zero()}, {Eigen::Matrix3d::Identity()}), info()),
+      IoError);
 }
 
 TEST(DensityIo, ShippedFilesAreValid) {

@@ -48,7 +48,8 @@ TEST(Kde, LogPdfMatchesDirectSumNearAndFar) {
   for (int t = 0; t < 100; ++t) {
     // From inside the cloud to 1 km away (the far ones take the shifted path).
     const double scale = t < 60 ? 0.4 : (t < 90 ? 3.0 : 1000.0);
-    const Vec3 x(scale * (2 * rng.uniform() - 1), scale * (2 * rng.uniform() - 1), scale * (2 * rng.uniform() - 1));
+    const Vec3 x(scale * (2 * rng.uniform() - 1), scale * (2 * rng.uniform() - 1),
+                 scale * (2 * rng.uniform() - 1));
     const double lp = log_pdf(kde, d, x);
     ASSERT_TRUE(std::isfinite(lp)) << x.transpose();
     const double ref = double(direct_log_pdf(X, kde.bandwidth(), x));
@@ -79,7 +80,8 @@ TEST(Kde, GradientMatchesFiniteDifferences) {
   auto f = [&](const VecXd& x) { return log_pdf(kde, d, Vec3(x)); };
   for (int t = 0; t < 30; ++t) {
     const double scale = t < 25 ? 0.4 : 50.0;
-    const Vec3 x(scale * (2 * rng.uniform() - 1), scale * (2 * rng.uniform() - 1), scale * (2 * rng.uniform() - 1));
+    const Vec3 x(scale * (2 * rng.uniform() - 1), scale * (2 * rng.uniform() - 1),
+                 scale * (2 * rng.uniform() - 1));
     Vec3 g;
     const double lp = log_pdf_gradient(kde, d, x, g);
     EXPECT_DOUBLE_EQ(lp, log_pdf(kde, d, x));
@@ -110,8 +112,8 @@ TEST(Kde, BandwidthRules) {
   }
   const double sigma = std::sqrt(var / 3);
   EXPECT_NEAR(KdeModel3d(X, BandwidthRule::Scott).bandwidth(), sigma * std::pow(4000.0, -1.0 / 7.0), 1e-14);
-  EXPECT_NEAR(KdeModel3d(X, BandwidthRule::Silverman).bandwidth(), sigma * std::pow(4.0 / (5.0 * 4000.0), 1.0 / 7.0),
-              1e-14);
+  EXPECT_NEAR(KdeModel3d(X, BandwidthRule::Silverman).bandwidth(),
+              sigma * std::pow(4.0 / (5.0 * 4000.0), 1.0 / 7.0), 1e-14);
   EXPECT_EQ(KdeModel3d(X, 0.02).bandwidth(), 0.02);
   EXPECT_EQ(bandwidth_rule_from_string("scott"), BandwidthRule::Scott);
   EXPECT_EQ(bandwidth_rule_from_string("silverman"), BandwidthRule::Silverman);

@@ -61,7 +61,8 @@ TEST(Kl, KdeOfOnePointIsAGaussianOfCovarianceHSquared) {
     const auto ref = make_kl_reference(kde, 20000, 7, threads);
     const auto e = kl_divergence(ref, q);
     const double exact = gaussian_kl<double, 3>(Vec3(X.col(0)), Mat3(h * h * Mat3::Identity()), m1, S1);
-    EXPECT_LT(std::abs(e.kl - exact), 3 * e.standard_error) << e.kl << " +- " << e.standard_error << " vs " << exact;
+    EXPECT_LT(std::abs(e.kl - exact), 3 * e.standard_error)
+        << e.kl << " +- " << e.standard_error << " vs " << exact;
   }
   // The reference does not depend on the thread count.
   const auto a = make_kl_reference(kde, 1000, 7, 1), b = make_kl_reference(kde, 1000, 7, 3);
@@ -173,7 +174,8 @@ TEST(Kl, RejectsInvalidOptions) {
     select_components(X, ref, o);
     ADD_FAILURE() << "no exception";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= N = 10"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= N = 10"), std::string::npos)
+        << e.what();
   }
   o.kmax = 0;
   EXPECT_THROW(select_components(X, ref, o), ValueError);

@@ -1,7 +1,8 @@
 // The density hot paths allocate nothing once their Data / workspace exists: GMM evaluation (near and
 // far, every variant), KDE evaluation (both paths), and an EM iteration.
+// clang-format off
 #include "support/no_malloc.hpp"  // first: replaces operator new, arms Eigen's check
-
+// clang-format on
 #include <gtest/gtest.h>
 
 #include "density_fixtures.hpp"

@@ -45,8 +45,12 @@ void expect_same_samples_whatever_the_threads(const Model& model) {
   EXPECT_NE(c.joints, a.joints);
 }
 
-TEST(ConfigSampler, SameSamplesWhateverTheThreadsTalos) { expect_same_samples_whatever_the_threads(robots::talos()); }
-TEST(ConfigSampler, SameSamplesWhateverTheThreadsHrp2) { expect_same_samples_whatever_the_threads(robots::hrp2()); }
+TEST(ConfigSampler, SameSamplesWhateverTheThreadsTalos) {
+  expect_same_samples_whatever_the_threads(robots::talos());
+}
+TEST(ConfigSampler, SameSamplesWhateverTheThreadsHrp2) {
+  expect_same_samples_whatever_the_threads(robots::hrp2());
+}
 
 template <class Model>
 void expect_first_collision_free_candidates(const Model& model) {
@@ -59,13 +63,15 @@ void expect_first_collision_free_candidates(const Model& model) {
   for (Index i = 0; i < s.candidates; ++i) {
     Rng rng(3, std::uint64_t(i));  // candidate i's stream, drawn as random_configuration does
     for (int j = 0; j < Model::nj; ++j)
-      q(7 + j) = model.joints[std::size_t(j)].lower + rng.uniform() * (model.joints[std::size_t(j)].upper - model.joints[std::size_t(j)].lower);
+      q(7 + j) = model.joints[std::size_t(j)].lower +
+                 rng.uniform() * (model.joints[std::size_t(j)].upper - model.joints[std::size_t(j)].lower);
     forward_kinematics(model, data, q);
     if (self_collision(model, data)) continue;
     ASSERT_LT(n, N) << "more free candidates than samples before candidate " << i;
     EXPECT_EQ(s.joints.col(n), q.template tail<Model::nj>()) << "sample " << n;
     com_in_end_effectors(model, data, q);
-    for (int e = 0; e < 4; ++e) EXPECT_EQ(s.com[std::size_t(e)].col(n), data.com_in_end_effector[std::size_t(e)]);
+    for (int e = 0; e < 4; ++e)
+      EXPECT_EQ(s.com[std::size_t(e)].col(n), data.com_in_end_effector[std::size_t(e)]);
     ++n;
   }
   EXPECT_EQ(n, N);  // the last candidate counted is the N-th free one
@@ -75,11 +81,16 @@ void expect_first_collision_free_candidates(const Model& model) {
   }
   EXPECT_NEAR(s.acceptance_rate(), double(N) / double(s.candidates), 1e-15);
   for (int e = 0; e < 4; ++e)
-    EXPECT_EQ(s.frame_names[std::size_t(e)], model.frames[std::size_t(model.end_effector_frames[std::size_t(e)])].name);
+    EXPECT_EQ(s.frame_names[std::size_t(e)],
+              model.frames[std::size_t(model.end_effector_frames[std::size_t(e)])].name);
 }
 
-TEST(ConfigSampler, SamplesAreTheFirstFreeCandidatesTalos) { expect_first_collision_free_candidates(robots::talos()); }
-TEST(ConfigSampler, SamplesAreTheFirstFreeCandidatesHrp2) { expect_first_collision_free_candidates(robots::hrp2()); }
+TEST(ConfigSampler, SamplesAreTheFirstFreeCandidatesTalos) {
+  expect_first_collision_free_candidates(robots::talos());
+}
+TEST(ConfigSampler, SamplesAreTheFirstFreeCandidatesHrp2) {
+  expect_first_collision_free_candidates(robots::hrp2());
+}
 
 template <class Model>
 void expect_checker_is_the_kinematics_predicate(const Model& model) {
@@ -158,9 +169,11 @@ TEST(ConfigSampler, CsvHasTheJointNamesThenTheTwelveCoordinates) {
     std::vector<double> v;
     while (std::getline(ls, cell, ',')) v.push_back(std::stod(cell));
     ASSERT_EQ(v.size(), std::size_t(model.nj + 12));
-    for (int j = 0; j < model.nj; ++j) EXPECT_EQ(v[std::size_t(j)], s.joints(j, row));  // exact: shortest round trip
+    for (int j = 0; j < model.nj; ++j)
+      EXPECT_EQ(v[std::size_t(j)], s.joints(j, row));  // exact: shortest round trip
     for (int e = 0; e < 4; ++e)
-      for (int k = 0; k < 3; ++k) EXPECT_EQ(v[std::size_t(model.nj + 3 * e + k)], s.com[std::size_t(e)](k, row));
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(v[std::size_t(model.nj + 3 * e + k)], s.com[std::size_t(e)](k, row));
     ++row;
   }
   EXPECT_EQ(row, 25);

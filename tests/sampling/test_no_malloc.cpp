@@ -1,7 +1,8 @@
 // The sampler's per-candidate path allocates nothing: the draw, forward kinematics, the reordered lazy
 // collision test, the CoM and the 4 frames.
+// clang-format off
 #include "support/no_malloc.hpp"  // first: replaces operator new, arms Eigen's check
-
+// clang-format on
 #include <gtest/gtest.h>
 
 #include "proxima/robots/hrp2.hpp"
@@ -31,8 +32,12 @@ long allocations_of_candidates(const Model& model) {
   return n;
 }
 
-TEST(SamplingNoMalloc, Talos) { EXPECT_EQ(allocations_of_candidates(robots::talos()), 0); }
-TEST(SamplingNoMalloc, Hrp2) { EXPECT_EQ(allocations_of_candidates(robots::hrp2()), 0); }
+TEST(SamplingNoMalloc, Talos) {
+  EXPECT_EQ(allocations_of_candidates(robots::talos()), 0);
+}
+TEST(SamplingNoMalloc, Hrp2) {
+  EXPECT_EQ(allocations_of_candidates(robots::hrp2()), 0);
+}
 
 }  // namespace
 }  // namespace proxima

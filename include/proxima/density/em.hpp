@@ -1,7 +1,8 @@
 // proxima/density/em.hpp: maximum-likelihood Gaussian mixture by expectation-maximisation.
 //
 // Data x_1..x_N in R^D, K components. Each EM iteration t, from parameters theta_t = (w_k, mu_k, Sigma_k):
-//   E-step  l_nk = log w_k + log N(x_n; mu_k, Sigma_k),  L(theta_t) = (1/N) sum_n lse_k l_nk   (mean log-likelihood)
+//   E-step  l_nk = log w_k + log N(x_n; mu_k, Sigma_k),  L(theta_t) = (1/N) sum_n lse_k l_nk   (mean
+//   log-likelihood)
 //           r_nk = exp(l_nk - lse_k l_nk)                                             (responsibilities)
 //   M-step  N_k = sum_n r_nk,  w_k = N_k / N,  mu_k = sum_n r_nk x_n / N_k,
 //           Sigma_k = sum_n r_nk (x_n - mu_k)(x_n - mu_k)^T / N_k   (two passes: centred, no cancellation)
@@ -52,20 +53,20 @@ struct EmOptions {
   int restarts = 1;                ///< initialisations; the best final log-likelihood is kept
   int kmeans_iterations = 10;      ///< Lloyd iterations after the k-means++ seeding
   std::uint64_t seed = 1;
-  int threads = 1;                 ///< restarts in parallel (0: the hardware's count)
+  int threads = 1;  ///< restarts in parallel (0: the hardware's count)
 };
 
 template <class S, int D>
 struct EmResult {
   GmmModel<S, D> model;
   SolveStatus status = SolveStatus::InvalidProblem;
-  int iterations = 0;                     ///< M-steps of the kept restart
-  S mean_log_likelihood = S(0);           ///< (1/N) sum_n log p(x_n) of `model`
-  std::vector<S> history;                 ///< mean log-likelihood at each E-step of the kept restart
-  int restart = 0;                        ///< index of the kept restart
-  std::vector<S> restart_log_likelihoods; ///< final mean log-likelihood of each restart
-  std::vector<int> restart_iterations;    ///< M-steps of each restart
-  int floor_activations = 0;              ///< times the covariance floor changed a covariance (kept restart)
+  int iterations = 0;                      ///< M-steps of the kept restart
+  S mean_log_likelihood = S(0);            ///< (1/N) sum_n log p(x_n) of `model`
+  std::vector<S> history;                  ///< mean log-likelihood at each E-step of the kept restart
+  int restart = 0;                         ///< index of the kept restart
+  std::vector<S> restart_log_likelihoods;  ///< final mean log-likelihood of each restart
+  std::vector<int> restart_iterations;     ///< M-steps of each restart
+  int floor_activations = 0;               ///< times the covariance floor changed a covariance (kept restart)
 };
 
 namespace detail {
@@ -75,21 +76,32 @@ struct EmWorkspace {
   using Vec = Eigen::Matrix<S, D, 1>;
   using Mat = Eigen::Matrix<S, D, D>;
   Index N = 0, K = 0;
-  Eigen::Matrix<S, Eigen::Dynamic, D> X;                // N x D
-  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> R;   // N x K: log-terms, then responsibilities
-  Eigen::Array<S, Eigen::Dynamic, 1> neg_max, sum, tmp; // per point
+  Eigen::Matrix<S, Eigen::Dynamic, D> X;                 // N x D
+  Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> R;    // N x K: log-terms, then responsibilities
+  Eigen::Array<S, Eigen::Dynamic, 1> neg_max, sum, tmp;  // per point
   Eigen::Array<int, Eigen::Dynamic, 1> label;
   std::vector<S> nk, weights, log_coefficient;
-  std::vector<Vec> means, offsets;  // offsets b_k = U_k mu_k
+  std::vector<Vec> means, offsets;         // offsets b_k = U_k mu_k
   std::vector<Mat> covariances, inv_chol;  // U_k = L_k^-1 (lower), Sigma_k = L_k L_k^T
-  int floored = 0;  ///< covariance floor activations
+  int floored = 0;                         ///< covariance floor activations
 
   template <class DX>
   EmWorkspace(const Eigen::MatrixBase<DX>& data, Index k)
-      : N(data.cols()), K(k), X(data.transpose()), R(data.cols(), k), neg_max(data.cols()), sum(data.cols()),
-        tmp(data.cols()), label(data.cols()), nk(std::size_t(k)), weights(std::size_t(k)),
-        log_coefficient(std::size_t(k)), means(std::size_t(k)), offsets(std::size_t(k)),
-        covariances(std::size_t(k)), inv_chol(std::size_t(k)) {}
+      : N(data.cols()),
+        K(k),
+        X(data.transpose()),
+        R(data.cols(), k),
+        neg_max(data.cols()),
+        sum(data.cols()),
+        tmp(data.cols()),
+        label(data.cols()),
+        nk(std::size_t(k)),
+        weights(std::size_t(k)),
+        log_coefficient(std::size_t(k)),
+        means(std::size_t(k)),
+        offsets(std::size_t(k)),
+        covariances(std::size_t(k)),
+        inv_chol(std::size_t(k)) {}
 };
 
 /// Cholesky factors, offsets and log-coefficients from the weights, means and covariances.
@@ -271,7 +283,8 @@ void em_initialise(EmWorkspace<S, D>& w, Rng& rng, int lloyd_iterations, S floor
       ++counts[std::size_t(w.label(n))];
     }
     for (Index k = 0; k < K; ++k)
-      if (counts[std::size_t(k)] > 0) centres[std::size_t(k)] = sums[std::size_t(k)] / S(counts[std::size_t(k)]);
+      if (counts[std::size_t(k)] > 0)
+        centres[std::size_t(k)] = sums[std::size_t(k)] / S(counts[std::size_t(k)]);
   }
   // Fallbacks kept by empty clusters: the centre and the data covariance (floored).
   const Vec mean = w.X.colwise().mean().transpose();
@@ -349,25 +362,30 @@ EmRun em_run(EmWorkspace<S, D>& w, const EmOptions& options, std::uint64_t resta
 template <class S, int D, class DX>
 EmResult<S, D> fit_gmm(const Eigen::MatrixBase<DX>& X, const EmOptions& options) {
   using std::isfinite;
-  PROXIMA_CHECK(X.rows() == D, DimensionError, "fit_gmm: the samples have " << X.rows() << " rows, expected " << D);
+  PROXIMA_CHECK(X.rows() == D, DimensionError,
+                "fit_gmm: the samples have " << X.rows() << " rows, expected " << D);
   const Index N = X.cols();
   PROXIMA_CHECK(N >= 1, ValueError, "fit_gmm: no samples (the matrix has 0 columns)");
   for (Index n = 0; n < N; ++n)
     for (int i = 0; i < D; ++i)
-      PROXIMA_CHECK(isfinite(X(i, n)), ValueError,
-                    "fit_gmm: sample " << n << " has a non-finite coordinate " << i << " (" << X(i, n) << ")");
+      PROXIMA_CHECK(
+          isfinite(X(i, n)), ValueError,
+          "fit_gmm: sample " << n << " has a non-finite coordinate " << i << " (" << X(i, n) << ")");
   PROXIMA_CHECK(options.components >= 1 && Index(options.components) <= N, ValueError,
                 "fit_gmm: components K = " << options.components << ", expected 1 <= K <= N = " << N);
   PROXIMA_CHECK(options.max_iterations >= 0, ValueError,
                 "fit_gmm: max_iterations = " << options.max_iterations << ", expected >= 0");
   PROXIMA_CHECK(options.tolerance >= 0 && std::isfinite(options.tolerance), ValueError,
                 "fit_gmm: tolerance = " << options.tolerance << ", expected a finite number >= 0");
-  PROXIMA_CHECK(options.covariance_floor > 0 && std::isfinite(options.covariance_floor), ValueError,
-                "fit_gmm: covariance_floor = " << options.covariance_floor << ", expected a finite number > 0");
-  PROXIMA_CHECK(options.restarts >= 1, ValueError, "fit_gmm: restarts = " << options.restarts << ", expected >= 1");
+  PROXIMA_CHECK(
+      options.covariance_floor > 0 && std::isfinite(options.covariance_floor), ValueError,
+      "fit_gmm: covariance_floor = " << options.covariance_floor << ", expected a finite number > 0");
+  PROXIMA_CHECK(options.restarts >= 1, ValueError,
+                "fit_gmm: restarts = " << options.restarts << ", expected >= 1");
   PROXIMA_CHECK(options.kmeans_iterations >= 0, ValueError,
                 "fit_gmm: kmeans_iterations = " << options.kmeans_iterations << ", expected >= 0");
-  PROXIMA_CHECK(options.threads >= 0, ValueError, "fit_gmm: threads = " << options.threads << ", expected >= 0");
+  PROXIMA_CHECK(options.threads >= 0, ValueError,
+                "fit_gmm: threads = " << options.threads << ", expected >= 0");
 
   const Index R = options.restarts;
   const std::size_t nr = std::size_t(R);
@@ -414,8 +432,9 @@ EmResult<S, D> fit_gmm(const Eigen::MatrixBase<DX>& X, const EmOptions& options)
 /// Mean log-likelihood (1/N) sum_n log p(x_n) of a mixture on the columns of X (D x N).
 template <class S, int D, class DX>
 S mean_log_likelihood(const GmmModel<S, D>& model, const Eigen::MatrixBase<DX>& X) {
-  PROXIMA_CHECK(X.rows() == D && X.cols() >= 1, DimensionError,
-                "mean_log_likelihood: X is " << X.rows() << " x " << X.cols() << ", expected " << D << " x N, N >= 1");
+  PROXIMA_CHECK(
+      X.rows() == D && X.cols() >= 1, DimensionError,
+      "mean_log_likelihood: X is " << X.rows() << " x " << X.cols() << ", expected " << D << " x N, N >= 1");
   GmmData<S, D> data(model);
   S sum(0);
   for (Index n = 0; n < X.cols(); ++n) sum += log_pdf(model, data, X.col(n));

@@ -4,10 +4,10 @@
 // Cody-Waite reduction (ln2_hi has 32 significant bits, so k ln2_hi is exact for |k| < 2^21), then
 // exp(r) on |r| <= ln2 / 2 by its Taylor series to degree 12 (truncation r^13 / 13! < 1.7e-16
 // relative; Estrin's scheme), times 2^k written into the exponent bits. Measured error against libm
-// (tests/density/test_fast_exp, 2e6 points over the range): <= 3 ulp. No division and no branch: one loop over 8 lanes becomes a few
-// SIMD instructions (AVX-512: one register), where Eigen's exp has a division. The density kernels
-// clamp the arguments at kExpClamp = -600, which keeps every result and every product with it a normal
-// number (subnormal operations cost a ~20 ns microcode assist on x86).
+// (tests/density/test_fast_exp, 2e6 points over the range): <= 3 ulp. No division and no branch: one loop
+// over 8 lanes becomes a few SIMD instructions (AVX-512: one register), where Eigen's exp has a division. The
+// density kernels clamp the arguments at kExpClamp = -600, which keeps every result and every product with it
+// a normal number (subnormal operations cost a ~20 ns microcode assist on x86).
 #pragma once
 
 #include <algorithm>
@@ -20,7 +20,7 @@ namespace detail {
 /// exp(x) for x in [-700, 709] (no check; see the header comment).
 inline double exp_reduced(double x) {
   constexpr double log2e = 1.4426950408889634074;
-  constexpr double shifter = 6755399441055744.0;      // 1.5 * 2^52
+  constexpr double shifter = 6755399441055744.0;         // 1.5 * 2^52
   constexpr double ln2_hi = 6.93147180369123816490e-01;  // 0x3FE62E42FEE00000 (fdlibm)
   constexpr double ln2_lo = 1.90821492927058770002e-10;  // 0x3DEA39EF35793C76
   const double t = x * log2e + shifter;

@@ -2,9 +2,9 @@
 // analytic gradient and Hessian of the log-density.
 //
 //   p(x)      = sum_k w_k N(x; mu_k, Sigma_k),        N(x; mu, Sigma) = exp(-m/2) / sqrt((2 pi)^D |Sigma|)
-//   l_k(x)    = log w_k - D/2 log(2 pi) - 1/2 log|Sigma_k| - 1/2 (x - mu_k)^T P_k (x - mu_k),  P_k = Sigma_k^-1
-//   log p(x)  = lse_k l_k(x)                           (stable log-sum-exp: max + log sum exp(l_k - max))
-//   r_k(x)    = exp(l_k - log p)                        (responsibilities, sum to 1, always finite)
+//   l_k(x)    = log w_k - D/2 log(2 pi) - 1/2 log|Sigma_k| - 1/2 (x - mu_k)^T P_k (x - mu_k),  P_k =
+//   Sigma_k^-1 log p(x)  = lse_k l_k(x)                           (stable log-sum-exp: max + log sum exp(l_k
+//   - max)) r_k(x)    = exp(l_k - log p)                        (responsibilities, sum to 1, always finite)
 //   a_k(x)    = -P_k (x - mu_k)                         (gradient of l_k)
 //   g(x)      = d log p / dx = sum_k r_k a_k
 //   H(x)      = d2 log p / dx2 = sum_k r_k (a_k - g)(a_k - g)^T - sum_k r_k P_k
@@ -21,8 +21,9 @@
 // evaluation the components are also stored "structure of arrays" in chunks of kGmmChunk (8) components
 // with the chunk dimension contiguous, so that one point against 8 components is a handful of SIMD
 // instructions (and one vectorised exponential); the last chunk is padded with masked components
-// (zero precision, multiplied by 0), which contribute exactly 0 to every sum. Exponents are clamped at -600
-// (no subnormal arithmetic; see exp_clamp).
+// (zero precision, multiplied by 0), which contribute exactly 0 to every sum. The log-sum-exp is
+// evaluated unshifted when the sum of exponentials is safely representable, shifted otherwise (far
+// points; see gmm_evaluate), and the exponents are clamped at -600 (no subnormal arithmetic; exp_clamp).
 // Templated on the scalar S (double, float, Eigen::AutoDiffScalar; `using std::exp;` for ADL).
 #pragma once
 
@@ -110,7 +111,8 @@ class GmmModel {
   /// Validates and builds a mixture. Throws DimensionError if the three lists differ in length or are
   /// empty; ValueError if a weight is not > 0 and finite, the weights do not sum to 1 (within 1e-6), a
   /// mean is not finite, or a covariance is not symmetric (within 1e-9 relative) positive definite.
-  GmmModel(const std::vector<S>& weights, const std::vector<Vec>& means, const std::vector<Mat>& covariances) {
+  GmmModel(const std::vector<S>& weights, const std::vector<Vec>& means,
+           const std::vector<Mat>& covariances) {
     using std::abs;
     using std::isfinite;
     using std::log;
@@ -122,8 +124,9 @@ class GmmModel {
                                << " covariances; expected as many of each");
     S sum(0);
     for (std::size_t k = 0; k < K; ++k) {
-      PROXIMA_CHECK(isfinite(value(weights[k])) && weights[k] > S(0), ValueError,
-                    "GmmModel: weights[" << k << "] = " << value(weights[k]) << ", expected a finite number > 0");
+      PROXIMA_CHECK(
+          isfinite(value(weights[k])) && weights[k] > S(0), ValueError,
+          "GmmModel: weights[" << k << "] = " << value(weights[k]) << ", expected a finite number > 0");
       sum += weights[k];
     }
     PROXIMA_CHECK(abs(value(sum) - 1.0) <= 1e-6, ValueError,
@@ -132,7 +135,8 @@ class GmmModel {
     for (std::size_t k = 0; k < K; ++k) {
       for (int i = 0; i < D; ++i)
         PROXIMA_CHECK(isfinite(value(means[k](i))), ValueError,
-                      "GmmModel: means[" << k << "][" << i << "] = " << value(means[k](i)) << ", expected a finite number");
+                      "GmmModel: means[" << k << "][" << i << "] = " << value(means[k](i))
+                                         << ", expected a finite number");
       const Mat& C = covariances[k];
       double scale = 0.0;
       for (int i = 0; i < D; ++i)
@@ -152,8 +156,9 @@ class GmmModel {
       c.weight = weights[k];
       c.mean = means[k];
       c.covariance = S(0.5) * (C + C.transpose());
-      PROXIMA_CHECK(set_derived(c), ValueError,
-                    "GmmModel: covariances[" << k << "] is not positive definite (Cholesky factorisation failed)");
+      PROXIMA_CHECK(
+          set_derived(c), ValueError,
+          "GmmModel: covariances[" << k << "] is not positive definite (Cholesky factorisation failed)");
     }
     build_chunks();
   }
@@ -189,7 +194,8 @@ class GmmModel {
   Mat mixture_covariance() const {
     const Vec m = mixture_mean();
     Mat C = Mat::Zero();
-    for (const auto& c : components_) C += c.weight * (c.covariance + (c.mean - m) * (c.mean - m).transpose());
+    for (const auto& c : components_)
+      C += c.weight * (c.covariance + (c.mean - m) * (c.mean - m).transpose());
     return C;
   }
 
@@ -243,7 +249,8 @@ class GmmModel {
     const Mat Linv = c.chol.template triangularView<Eigen::Lower>().solve(Mat::Identity());
     c.precision = Linv.transpose() * Linv;
     c.precision = (S(0.5) * (c.precision + c.precision.transpose())).eval();
-    c.log_coefficient = log(c.weight) - S(0.5) * S(D) * detail::log_two_pi<S>() - S(0.5) * c.log_det_covariance;
+    c.log_coefficient =
+        log(c.weight) - S(0.5) * S(D) * detail::log_two_pi<S>() - S(0.5) * c.log_det_covariance;
     return true;
   }
 
@@ -301,7 +308,9 @@ struct GmmData {
   }
 
   /// Responsibility r_k of component k at the last evaluated point.
-  S responsibility(Index k) const { return chunks[std::size_t(k / kGmmChunk)].e(int(k % kGmmChunk)) * inv_sum; }
+  S responsibility(Index k) const {
+    return chunks[std::size_t(k / kGmmChunk)].e(int(k % kGmmChunk)) * inv_sum;
+  }
 };
 
 namespace detail {
@@ -313,7 +322,8 @@ namespace detail {
 
 /// The check of every evaluation: inline, with the message built out of line (keeps the hot path small).
 template <class S, int D>
-PROXIMA_GMM_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data, const char* where) {
+PROXIMA_GMM_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data,
+                                       const char* where) {
   if (data.num_components != model.num_components() || data.chunks.size() != model.chunks().size())
     throw_gmm_data_mismatch(where, data.num_components, model.num_components());
 }
@@ -348,7 +358,8 @@ double exp_clamp() {
 /// fast_exp.hpp has the higher throughput, which the KDE and EM loops need, but a longer latency: this
 /// kernel evaluates one chunk per point and waits for it, and measured slower with it.)
 template <class S>
-PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l, const Eigen::Array<S, 1, kGmmChunk>& mask,
+PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
+                                  const Eigen::Array<S, 1, kGmmChunk>& mask,
                                   Eigen::Array<S, 1, kGmmChunk>& e) {
   e = l.max(S(exp_clamp<S>())).exp() * mask;
 }
@@ -500,7 +511,8 @@ S log_pdf_gradient(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen
 /// log p(x), its gradient and its Hessian d2logp_dx2 (also in data.dlogp_dx, data.d2logp_dx2).
 template <class S, int D, class Dx>
 S log_pdf_hessian(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen::MatrixBase<Dx>& x,
-                  Eigen::Ref<typename GmmModel<S, D>::Vec> dlogp_dx, Eigen::Ref<typename GmmModel<S, D>::Mat> d2logp_dx2) {
+                  Eigen::Ref<typename GmmModel<S, D>::Vec> dlogp_dx,
+                  Eigen::Ref<typename GmmModel<S, D>::Mat> d2logp_dx2) {
   detail::check_point_size(x, D, "log_pdf_hessian");
   detail::check_gmm_data(model, data, "log_pdf_hessian");
   const S lp = detail::gmm_evaluate<2>(model, data, x);
@@ -523,7 +535,8 @@ S neg_log_pdf_gradient(const GmmModel<S, D>& model, GmmData<S, D>& data, const E
 /// -log p(x), its gradient and its exact Hessian d2cost_dx2 = -d2 log p / dx2 (indefinite in general).
 template <class S, int D, class Dx>
 S neg_log_pdf_hessian(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen::MatrixBase<Dx>& x,
-                      Eigen::Ref<typename GmmModel<S, D>::Vec> dcost_dx, Eigen::Ref<typename GmmModel<S, D>::Mat> d2cost_dx2) {
+                      Eigen::Ref<typename GmmModel<S, D>::Vec> dcost_dx,
+                      Eigen::Ref<typename GmmModel<S, D>::Mat> d2cost_dx2) {
   detail::check_point_size(x, D, "neg_log_pdf_hessian");
   detail::check_gmm_data(model, data, "neg_log_pdf_hessian");
   const S lp = detail::gmm_evaluate<2>(model, data, x);
@@ -537,7 +550,8 @@ S neg_log_pdf_hessian(const GmmModel<S, D>& model, GmmData<S, D>& data, const Ei
 /// dominates). A convex model of the cost for solvers that need one.
 template <class S, int D, class Dx>
 S neg_log_pdf_gauss_newton(const GmmModel<S, D>& model, GmmData<S, D>& data, const Eigen::MatrixBase<Dx>& x,
-                           Eigen::Ref<typename GmmModel<S, D>::Vec> dcost_dx, Eigen::Ref<typename GmmModel<S, D>::Mat> hess_psd) {
+                           Eigen::Ref<typename GmmModel<S, D>::Vec> dcost_dx,
+                           Eigen::Ref<typename GmmModel<S, D>::Mat> hess_psd) {
   detail::check_point_size(x, D, "neg_log_pdf_gauss_newton");
   detail::check_gmm_data(model, data, "neg_log_pdf_gauss_newton");
   const S lp = detail::gmm_evaluate<1>(model, data, x);

@@ -35,8 +35,8 @@ struct GmmFileInfo {
   std::string end_effector;  ///< "rf", "lf", "rh", "lh" (or empty for other data)
   std::string frame;         ///< the frame the data is expressed in (URDF link name)
   double mean_log_likelihood = std::numeric_limits<double>::quiet_NaN();  ///< on the training data
-  std::int64_t samples = 0;  ///< training samples
-  std::uint64_t seed = 0;    ///< seed of the sampler and of the fit
+  std::int64_t samples = 0;                                               ///< training samples
+  std::uint64_t seed = 0;  ///< seed of the sampler and of the fit
 };
 
 template <int D = 3>
@@ -94,7 +94,9 @@ void write_gmm_json(const std::string& path, const GmmModel<double, D>& model, c
 
 namespace detail {
 
-inline const char* json_type_name(const nlohmann::json& v) { return v.type_name(); }
+inline const char* json_type_name(const nlohmann::json& v) {
+  return v.type_name();
+}
 
 inline const nlohmann::json& json_field(const nlohmann::json& j, const char* name, const std::string& src) {
   PROXIMA_CHECK(j.contains(name), ParseError, src << ": missing field '" << name << "'");
@@ -109,13 +111,14 @@ inline double json_number(const nlohmann::json& v, const std::string& field, con
   return x;
 }
 
-inline const nlohmann::json& json_array(const nlohmann::json& v, const std::string& field, const std::string& src,
-                                        std::size_t expected_size = std::size_t(-1)) {
+inline const nlohmann::json& json_array(const nlohmann::json& v, const std::string& field,
+                                        const std::string& src, std::size_t expected_size = std::size_t(-1)) {
   PROXIMA_CHECK(v.is_array(), ParseError,
                 src << ": field '" << field << "': expected an array, got " << json_type_name(v));
   if (expected_size != std::size_t(-1))
-    PROXIMA_CHECK(v.size() == expected_size, ParseError,
-                  src << ": field '" << field << "' has " << v.size() << " entries, expected " << expected_size);
+    PROXIMA_CHECK(
+        v.size() == expected_size, ParseError,
+        src << ": field '" << field << "' has " << v.size() << " entries, expected " << expected_size);
   return v;
 }
 
@@ -161,7 +164,8 @@ GmmFile<D> parse_gmm_json(const std::string& text, const std::string& source = "
   for (std::size_t k = 0; k < K; ++k) {
     const std::string f = "weights[" + std::to_string(k) + "]";
     weights[k] = json_number(jw[k], f, src);
-    PROXIMA_CHECK(weights[k] > 0.0, ParseError, src << ": field '" << f << "' = " << weights[k] << ", expected > 0");
+    PROXIMA_CHECK(weights[k] > 0.0, ParseError,
+                  src << ": field '" << f << "' = " << weights[k] << ", expected > 0");
     sum += weights[k];
   }
   PROXIMA_CHECK(std::abs(sum - 1.0) <= 1e-6, ParseError,
@@ -171,7 +175,8 @@ GmmFile<D> parse_gmm_json(const std::string& text, const std::string& source = "
   for (std::size_t k = 0; k < K; ++k) {
     const std::string f = "means[" + std::to_string(k) + "]";
     const auto& row = json_array(jm[k], f, src, D);
-    for (int i = 0; i < D; ++i) means[k](i) = json_number(row[std::size_t(i)], f + "[" + std::to_string(i) + "]", src);
+    for (int i = 0; i < D; ++i)
+      means[k](i) = json_number(row[std::size_t(i)], f + "[" + std::to_string(i) + "]", src);
   }
   const auto& jc = json_array(json_field(j, "covariances", src), "covariances", src, K);
   std::vector<Eigen::Matrix<double, D, D>> covs(K);
@@ -190,8 +195,8 @@ GmmFile<D> parse_gmm_json(const std::string& text, const std::string& source = "
     for (int i = 0; i < D; ++i)
       for (int c = i + 1; c < D; ++c)
         PROXIMA_CHECK(std::abs(covs[k](i, c) - covs[k](c, i)) <= 1e-9 * scale, ParseError,
-                      src << ": field '" << f << "' is not symmetric: [" << i << "][" << c << "] = " << covs[k](i, c)
-                          << ", [" << c << "][" << i << "] = " << covs[k](c, i));
+                      src << ": field '" << f << "' is not symmetric: [" << i << "][" << c
+                          << "] = " << covs[k](i, c) << ", [" << c << "][" << i << "] = " << covs[k](c, i));
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> es(covs[k], Eigen::EigenvaluesOnly);
     Eigen::LLT<Eigen::Matrix<double, D, D>> llt(covs[k]);
     PROXIMA_CHECK(llt.info() == Eigen::Success && es.eigenvalues().minCoeff() > 0.0, ParseError,

@@ -38,7 +38,9 @@ namespace proxima {
 
 enum class BandwidthRule { Scott, Silverman };
 
-inline const char* to_string(BandwidthRule r) { return r == BandwidthRule::Scott ? "scott" : "silverman"; }
+inline const char* to_string(BandwidthRule r) {
+  return r == BandwidthRule::Scott ? "scott" : "silverman";
+}
 
 /// Parses "scott" or "silverman"; throws ValueError otherwise.
 inline BandwidthRule bandwidth_rule_from_string(const std::string& s) {
@@ -52,12 +54,14 @@ namespace detail {
 template <class S, class DX>
 void check_samples(const Eigen::MatrixBase<DX>& X, int D, const char* where) {
   using std::isfinite;
-  PROXIMA_CHECK(X.rows() == D, DimensionError, where << ": the samples have " << X.rows() << " rows, expected " << D);
+  PROXIMA_CHECK(X.rows() == D, DimensionError,
+                where << ": the samples have " << X.rows() << " rows, expected " << D);
   PROXIMA_CHECK(X.cols() >= 1, ValueError, where << ": no samples (the matrix has 0 columns)");
   for (Index n = 0; n < X.cols(); ++n)
     for (int i = 0; i < D; ++i)
-      PROXIMA_CHECK(isfinite(X(i, n)), ValueError,
-                    where << ": sample " << n << " has a non-finite coordinate " << i << " (" << X(i, n) << ")");
+      PROXIMA_CHECK(
+          isfinite(X(i, n)), ValueError,
+          where << ": sample " << n << " has a non-finite coordinate " << i << " (" << X(i, n) << ")");
 }
 
 }  // namespace detail
@@ -188,7 +192,9 @@ double kde_blocked_sum(const Eigen::Matrix<double, Eigen::Dynamic, D>& P, const 
           for (int j = 0; j < 8; ++j) gacc[i][j] += w[b + j] * (col[i][n0 + b + j] - x[i]);
     }
   }
-  auto fold = [](const double* a) { return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7])); };
+  auto fold = [](const double* a) {
+    return ((a[0] + a[1]) + (a[2] + a[3])) + ((a[4] + a[5]) + (a[6] + a[7]));
+  };
   if constexpr (Grad)
     for (int i = 0; i < D; ++i) g[i] = fold(gacc[i]);
   return fold(acc);
@@ -223,11 +229,13 @@ S kde_evaluate_double(const KdeModel<S, D>& model, KdeData<S, D>& data, const Ei
 }
 
 template <class S, int D, class Dx>
-S kde_evaluate(const KdeModel<S, D>& model, KdeData<S, D>& data, const Eigen::MatrixBase<Dx>& x, bool gradient) {
+S kde_evaluate(const KdeModel<S, D>& model, KdeData<S, D>& data, const Eigen::MatrixBase<Dx>& x,
+               bool gradient) {
   using std::log;
   PROXIMA_CHECK(x.size() == D, DimensionError, "KDE log_pdf: x has size " << x.size() << ", expected " << D);
-  PROXIMA_CHECK(data.buffer.size() == model.size(), DimensionError,
-                "KDE log_pdf: KdeData built for " << data.buffer.size() << " samples, the model has " << model.size());
+  PROXIMA_CHECK(
+      data.buffer.size() == model.size(), DimensionError,
+      "KDE log_pdf: KdeData built for " << data.buffer.size() << " samples, the model has " << model.size());
   if constexpr (std::is_same<S, double>::value) return kde_evaluate_double(model, data, x, gradient);
   const auto& P = model.points();
   auto& d2 = data.buffer;

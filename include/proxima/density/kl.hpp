@@ -71,7 +71,8 @@ KlReference<S, D> make_kl_reference(const KdeModel<S, D>& kde, Index M, std::uin
   constexpr Index block = 256;
   detail::parallel_for((M + block - 1) / block, T, [&](Index b, int t) {
     const Index end = std::min(M, (b + 1) * block);
-    for (Index m = b * block; m < end; ++m) ref.log_p(m) = log_pdf(kde, datas[std::size_t(t)], ref.draws.col(m));
+    for (Index m = b * block; m < end; ++m)
+      ref.log_p(m) = log_pdf(kde, datas[std::size_t(t)], ref.draws.col(m));
   });
   return ref;
 }
@@ -94,8 +95,9 @@ template <class S, int D>
 KlEstimate<S> kl_divergence(const KlReference<S, D>& ref, const Eigen::Matrix<S, Eigen::Dynamic, 1>& log_q) {
   using std::sqrt;
   const Index M = ref.size();
-  PROXIMA_CHECK(M >= 2 && log_q.size() == M, DimensionError,
-                "kl_divergence: " << log_q.size() << " values of log q for " << M << " draws (expected >= 2, equal)");
+  PROXIMA_CHECK(
+      M >= 2 && log_q.size() == M, DimensionError,
+      "kl_divergence: " << log_q.size() << " values of log q for " << M << " draws (expected >= 2, equal)");
   const Eigen::Array<S, Eigen::Dynamic, 1> d = ref.log_p.array() - log_q.array();
   KlEstimate<S> e;
   e.samples = M;
@@ -116,8 +118,8 @@ KlEstimate<S> kl_divergence(const KlReference<S, D>& ref, const GmmModel<S, D>& 
 
 /// Closed-form KL(N(m0, S0) || N(m1, S1)).
 template <class S, int D>
-S gaussian_kl(const Eigen::Matrix<S, D, 1>& m0, const Eigen::Matrix<S, D, D>& S0, const Eigen::Matrix<S, D, 1>& m1,
-              const Eigen::Matrix<S, D, D>& S1) {
+S gaussian_kl(const Eigen::Matrix<S, D, 1>& m0, const Eigen::Matrix<S, D, D>& S0,
+              const Eigen::Matrix<S, D, 1>& m1, const Eigen::Matrix<S, D, D>& S1) {
   using std::log;
   Eigen::LLT<Eigen::Matrix<S, D, D>> l0(S0), l1(S1);
   PROXIMA_CHECK(l0.info() == Eigen::Success && l1.info() == Eigen::Success, ValueError,
@@ -135,7 +137,9 @@ S gaussian_kl(const Eigen::Matrix<S, D, 1>& m0, const Eigen::Matrix<S, D, D>& S0
 
 enum class KSelectionMethod { Scan, Bisection };
 
-inline const char* to_string(KSelectionMethod m) { return m == KSelectionMethod::Scan ? "scan" : "bisection"; }
+inline const char* to_string(KSelectionMethod m) {
+  return m == KSelectionMethod::Scan ? "scan" : "bisection";
+}
 
 /// Parses "scan" or "bisection"; throws ValueError otherwise.
 inline KSelectionMethod k_selection_method_from_string(const std::string& s) {
@@ -145,12 +149,12 @@ inline KSelectionMethod k_selection_method_from_string(const std::string& s) {
 }
 
 struct KSelectionOptions {
-  int kmax = 20;                                   ///< largest K tried (>= 1)
+  int kmax = 20;  ///< largest K tried (>= 1)
   KSelectionMethod method = KSelectionMethod::Scan;
-  double se_factor = 1.0;                          ///< the rule's number of standard errors (>= 0)
-  EmOptions em;                                    ///< EM settings; components and seed are set per K
-  std::uint64_t seed = 1;                          ///< EM seeds derive from it and K
-  int threads = 1;                                 ///< fits of different K in parallel (scan)
+  double se_factor = 1.0;  ///< the rule's number of standard errors (>= 0)
+  EmOptions em;            ///< EM settings; components and seed are set per K
+  std::uint64_t seed = 1;  ///< EM seeds derive from it and K
+  int threads = 1;         ///< fits of different K in parallel (scan)
 };
 
 template <class S, int D>
@@ -187,7 +191,8 @@ KSelection<S, D> select_components(const Eigen::MatrixBase<DX>& X, const KlRefer
                 "select_components: kmax = " << options.kmax << ", expected 1 <= kmax <= N = " << X.cols());
   PROXIMA_CHECK(options.se_factor >= 0 && std::isfinite(options.se_factor), ValueError,
                 "select_components: se_factor = " << options.se_factor << ", expected a finite number >= 0");
-  PROXIMA_CHECK(ref.size() >= 2, ValueError, "select_components: the KL reference has " << ref.size() << " draws");
+  PROXIMA_CHECK(ref.size() >= 2, ValueError,
+                "select_components: the KL reference has " << ref.size() << " draws");
   std::map<int, KCandidate<S, D>> scored;
   auto fit_all = [&](const std::vector<int>& Ks) {
     std::vector<KCandidate<S, D>> out(Ks.size());

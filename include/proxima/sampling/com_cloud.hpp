@@ -26,14 +26,14 @@ template <class S>
 struct ComSamples {
   std::string robot;
   std::uint64_t seed = 0;
-  std::vector<std::string> joint_names;   ///< actuated joints, model order (URDF names)
-  std::array<std::string, 4> frame_names; ///< URDF frame of RF, LF, RH, LH
-  MatX<S> joints;                         ///< nj x N, the accepted configurations q_a
-  std::array<Mat3X<S>, 4> com;            ///< per end-effector (EndEffector order), 3 x N
+  std::vector<std::string> joint_names;    ///< actuated joints, model order (URDF names)
+  std::array<std::string, 4> frame_names;  ///< URDF frame of RF, LF, RH, LH
+  MatX<S> joints;                          ///< nj x N, the accepted configurations q_a
+  std::array<Mat3X<S>, 4> com;             ///< per end-effector (EndEffector order), 3 x N
   Index candidates = 0;  ///< candidates up to and including the N-th accepted one (defines the rate)
   Index evaluated = 0;   ///< candidates the threads evaluated (>= candidates: the last blocks overrun)
   int threads = 1;
-  double seconds = 0.0;  ///< wall-clock time of the run
+  double seconds = 0.0;                              ///< wall-clock time of the run
   SolveStatus status = SolveStatus::InvalidProblem;  ///< Converged: N samples; IterationLimit: fewer
                                                      ///< (max_candidates reached)
 
@@ -91,7 +91,8 @@ void write_samples_csv(const std::string& path, const ComSamples<S>& s) {
   PROXIMA_CHECK(f != nullptr, IoError, "write_samples_csv: cannot open '" << path << "' for writing");
   const std::size_t written = std::fwrite(text.data(), 1, text.size(), f);
   const int closed = std::fclose(f);
-  PROXIMA_CHECK(written == text.size() && closed == 0, IoError, "write_samples_csv: writing '" << path << "' failed");
+  PROXIMA_CHECK(written == text.size() && closed == 0, IoError,
+                "write_samples_csv: writing '" << path << "' failed");
 }
 
 }  // namespace proxima

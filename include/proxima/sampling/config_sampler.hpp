@@ -43,7 +43,7 @@
 namespace proxima {
 
 struct SamplerOptions {
-  Index samples = 20000;        ///< N, accepted configurations wanted (>= 1)
+  Index samples = 20000;  ///< N, accepted configurations wanted (>= 1)
   std::uint64_t seed = 1;
   int threads = 0;              ///< 0: the hardware's count
   Index max_candidates = 0;     ///< stop after this many candidates (0: 1000 N + 100000)
@@ -99,8 +99,8 @@ class SelfCollisionChecker {
       place(model, data, i);
       place(model, data, j);
       if ((data.capsule_center[i] - data.capsule_center[j]).squaredNorm() > pr.reach2) continue;
-      if (segment_segment_distance_squared(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j], data.capsule_b[j]) <
-          pr.rr2)
+      if (segment_segment_distance_squared(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j],
+                                           data.capsule_b[j]) < pr.rr2)
         return true;
     }
     return false;
@@ -114,11 +114,13 @@ class SelfCollisionChecker {
       const Capsule<S>& ci = model.capsules[std::size_t(i)];
       const Capsule<S>& cj = model.capsules[std::size_t(j)];
       const S reach = ci.bounding_radius() + cj.bounding_radius() + margin;
-      if ((data.capsule_center[std::size_t(i)] - data.capsule_center[std::size_t(j)]).squaredNorm() > reach * reach)
+      if ((data.capsule_center[std::size_t(i)] - data.capsule_center[std::size_t(j)]).squaredNorm() >
+          reach * reach)
         continue;
       const S rr = ci.radius + cj.radius + margin;
-      out[k] = segment_segment_distance_squared(data.capsule_a[std::size_t(i)], data.capsule_b[std::size_t(i)],
-                                                data.capsule_a[std::size_t(j)], data.capsule_b[std::size_t(j)]) < rr * rr;
+      out[k] = segment_segment_distance_squared(
+                   data.capsule_a[std::size_t(i)], data.capsule_b[std::size_t(i)],
+                   data.capsule_a[std::size_t(j)], data.capsule_b[std::size_t(j)]) < rr * rr;
     }
   }
 
@@ -155,7 +157,8 @@ namespace detail {
 
 /// Candidate i's joints into q (base left at the identity): q_a,j = lower_j + u_j (upper_j - lower_j).
 template <class Model>
-void draw_candidate(const Model& model, std::uint64_t seed, std::uint64_t i, typename Model::ConfigVector& q) {
+void draw_candidate(const Model& model, std::uint64_t seed, std::uint64_t i,
+                    typename Model::ConfigVector& q) {
   using S = typename Model::Scalar;
   Rng rng(seed, i);
   for (int j = 0; j < Model::nj; ++j)
@@ -207,7 +210,8 @@ std::vector<int> pilot_pair_order(const Model& model, std::uint64_t seed, Index 
   std::vector<int> rest;
   for (std::size_t k = 0; k < P; ++k)
     if (!used[k]) rest.push_back(int(k));
-  std::stable_sort(rest.begin(), rest.end(), [&](int a, int b) { return freq[std::size_t(a)] > freq[std::size_t(b)]; });
+  std::stable_sort(rest.begin(), rest.end(),
+                   [&](int a, int b) { return freq[std::size_t(a)] > freq[std::size_t(b)]; });
   order.insert(order.end(), rest.begin(), rest.end());
   return order;
 }
@@ -230,15 +234,19 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
   using S = typename Model::Scalar;
   using Data = TreeData<S, typename Model::Structure>;
   constexpr int nj = Model::nj;
-  PROXIMA_CHECK(options.samples >= 1, ValueError, "sample_com: samples = " << options.samples << ", expected >= 1");
-  PROXIMA_CHECK(options.threads >= 0, ValueError, "sample_com: threads = " << options.threads << ", expected >= 0");
-  PROXIMA_CHECK(options.max_candidates >= 0, ValueError,
-                "sample_com: max_candidates = " << options.max_candidates << ", expected >= 0 (0: automatic)");
+  PROXIMA_CHECK(options.samples >= 1, ValueError,
+                "sample_com: samples = " << options.samples << ", expected >= 1");
+  PROXIMA_CHECK(options.threads >= 0, ValueError,
+                "sample_com: threads = " << options.threads << ", expected >= 0");
+  PROXIMA_CHECK(
+      options.max_candidates >= 0, ValueError,
+      "sample_com: max_candidates = " << options.max_candidates << ", expected >= 0 (0: automatic)");
   PROXIMA_CHECK(options.block >= 1 && options.pilot >= 0, ValueError,
                 "sample_com: block = " << options.block << " (expected >= 1), pilot = " << options.pilot
                                        << " (expected >= 0)");
-  PROXIMA_CHECK(options.collision_margin >= 0 && std::isfinite(options.collision_margin), ValueError,
-                "sample_com: collision_margin = " << options.collision_margin << ", expected a finite number >= 0");
+  PROXIMA_CHECK(
+      options.collision_margin >= 0 && std::isfinite(options.collision_margin), ValueError,
+      "sample_com: collision_margin = " << options.collision_margin << ", expected a finite number >= 0");
   for (int j = 0; j < nj; ++j)
     PROXIMA_CHECK(model.joints[std::size_t(j)].lower <= model.joints[std::size_t(j)].upper, ValueError,
                   "sample_com: joint '" << model.joint_names[std::size_t(j)] << "' has lower limit "
@@ -249,9 +257,11 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
   const Index max_candidates = options.max_candidates > 0 ? options.max_candidates : 1000 * N + 100000;
   const Index B = options.block;
   const Index max_blocks = (max_candidates + B - 1) / B;
-  int threads = options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  int threads =
+      options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
 
-  const std::vector<int> order = detail::pilot_pair_order(model, options.seed, options.pilot, options.collision_margin);
+  const std::vector<int> order =
+      detail::pilot_pair_order(model, options.seed, options.pilot, options.collision_margin);
 
   std::mutex mutex;
   std::condition_variable finished;
@@ -328,7 +338,9 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
       if (options.progress && el >= 1.0 && running.load() > 0) {
         const double ev = double(evaluated.load()), acc = double(accepted_total.load());
         const double left = acc > 0 ? (double(N) - acc) / (acc / el) : 0.0;
-        std::fprintf(stderr, "\r[sampler %s] %.0f / %lld accepted (%.1f %% of %.0f candidates), %.3g candidates/s, %.1f s left   ",
+        std::fprintf(stderr,
+                     "\r[sampler %s] %.0f / %lld accepted (%.1f %% of %.0f candidates), %.3g candidates/s, "
+                     "%.1f s left   ",
                      model.name.c_str(), std::min(acc, double(N)), static_cast<long long>(N),
                      ev > 0 ? 100.0 * acc / ev : 0.0, ev, ev / el, left > 0 ? left : 0.0);
         printed = true;
@@ -344,7 +356,9 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
   out.seed = options.seed;
   out.threads = threads;
   for (const auto& n : model.joint_names) out.joint_names.push_back(n);
-  for (int e = 0; e < 4; ++e) out.frame_names[std::size_t(e)] = model.frames[std::size_t(model.end_effector_frames[std::size_t(e)])].name;
+  for (int e = 0; e < 4; ++e)
+    out.frame_names[std::size_t(e)] =
+        model.frames[std::size_t(model.end_effector_frames[std::size_t(e)])].name;
   const Index count = std::min(prefix_accepted, N);
   out.joints.resize(nj, count);
   for (auto& c : out.com) c.resize(3, count);
@@ -354,7 +368,8 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
     for (std::size_t a = 0; a < blk.index.size() && n < count; ++a, ++n) {
       for (int j = 0; j < nj; ++j) out.joints(j, n) = blk.joints[a * std::size_t(nj) + std::size_t(j)];
       for (int e = 0; e < 4; ++e)
-        for (int k = 0; k < 3; ++k) out.com[std::size_t(e)](k, n) = blk.com[a * 12 + std::size_t(e) * 3 + std::size_t(k)];
+        for (int k = 0; k < 3; ++k)
+          out.com[std::size_t(e)](k, n) = blk.com[a * 12 + std::size_t(e) * 3 + std::size_t(k)];
       out.candidates = Index(blk.index[a]) + 1;
     }
   }
