@@ -201,6 +201,344 @@ TEST(Kkt, StageOrderingIsBandedForMultipleShooting) {
   EXPECT_EQ(in2.flops, std::min(in2.amd.flops, in2.metis.flops));
 }
 
+// --------------------------------------------------------------------------------------------------
+// Control elimination (KktOptions::eliminate_controls)
+// --------------------------------------------------------------------------------------------------
+
+/// The KKT of an Nlp at a random point (random multipliers, interior-point weights and bound diagonal),
+/// and the same matrix built densely from the patterns, independently of kkt.hpp.
+struct NlpKkt {
+  Eigen::Index n, m, mi;
+  SparsityPattern H, Jc, Jg;
+  Vec h, jc, jg, w, dx, dy;
+  std::vector<Eigen::Index> stages;
+  std::vector<solver::VariableBlock> blocks;
+
+  NlpKkt(solver::Nlp& nlp, Rng& rng) {
+    const solver::NlpDims d = nlp.dims();
+    n = d.n;
+    m = d.m_eq;
+    mi = d.m_ineq;
+    nlp.hessian_pattern(H);
+    nlp.jacobian_eq_pattern(Jc);
+    nlp.jacobian_ineq_pattern(Jg);
+    stages = nlp.variable_stages();
+    blocks = nlp.control_blocks();
+    Vec x(n), ye(m), yi(mi);
+    for (Eigen::Index i = 0; i < n; ++i) x(i) = rng.uniform(-1, 1);
+    for (Eigen::Index i = 0; i < m; ++i) ye(i) = rng.normal();
+    for (Eigen::Index i = 0; i < mi; ++i) yi(i) = -std::exp(rng.uniform(-2, 1));
+    h.resize(H.nnz());
+    jc.resize(Jc.nnz());
+    jg.resize(Jg.nnz());
+    nlp.hessian(x, 1.0, ye, yi, h);
+    nlp.jacobian_eq(x, jc);
+    nlp.jacobian_ineq(x, jg);
+    w.resize(mi);
+    for (Eigen::Index r = 0; r < mi; ++r) w(r) = std::exp(rng.uniform(-3, 3));
+    dx.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) dx(i) = rng.uniform(0, 1);
+    dy = Vec::Zero(m);
+  }
+
+  Mat dense(double delta_w, double delta_c) const {
+    Mat Hd = solver::dense_from_pattern(H, h, true);
+    Mat Jcd = solver::dense_from_pattern(Jc, jc, false);
+    Mat Jgd = solver::dense_from_pattern(Jg, jg, false);
+    Mat K = Mat::Zero(n + m, n + m);
+    K.topLeftCorner(n, n) = Hd + Jgd.transpose() * w.asDiagonal() * Jgd;
+    K.topLeftCorner(n, n).diagonal() += dx + Vec::Constant(n, delta_w);
+    K.topRightCorner(n, m) = Jcd.transpose();
+    K.bottomLeftCorner(m, n) = Jcd;
+    K.bottomRightCorner(m, m).diagonal() = dy - Vec::Constant(m, delta_c);
+    return K;
+  }
+
+  void assemble(KktSystem& kkt) const {
+    kkt.assemble(h.data(), 1.0, jc.data(), jg.data(), w.data(), dx.data(), dy.data());
+  }
+
+  KktSystem make(bool eliminate, Ordering o = Ordering::Best, bool fallback = true) const {
+    KktOptions opt;
+    opt.ordering = o;
+    opt.eliminate_controls = eliminate;
+    opt.full_factorization_fallback = fallback;
+    return KktSystem(H, Jc, Jg, stages, blocks, opt);
+  }
+};
+
+/// Signs of the eigenvalues of a symmetric matrix: (positive, negative).
+std::pair<Eigen::Index, Eigen::Index> eigen_signs(const Mat& K) {
+  const Vec ev = Eigen::SelfAdjointEigenSolver<Mat>(K).eigenvalues();
+  return {(ev.array() > 0).count(), (ev.array() < 0).count()};
+}
+
+TEST(KktCondensed, SolveEqualsFullKktSolveWithTerminalAndMixedRows) {
+  // controls coupled with their state (cross cost), their defect rows, an inequality row mixing x_k and
+  // u_k, and (last interval) a terminal equality row: q_b = 2 nx, and 2 nx + 1 for the last block
+  const int N = 12, nx = 4, nu = 3;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    test::CoupledOcp ocp(N, nx, nu, seed);
+    Rng rng(seed + 100);
+    const NlpKkt p(ocp, rng);
+    KktSystem full = p.make(false);
+    p.assemble(full);
+    ASSERT_TRUE(full.factorize(0.0, 0.0));
+    EXPECT_FALSE(full.eliminates());
+    const double dc = KktOptions().static_reg_dual;
+    const Mat K = p.dense(0.0, dc);
+    const auto signs = eigen_signs(K);
+    Vec b(p.n + p.m);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
+    Vec x_full(b.size());
+    ASSERT_LE(full.solve(b, x_full), 1e-10);
+    for (Ordering o : {Ordering::Natural, Ordering::Amd, Ordering::Best}) {
+      KktSystem kkt = p.make(true, o);
+      ASSERT_TRUE(kkt.eliminates());
+      const solver::KktInfo& in = kkt.info();
+      EXPECT_EQ(in.eliminated_blocks, N);
+      EXPECT_EQ(in.coupled_blocks, 0);
+      EXPECT_EQ(in.eliminated_variables, N * nu);
+      EXPECT_EQ(in.reduced_dim, p.n + p.m - N * nu);
+      EXPECT_EQ(in.max_neighbours, 2 * nx + 1);
+      EXPECT_EQ(in.nnz, full.info().nnz);  // the same K
+      p.assemble(kkt);
+      ASSERT_TRUE(kkt.factorize(0.0, 0.0)) << "seed " << seed;
+      EXPECT_FALSE(kkt.eliminated_block_indefinite());
+      EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12);
+      // inertia: the blocks' sizes plus the Schur complement's pivots = the eigenvalue signs of K
+      const solver::Inertia ic = kkt.inertia();
+      EXPECT_EQ(ic.zero, 0);
+      EXPECT_EQ(ic.positive, signs.first) << "seed " << seed;
+      EXPECT_EQ(ic.negative, signs.second) << "seed " << seed;
+      Vec x(b.size());
+      const double res = kkt.solve(b, x);
+      EXPECT_LE(res, 1e-10) << "seed " << seed << " ordering " << solver::to_string(o);
+      const Vec r = b - K * x;  // residual recomputed densely against the original K
+      EXPECT_LE(r.lpNorm<Eigen::Infinity>() / b.lpNorm<Eigen::Infinity>(), 1e-10);
+      // the same primal step and the same multipliers as the full KKT
+      EXPECT_LT((x.head(p.n) - x_full.head(p.n)).lpNorm<Eigen::Infinity>(),
+                1e-9 * x_full.head(p.n).lpNorm<Eigen::Infinity>());
+      EXPECT_LT((x.tail(p.m) - x_full.tail(p.m)).lpNorm<Eigen::Infinity>(),
+                1e-9 * x_full.tail(p.m).lpNorm<Eigen::Infinity>());
+      EXPECT_LT(std::fabs(x(p.n + p.m - 1) - x_full(p.n + p.m - 1)), 1e-9 * x_full.lpNorm<Eigen::Infinity>())
+          << "the terminal row's multiplier";
+      Vec y(b.size());
+      kkt.multiply(x, y);
+      EXPECT_LT((y - K * x).lpNorm<Eigen::Infinity>(), 1e-10 * (1 + y.lpNorm<Eigen::Infinity>()));
+    }
+  }
+}
+
+/// CoupledOcp's KKT with R - beta I, beta = 3 (R = I): the control blocks are indefinite unless the
+/// bound diagonal and the condensed inequality weight make up for it; the bound diagonal is made large
+/// on the blocks 0, 3, 6, 9.
+struct IndefiniteBlocks {
+  static constexpr int N = 10, nx = 3, nu = 2;
+  test::CoupledOcp ocp{N, nx, nu, 5, 3.0};
+  Rng rng{6};
+  NlpKkt p{ocp, rng};
+  IndefiniteBlocks() {
+    const auto& L = ocp.layout();
+    for (int k = 0; k < N; ++k) p.dx.segment(L.u_offset(k), nu).setConstant(k % 3 == 0 ? 5.0 : 0.5);
+  }
+  /// The first block (in elimination order) that is not positive definite, computed densely; -1 if none.
+  Eigen::Index first_indefinite(double delta_w) const {
+    const Mat K = p.dense(delta_w, KktOptions().static_reg_dual);
+    for (int k = 0; k < N; ++k) {
+      const Eigen::Index o = ocp.layout().u_offset(k);
+      const Vec ev = Eigen::SelfAdjointEigenSolver<Mat>(K.block(o, o, nu, nu)).eigenvalues();
+      if (ev.minCoeff() <= 0) return k;
+    }
+    return -1;
+  }
+};
+
+TEST(KktCondensed, IndefiniteControlBlockFallsBackToTheFullFactorisation) {
+  IndefiniteBlocks t;
+  const NlpKkt& p = t.p;
+  ASSERT_EQ(t.first_indefinite(0.0), 1);
+  KktSystem kkt = p.make(true);  // full_factorization_fallback = true (the default)
+  KktSystem full = p.make(false);
+  EXPECT_GT(kkt.info().full_flops, 0.0);
+  p.assemble(kkt);
+  p.assemble(full);
+  Vec b(p.n + p.m), x(p.n + p.m), xf(p.n + p.m);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = t.rng.normal();
+  for (double dw : {0.0, 1e-3, 10.0}) {
+    const Eigen::Index fb = t.first_indefinite(dw);
+    ASSERT_TRUE(kkt.factorize(dw, 0.0));
+    ASSERT_TRUE(full.factorize(dw, 0.0));
+    EXPECT_EQ(kkt.failed_block(), fb) << "delta_w " << dw;
+    EXPECT_EQ(kkt.used_full_factorization(), fb >= 0) << "delta_w " << dw;
+    EXPECT_FALSE(kkt.eliminated_block_indefinite());
+    // the inertia of K itself (the eigenvalue signs), whether or not the fallback was taken
+    const Mat K = p.dense(dw, KktOptions().static_reg_dual);
+    const auto signs = eigen_signs(K);
+    EXPECT_EQ(kkt.inertia().positive, signs.first) << "delta_w " << dw;
+    EXPECT_EQ(kkt.inertia().negative, signs.second) << "delta_w " << dw;
+    EXPECT_EQ(kkt.inertia_is_correct(), full.inertia_is_correct());
+    EXPECT_LE(kkt.solve(b, x), 1e-10);
+    EXPECT_LE(full.solve(b, xf), 1e-10);
+    EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+    EXPECT_LT((x - xf).lpNorm<Eigen::Infinity>(), 1e-9 * xf.lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_EQ(t.first_indefinite(10.0), -1);
+  EXPECT_EQ(kkt.num_full_factorizations(), 2);
+}
+
+TEST(KktCondensed, IndefiniteControlBlockIsDetectedAndCorrectedByDeltaW) {
+  // full_factorization_fallback = false: the block is reported, and raising delta_w (the SQP's inertia
+  // correction sequence) makes every block definite and then the inertia right
+  IndefiniteBlocks t;
+  const NlpKkt& p = t.p;
+  Rng& rng = t.rng;
+  auto first_indefinite = [&](double dw) { return t.first_indefinite(dw); };
+  const double dc = KktOptions().static_reg_dual;
+  KktSystem kkt = p.make(true, Ordering::Best, false);
+  KktSystem full = p.make(false);
+  EXPECT_EQ(kkt.info().full_flops, 0.0);  // no fallback analysed
+  p.assemble(kkt);
+  p.assemble(full);
+  ASSERT_EQ(first_indefinite(0.0), 1);
+  EXPECT_FALSE(kkt.factorize(0.0, 0.0));
+  EXPECT_TRUE(kkt.eliminated_block_indefinite());
+  EXPECT_EQ(kkt.failed_block(), 1);
+  EXPECT_FALSE(kkt.inertia_is_correct());
+  EXPECT_EQ(kkt.inertia().zero, p.n + p.m);  // not established
+  // the inertia correction's sequence: delta_w = 1e-4, then x 8, until the inertia is (n, m_eq)
+  int indefinite_seen = 0, wrong_inertia_seen = 0;
+  double dw = 1e-4;
+  for (; dw < 1e6; dw *= 8) {
+    const bool ok = kkt.factorize(dw, 0.0);
+    const Eigen::Index fb = first_indefinite(dw);
+    EXPECT_EQ(ok, fb < 0) << "delta_w " << dw;
+    EXPECT_EQ(kkt.failed_block(), fb) << "delta_w " << dw;
+    if (!ok) {
+      ++indefinite_seen;
+      continue;
+    }
+    // every block definite: the Haynsworth inertia equals the eigenvalue signs of K, and the full
+    // factorisation's
+    const auto signs = eigen_signs(p.dense(dw, dc));
+    const solver::Inertia in = kkt.inertia();
+    EXPECT_EQ(in.positive, signs.first) << "delta_w " << dw;
+    EXPECT_EQ(in.negative, signs.second) << "delta_w " << dw;
+    ASSERT_TRUE(full.factorize(dw, 0.0));
+    EXPECT_EQ(full.inertia().positive, in.positive);
+    EXPECT_EQ(full.inertia().negative, in.negative);
+    if (kkt.inertia_is_correct()) break;
+    ++wrong_inertia_seen;
+  }
+  EXPECT_GT(indefinite_seen, 0);
+  ASSERT_TRUE(kkt.inertia_is_correct()) << "delta_w reached " << dw;
+  const auto signs = eigen_signs(p.dense(dw, dc));
+  EXPECT_EQ(signs.first, p.n);
+  EXPECT_EQ(signs.second, p.m);
+  // and the step is the full system's
+  Vec b(p.n + p.m), x(p.n + p.m), xf(p.n + p.m);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
+  EXPECT_LE(kkt.solve(b, x), 1e-10);
+  EXPECT_LE(full.solve(b, xf), 1e-10);
+  EXPECT_LT((x - xf).lpNorm<Eigen::Infinity>(), 1e-9 * xf.lpNorm<Eigen::Infinity>());
+  std::printf("indefinite blocks at %d delta_w values, wrong inertia at %d, correct at delta_w = %.3g\n",
+              indefinite_seen, wrong_inertia_seen, dw);
+}
+
+TEST(KktCondensed, RefinementRemovesThePrimalShift) {
+  test::CoupledOcp ocp(8, 3, 2, 9);
+  Rng rng(10);
+  const NlpKkt p(ocp, rng);
+  KktOptions opt;
+  opt.static_reg_primal = 1e-5;  // on the blocks' and the Schur complement's primal diagonals
+  opt.pivot_floor = 0;
+  KktSystem kkt(p.H, p.Jc, p.Jg, p.stages, p.blocks, opt);
+  ASSERT_TRUE(kkt.eliminates());
+  p.assemble(kkt);
+  ASSERT_TRUE(kkt.factorize(0.0, 0.0));
+  Vec b(p.n + p.m), x(p.n + p.m);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
+  EXPECT_LE(kkt.solve(b, x), 1e-10);
+  EXPECT_GT(kkt.last_unrefined_residual(), 1e-10) << "the shift should be visible before refinement";
+  EXPECT_GT(kkt.last_refinement_steps(), 0);
+  const Mat K = p.dense(0.0, opt.static_reg_dual);
+  EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+  EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12);  // K itself holds no shift
+}
+
+TEST(KktCondensed, BlocksCoupledWithAnEliminatedBlockStayInTheSparseSystem) {
+  const int N = 9, nx = 3, nu = 2;
+  test::CoupledOcp ocp(N, nx, nu, 12);
+  const auto& L = ocp.layout();
+  for (int via_inequality = 0; via_inequality < 2; ++via_inequality) {
+    Rng rng(13);
+    NlpKkt p(ocp, rng);
+    // couple u_k and u_{k+1}: a Hessian entry, or an inequality row touching both
+    for (int k = 0; k + 1 < N; ++k) {
+      if (via_inequality) {
+        const Eigen::Index r = p.Jg.nrows++;
+        p.Jg.add(r, L.u_offset(k) + 1);
+        p.Jg.add(r, L.u_offset(k + 1));
+        p.jg.conservativeResize(p.Jg.nnz());
+        p.jg.tail(2) << rng.normal(), rng.normal();
+        p.w.conservativeResize(p.Jg.nrows);
+        p.w(r) = std::exp(rng.uniform(-1, 1));
+      } else {
+        p.H.add(L.u_offset(k + 1), L.u_offset(k) + 1);
+        p.h.conservativeResize(p.H.nnz());
+        p.h(p.H.nnz() - 1) = 0.3 * rng.normal();
+      }
+    }
+    p.mi = p.Jg.nrows;
+    KktSystem kkt = p.make(true);
+    // first come, first eliminated: u_0, u_2, u_4, ... eliminated, u_1, u_3, ... kept
+    EXPECT_EQ(kkt.info().eliminated_blocks, (N + 1) / 2);
+    EXPECT_EQ(kkt.info().coupled_blocks, N / 2);
+    EXPECT_EQ(kkt.info().reduced_dim, p.n + p.m - nu * ((N + 1) / 2));
+    p.assemble(kkt);
+    ASSERT_TRUE(kkt.factorize(0.0, 0.0));
+    const Mat K = p.dense(0.0, KktOptions().static_reg_dual);
+    EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12);
+    const auto signs = eigen_signs(K);
+    EXPECT_EQ(kkt.inertia().positive, signs.first);
+    EXPECT_EQ(kkt.inertia().negative, signs.second);
+    Vec b(p.n + p.m), x(p.n + p.m);
+    for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
+    EXPECT_LE(kkt.solve(b, x), 1e-10);
+    EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+  }
+}
+
+TEST(KktCondensed, OptionOffOrNoBlocksGivesTheFullPath) {
+  test::CoupledOcp ocp(5, 2, 2, 3);
+  Rng rng(4);
+  const NlpKkt p(ocp, rng);
+  KktSystem off = p.make(false);
+  EXPECT_FALSE(off.eliminates());
+  EXPECT_EQ(off.info().eliminated_blocks, 0);
+  EXPECT_EQ(off.info().reduced_dim, p.n + p.m);
+  KktSystem none(p.H, p.Jc, p.Jg, p.stages);  // no blocks given
+  EXPECT_FALSE(none.eliminates());
+  // empty blocks are ignored
+  std::vector<solver::VariableBlock> empty{{3, 0}};
+  KktSystem e(p.H, p.Jc, p.Jg, p.stages, empty, KktOptions());
+  EXPECT_FALSE(e.eliminates());
+}
+
+TEST(KktCondensed, BadBlocksThrow) {
+  test::CoupledOcp ocp(4, 2, 2, 3);
+  Rng rng(4);
+  const NlpKkt p(ocp, rng);
+  for (bool eliminate : {true, false}) {
+    KktOptions opt;
+    opt.eliminate_controls = eliminate;
+    const std::vector<solver::VariableBlock> outside{{p.n - 1, 2}}, negative{{-1, 2}}, overlap{{2, 2}, {3, 2}};
+    EXPECT_THROW(KktSystem(p.H, p.Jc, p.Jg, p.stages, outside, opt), DimensionError);
+    EXPECT_THROW(KktSystem(p.H, p.Jc, p.Jg, p.stages, negative, opt), DimensionError);
+    EXPECT_THROW(KktSystem(p.H, p.Jc, p.Jg, p.stages, overlap, opt), ValueError);
+  }
+}
+
 TEST(Kkt, BadPatternsThrow) {
   SparsityPattern H(3, 3), Jc(1, 3), Jg(0, 3);
   H.add(0, 2);  // upper triangle

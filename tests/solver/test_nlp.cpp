@@ -60,6 +60,19 @@ TEST(NlpDerivatives, PendulumOcpMatchesFiniteDifferences) {
   EXPECT_LT(solver::check_derivatives(ocp, w, 1.3, ye, Vec(0)).max(), 1e-7);
 }
 
+TEST(NlpDerivatives, CoupledOcpMatchesFiniteDifferences) {
+  for (double beta : {0.0, 3.0}) {
+    test::CoupledOcp ocp(7, 3, 2, 11, beta);
+    const solver::NlpDims d = ocp.dims();
+    Rng rng(9);
+    Vec w(d.n), ye(d.m_eq), yi(d.m_ineq);
+    for (Eigen::Index i = 0; i < d.n; ++i) w(i) = rng.uniform(-1.5, 1.5);
+    for (Eigen::Index i = 0; i < d.m_eq; ++i) ye(i) = rng.normal();
+    for (Eigen::Index i = 0; i < d.m_ineq; ++i) yi(i) = rng.normal();
+    EXPECT_LT(solver::check_derivatives(ocp, w, 0.8, ye, yi).max(), 1e-7) << "beta " << beta;
+  }
+}
+
 // The checker itself must catch a wrong derivative.
 class WrongHessian : public test::DenseNlp {
  public:
@@ -150,6 +163,20 @@ TEST(MultipleShootingLayout, OffsetsStagesAndDefectBlocks) {
   EXPECT_EQ(Jd.topRows(4).norm(), 0.0);
   EXPECT_THROW(L.add_defect_pattern(J, 0, 3), DimensionError);
   EXPECT_THROW(solver::MultipleShootingLayout(2, 3, std::vector<Eigen::Index>{1}), DimensionError);
+}
+
+TEST(MultipleShootingLayout, ControlBlocksAreTheControlsAndSkipEmptyIntervals) {
+  solver::MultipleShootingLayout L(4, 2, std::vector<Eigen::Index>{1, 0, 3, 2});
+  const std::vector<solver::VariableBlock> b = L.control_blocks();
+  ASSERT_EQ(b.size(), 3u);  // interval 1 has no control
+  const Eigen::Index expect_off[3] = {2, 7, 12};  // x0 u0 | x1 | x2 u2 | x3 u3 | x4
+  const Eigen::Index expect_size[3] = {1, 3, 2};
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(b[std::size_t(i)].offset, expect_off[i]);
+    EXPECT_EQ(b[std::size_t(i)].size, expect_size[i]);
+  }
+  EXPECT_EQ(L.u_offset(2), 7);
+  EXPECT_EQ(L.u_offset(3), 12);
 }
 
 }  // namespace

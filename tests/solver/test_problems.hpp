@@ -1400,5 +1400,176 @@ class PendulumOcp : public solver::Nlp {
   double h_, umax_;
 };
 
+// ----------------------------------------------------------------------------------------------------
+// Multiple shooting whose controls couple beyond their own block (allocation-free evaluations):
+//   min sum_k [ 1/2 x_k^T Q x_k + u_k^T S x_k + 1/2 u_k^T (R - beta I) u_k ] + 1/2 x_N^T Q x_N
+//   s.t. x_0 = xbar,
+//        x_{k+1} = A x_k + B u_k + eps sin(x_k)                 (elementwise sine: curvature in x)
+//        x_N(0) + u_{N-1}(nu - 1) = target                        (a terminal row on the last control)
+//        x_k(0) + u_k(0) >= xlow,  k = 1..N-1                     (inequality rows mixing x_k and u_k)
+//        |u_k|_inf <= umax                                        (bounds)
+// beta > 0 makes the control Hessian block R - beta I indefinite (non-convex in u).
+// ----------------------------------------------------------------------------------------------------
+class CoupledOcp : public solver::Nlp {
+ public:
+  CoupledOcp(int N, int nx, int nu, std::uint64_t seed, double beta = 0, double umax = 1.0)
+      : layout_(N, nx, nu), N_(N), nx_(nx), nu_(nu), beta_(beta), umax_(umax) {
+    Rng rng(seed);
+    A_ = Mat::Identity(nx, nx);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nx; ++j) A_(i, j) += 0.1 * rng.normal();
+    B_.resize(nx, nu);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nu; ++j) B_(i, j) = 0.5 * rng.normal();
+    Mat M(nx, nx);
+    for (int i = 0; i < nx; ++i)
+      for (int j = 0; j < nx; ++j) M(i, j) = rng.normal();
+    Q_ = M * M.transpose() / nx + 0.5 * Mat::Identity(nx, nx);
+    S_.resize(nu, nx);
+    for (int i = 0; i < nu; ++i)
+      for (int j = 0; j < nx; ++j) S_(i, j) = 0.1 * rng.normal();
+    R_ = Mat::Identity(nu, nu);
+    xbar_.resize(nx);
+    for (int i = 0; i < nx; ++i) xbar_(i) = rng.uniform(-0.5, 0.5);
+    tx_.resize(nx);
+    tu_.resize(nu);
+  }
+  const solver::MultipleShootingLayout& layout() const { return layout_; }
+  double umax() const { return umax_; }
+  double xlow() const { return xlow_; }
+
+  solver::NlpDims dims() const override {
+    return {layout_.num_variables(), Eigen::Index(nx_) * (N_ + 1) + 1, Eigen::Index(N_ - 1)};
+  }
+  std::vector<Eigen::Index> variable_stages() const override { return layout_.variable_stages(); }
+  std::vector<solver::VariableBlock> control_blocks() const override { return layout_.control_blocks(); }
+  void hessian_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(layout_.num_variables(), layout_.num_variables());
+    for (int k = 0; k <= N_; ++k) layout_.add_stage_hessian_pattern(s, k);
+  }
+  void jacobian_eq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(dims().m_eq, layout_.num_variables());
+    s.add_diagonal(0, 0, nx_);
+    for (int k = 0; k < N_; ++k) layout_.add_defect_pattern(s, nx_ * (k + 1), k);
+    const Eigen::Index rt = Eigen::Index(nx_) * (N_ + 1);
+    s.add(rt, layout_.x_offset(N_));
+    s.add(rt, layout_.u_offset(N_ - 1) + nu_ - 1);
+  }
+  void jacobian_ineq_pattern(solver::SparsityPattern& s) const override {
+    s = solver::SparsityPattern(dims().m_ineq, layout_.num_variables());
+    for (int k = 1; k < N_; ++k) {
+      s.add(k - 1, layout_.x_offset(k));
+      s.add(k - 1, layout_.u_offset(k));
+    }
+  }
+  void bounds(solver::VecRef l, solver::VecRef u) const override {
+    l.setConstant(-std::numeric_limits<double>::infinity());
+    u.setConstant(std::numeric_limits<double>::infinity());
+    for (int k = 0; k < N_; ++k) {
+      l.segment(layout_.u_offset(k), nu_).setConstant(-umax_);
+      u.segment(layout_.u_offset(k), nu_).setConstant(umax_);
+    }
+  }
+  bool objective(const solver::VecCRef& w, double& f) override {
+    f = 0;
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(layout_.x_offset(k), nx_);
+      const auto u = w.segment(layout_.u_offset(k), nu_);
+      tx_.noalias() = Q_ * x;
+      tu_.noalias() = R_ * u;
+      f += 0.5 * x.dot(tx_) + 0.5 * u.dot(tu_) - 0.5 * beta_ * u.squaredNorm();
+      tu_.noalias() = S_ * x;
+      f += u.dot(tu_);
+    }
+    const auto xN = w.segment(layout_.x_offset(N_), nx_);
+    tx_.noalias() = Q_ * xN;
+    f += 0.5 * xN.dot(tx_);
+    return true;
+  }
+  bool gradient(const solver::VecCRef& w, solver::VecRef g) override {
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(layout_.x_offset(k), nx_);
+      const auto u = w.segment(layout_.u_offset(k), nu_);
+      auto gx = g.segment(layout_.x_offset(k), nx_);
+      auto gu = g.segment(layout_.u_offset(k), nu_);
+      gx.noalias() = Q_ * x;
+      gx.noalias() += S_.transpose() * u;
+      gu.noalias() = R_ * u;
+      gu -= beta_ * u;
+      gu.noalias() += S_ * x;
+    }
+    g.segment(layout_.x_offset(N_), nx_).noalias() = Q_ * w.segment(layout_.x_offset(N_), nx_);
+    return true;
+  }
+  bool constraints_eq(const solver::VecCRef& w, solver::VecRef c) override {
+    c.head(nx_) = w.head(nx_) - xbar_;
+    for (int k = 0; k < N_; ++k) {
+      const auto x = w.segment(layout_.x_offset(k), nx_);
+      auto ck = c.segment(nx_ * (k + 1), nx_);
+      ck = w.segment(layout_.x_offset(k + 1), nx_);
+      ck.noalias() -= A_ * x;
+      ck.noalias() -= B_ * w.segment(layout_.u_offset(k), nu_);
+      for (int i = 0; i < nx_; ++i) ck(i) -= eps_ * std::sin(x(i));
+    }
+    c(Eigen::Index(nx_) * (N_ + 1)) = w(layout_.x_offset(N_)) + w(layout_.u_offset(N_ - 1) + nu_ - 1) - target_;
+    return true;
+  }
+  bool constraints_ineq(const solver::VecCRef& w, solver::VecRef g) override {
+    for (int k = 1; k < N_; ++k) g(k - 1) = w(layout_.x_offset(k)) + w(layout_.u_offset(k)) - xlow_;
+    return true;
+  }
+  bool jacobian_eq(const solver::VecCRef& w, solver::VecRef v) override {
+    Eigen::Index off = 0;
+    v.head(nx_).setOnes();
+    off += nx_;
+    for (int k = 0; k < N_; ++k) {
+      Eigen::Map<Mat> dx(v.data() + off, nx_, nx_);
+      dx = -A_;
+      for (int i = 0; i < nx_; ++i) dx(i, i) -= eps_ * std::cos(w(layout_.x_offset(k) + i));
+      off += nx_ * nx_;
+      Eigen::Map<Mat>(v.data() + off, nx_, nu_) = -B_;
+      off += nx_ * nu_;
+      v.segment(off, nx_).setOnes();
+      off += nx_;
+    }
+    v(off++) = 1;
+    v(off++) = 1;
+    return true;
+  }
+  bool jacobian_ineq(const solver::VecCRef&, solver::VecRef v) override {
+    v.setOnes();
+    return true;
+  }
+  bool hessian(const solver::VecCRef& w, double s, const solver::VecCRef& y, const solver::VecCRef&,
+               solver::VecRef v) override {
+    Eigen::Index off = 0;
+    for (int k = 0; k <= N_; ++k) {
+      const Eigen::Index len = nx_ + (k < N_ ? nu_ : 0);
+      for (Eigen::Index j = 0; j < len; ++j)
+        for (Eigen::Index i = j; i < len; ++i) {
+          double val;
+          if (j < nx_ && i < nx_)
+            val = s * Q_(i, j);
+          else if (j < nx_)
+            val = s * S_(i - nx_, j);  // row u, column x
+          else
+            val = s * (R_(i - nx_, j - nx_) - (i == j ? beta_ : 0.0));
+          if (i == j && i < nx_ && k < N_)  // d2/dx2 of -eps sin(x) in the defect of interval k
+            val += y(nx_ * (k + 1) + i) * eps_ * std::sin(w(layout_.x_offset(k) + i));
+          v(off++) = val;
+        }
+    }
+    return true;
+  }
+
+ private:
+  solver::MultipleShootingLayout layout_;
+  int N_, nx_, nu_;
+  double beta_, umax_;
+  double eps_ = 0.2, target_ = 0.3, xlow_ = 0.1;
+  Mat A_, B_, Q_, S_, R_;
+  Vec xbar_, tx_, tu_;
+};
+
 }  // namespace test
 }  // namespace proxima

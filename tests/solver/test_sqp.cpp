@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "proxima/solver/derivative_check.hpp"
 #include "proxima/solver/sqp.hpp"
 #include "test_problems.hpp"
 
@@ -198,6 +199,12 @@ TEST(SqpQp, LinearProgramWithoutHessian) {
 // Linear-quadratic optimal control against the Riccati recursion
 // --------------------------------------------------------------------------------------------------
 
+SqpOptions with_elimination(bool eliminate) {
+  SqpOptions opt;
+  opt.kkt.eliminate_controls = eliminate;
+  return opt;
+}
+
 TEST(SqpLqr, MatchesRiccatiSolution) {
   const int N = 30, nx = 4, nu = 2;
   test::LqOcp ocp(N, nx, nu, 7);
@@ -219,52 +226,163 @@ TEST(SqpLqr, MatchesRiccatiSolution) {
     x = ocp.A() * x + ocp.B() * u;
   }
   w.segment(L.x_offset(N), nx) = x;
-  SqpSolver solver(ocp);
-  EXPECT_EQ(solver.kkt().info().natural.available, true);
-  const SqpResult r = solver.solve(Vec::Zero(L.num_variables()));
-  ASSERT_EQ(r.status, SolveStatus::Converged);
-  EXPECT_LT((r.w - w).lpNorm<Eigen::Infinity>(), 1e-8);
-  // multiplier of the defect x_{k+1} - A x_k - B u_k = 0 is -P_{k+1} x_{k+1}
-  for (int k = 0; k < N; ++k) {
-    const Vec lam = r.y_eq.segment(nx * (k + 1), nx);
-    const Vec expect = -Pk[std::size_t(k + 1)] * w.segment(L.x_offset(k + 1), nx);
-    EXPECT_LT((lam - expect).lpNorm<Eigen::Infinity>(), 1e-6) << "k = " << k;
+  for (bool eliminate : {true, false}) {  // the condensed path (default) and the full KKT
+    SqpSolver solver(ocp, with_elimination(eliminate));
+    EXPECT_EQ(solver.kkt().info().natural.available, true);
+    EXPECT_EQ(solver.kkt().eliminates(), eliminate);
+    if (eliminate) EXPECT_EQ(solver.kkt().info().eliminated_blocks, N);
+    const SqpResult r = solver.solve(Vec::Zero(L.num_variables()));
+    ASSERT_EQ(r.status, SolveStatus::Converged) << "eliminate " << eliminate;
+    EXPECT_LT((r.w - w).lpNorm<Eigen::Infinity>(), 1e-8) << "eliminate " << eliminate;
+    // multiplier of the defect x_{k+1} - A x_k - B u_k = 0 is -P_{k+1} x_{k+1}
+    for (int k = 0; k < N; ++k) {
+      const Vec lam = r.y_eq.segment(nx * (k + 1), nx);
+      const Vec expect = -Pk[std::size_t(k + 1)] * w.segment(L.x_offset(k + 1), nx);
+      EXPECT_LT((lam - expect).lpNorm<Eigen::Infinity>(), 1e-6) << "k = " << k << ", eliminate " << eliminate;
+    }
   }
 }
 
 TEST(SqpLqr, BoundsAndStateInequalitiesAreSatisfiedAtTheSolution) {
   const int N = 25, nx = 3, nu = 2;
   test::LqOcp ocp(N, nx, nu, 3, 0.3, -0.05);
-  SqpSolver solver(ocp);
-  const SqpResult r = solver.solve(Vec::Zero(ocp.layout().num_variables()));
-  ASSERT_EQ(r.status, SolveStatus::Converged);
-  const auto& L = ocp.layout();
-  int active = 0;
-  for (int k = 0; k < N; ++k) {
-    const Vec u = r.w.segment(L.u_offset(k), nu);
-    EXPECT_LE(u.lpNorm<Eigen::Infinity>(), 0.3 + 1e-7);
-    active += (u.array().abs() > 0.3 - 1e-6).count();
-    EXPECT_GE(r.w(L.x_offset(k + 1)), -0.05 - 1e-7);
+  SqpResult ref;
+  for (bool eliminate : {true, false}) {
+    SqpSolver solver(ocp, with_elimination(eliminate));
+    EXPECT_EQ(solver.kkt().eliminates(), eliminate);
+    const SqpResult r = solver.solve(Vec::Zero(ocp.layout().num_variables()));
+    ASSERT_EQ(r.status, SolveStatus::Converged);
+    const auto& L = ocp.layout();
+    int active = 0;
+    for (int k = 0; k < N; ++k) {
+      const Vec u = r.w.segment(L.u_offset(k), nu);
+      EXPECT_LE(u.lpNorm<Eigen::Infinity>(), 0.3 + 1e-7);
+      active += (u.array().abs() > 0.3 - 1e-6).count();
+      EXPECT_GE(r.w(L.x_offset(k + 1)), -0.05 - 1e-7);
+    }
+    EXPECT_GT(active, 0) << "the bounds should bind for this instance";
+    EXPECT_LE(r.primal_infeasibility, 1e-8);
+    if (eliminate) {
+      ref = r;
+    } else {  // a convex QP: both paths reach the same solution and multipliers
+      EXPECT_LT((r.w - ref.w).lpNorm<Eigen::Infinity>(), 1e-7);
+      EXPECT_LT((r.y_eq - ref.y_eq).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + ref.y_eq.lpNorm<Eigen::Infinity>()));
+      EXPECT_LT((r.z_upper - ref.z_upper).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + ref.z_upper.lpNorm<Eigen::Infinity>()));
+    }
   }
-  EXPECT_GT(active, 0) << "the bounds should bind for this instance";
-  EXPECT_LE(r.primal_infeasibility, 1e-8);
 }
 
 TEST(SqpPendulum, NonConvexSwingUpConvergesWithInertiaCorrection) {
   // 150 Euler intervals of 0.1 s, torque <= 0.35 (gravity torque 1): the swing-up needs several swings
   // (the optimal torque stays below the bound, max 0.28; IPOPT finds the same optimum, see test_ipopt_adapter)
   test::PendulumOcp ocp(150, 15.0, 0.35);
+  for (bool eliminate : {true, false}) {
+    SqpSolver solver(ocp, with_elimination(eliminate));
+    EXPECT_EQ(solver.kkt().info().chosen, solver::Ordering::Natural);  // banded stage ordering
+    EXPECT_EQ(solver.kkt().eliminates(), eliminate);
+    const SqpResult r = solver.solve(Vec::Zero(ocp.dims().n));
+    ASSERT_EQ(r.status, SolveStatus::Converged) << "eliminate " << eliminate;
+    EXPECT_GT(r.stats.inertia_corrections, 0) << "the indefinite Hessian should need convexification";
+    EXPECT_LE(r.primal_infeasibility, 1e-8);  // includes x_N = (pi, 0)
+    const auto& L = ocp.layout();
+    EXPECT_NEAR(r.w(L.x_offset(150)), 3.14159265358979323846, 1e-8);
+    double umax = 0;
+    for (int k = 0; k < 150; ++k) umax = std::max(umax, std::fabs(r.w(L.u_offset(k))));
+    EXPECT_LE(umax, 0.35 + 1e-7);
+    std::printf("pendulum, eliminate %d: %d iterations, %d inertia corrections, f = %.10f\n", int(eliminate),
+                r.stats.iterations, r.stats.inertia_corrections, r.objective);
+  }
+}
+
+/// Stationarity of the Lagrangian, computed from the callbacks and dense Jacobians (independently of
+/// the solver): |grad f + J_c^T y_eq + J_g^T y_ineq - z_L + z_U|_inf.
+double stationarity(solver::Nlp& nlp, const SqpResult& r) {
+  const solver::NlpDims d = nlp.dims();
+  solver::SparsityPattern pc, pg;
+  nlp.jacobian_eq_pattern(pc);
+  nlp.jacobian_ineq_pattern(pg);
+  Vec g(d.n), vc(pc.nnz()), vg(pg.nnz());
+  nlp.gradient(r.w, g);
+  nlp.jacobian_eq(r.w, vc);
+  nlp.jacobian_ineq(r.w, vg);
+  const Vec grad_l = g + solver::dense_from_pattern(pc, vc, false).transpose() * r.y_eq +
+                     solver::dense_from_pattern(pg, vg, false).transpose() * r.y_ineq - r.z_lower + r.z_upper;
+  return grad_l.lpNorm<Eigen::Infinity>();
+}
+
+TEST(SqpCondensed, ControlsCoupledBeyondTheirStageGiveTheFullKktSolution) {
+  // cross cost u^T S x, inequality rows on x_k(0) + u_k(0), a terminal row on the last control, bounds
+  test::CoupledOcp ocp(40, 4, 3, 21);
+  SqpSolver condensed(ocp), full(ocp, with_elimination(false));
+  ASSERT_TRUE(condensed.kkt().eliminates());
+  EXPECT_EQ(condensed.kkt().info().eliminated_blocks, 40);
+  const SqpResult rc = condensed.solve(Vec::Zero(ocp.dims().n));
+  const SqpResult rf = full.solve(Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(rc.status, SolveStatus::Converged);
+  ASSERT_EQ(rf.status, SolveStatus::Converged);
+  EXPECT_LT(std::fabs(rc.objective - rf.objective), 1e-9 * (1 + std::fabs(rf.objective)));
+  EXPECT_LT((rc.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
+  EXPECT_LT((rc.y_eq - rf.y_eq).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + rf.y_eq.lpNorm<Eigen::Infinity>()));
+  EXPECT_LT((rc.y_ineq - rf.y_ineq).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + rf.y_ineq.lpNorm<Eigen::Infinity>()));
+  EXPECT_LT(stationarity(ocp, rc), 1e-6);
+  int active = 0;  // the mixed rows bind somewhere: they are exercised
+  for (Eigen::Index k = 0; k < 39; ++k) active += rc.y_ineq(k) < -1e-6;
+  EXPECT_GT(active, 0);
+  EXPECT_EQ(rc.stats.iterations, rf.stats.iterations);  // the same steps up to rounding
+}
+
+TEST(SqpCondensed, NonConvexControlBlocksFallBackAndTakeTheFullPathsSteps) {
+  // R - beta I = -2 I: control blocks are indefinite until the barrier terms of the bounds or delta_w
+  // make them definite; at such factorisations all of K is factorised (the default fallback), so the
+  // iterates are the full path's
+  const int N = 30, nu = 2;
+  test::CoupledOcp ocp(N, 3, nu, 17, 3.0, 0.5);
   SqpSolver solver(ocp);
-  EXPECT_EQ(solver.kkt().info().chosen, solver::Ordering::Natural);  // banded stage ordering
+  ASSERT_TRUE(solver.kkt().eliminates());
   const SqpResult r = solver.solve(Vec::Zero(ocp.dims().n));
   ASSERT_EQ(r.status, SolveStatus::Converged);
-  EXPECT_GT(r.stats.inertia_corrections, 0) << "the indefinite Hessian should need convexification";
-  EXPECT_LE(r.primal_infeasibility, 1e-8);  // includes x_N = (pi, 0)
+  EXPECT_GT(r.stats.inertia_corrections, 0);
+  EXPECT_GT(r.stats.full_factorizations, 0);
+  EXPECT_LT(r.stats.full_factorizations, r.stats.factorizations);
+  EXPECT_LE(r.primal_infeasibility, 1e-8);
+  EXPECT_LT(stationarity(ocp, r), 1e-6);
+  // a local minimiser of a concave control cost: most controls on a bound
   const auto& L = ocp.layout();
-  EXPECT_NEAR(r.w(L.x_offset(150)), 3.14159265358979323846, 1e-8);
-  double umax = 0;
-  for (int k = 0; k < 150; ++k) umax = std::max(umax, std::fabs(r.w(L.u_offset(k))));
-  EXPECT_LE(umax, 0.35 + 1e-7);
+  int on_bound = 0;
+  for (int k = 0; k < N; ++k)
+    for (int i = 0; i < nu; ++i) on_bound += std::fabs(std::fabs(r.w(L.u_offset(k) + i)) - 0.5) < 1e-6;
+  EXPECT_GT(on_bound, N);
+  SqpSolver full(ocp, with_elimination(false));
+  const SqpResult rf = full.solve(Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(rf.status, SolveStatus::Converged);
+  EXPECT_EQ(r.stats.iterations, rf.stats.iterations);
+  EXPECT_EQ(r.stats.inertia_corrections, rf.stats.inertia_corrections);
+  EXPECT_LT((r.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
+  EXPECT_LT(std::fabs(r.objective - rf.objective), 1e-9 * (1 + std::fabs(rf.objective)));
+}
+
+TEST(SqpCondensed, NonConvexControlBlocksWithoutFallbackAreConvexifiedByDeltaW) {
+  // full_factorization_fallback = false: an indefinite block raises delta_w (more than the full path
+  // needs, hence more iterations), and the solve still converges to a KKT point
+  const int N = 30;
+  test::CoupledOcp ocp(N, 3, 2, 17, 1.5, 0.5);
+  SqpOptions opt;
+  opt.kkt.full_factorization_fallback = false;
+  SqpSolver solver(ocp, opt);
+  ASSERT_TRUE(solver.kkt().eliminates());
+  const SqpResult r = solver.solve(Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  EXPECT_EQ(r.stats.full_factorizations, 0);
+  EXPECT_LE(r.primal_infeasibility, 1e-8);
+  EXPECT_LT(stationarity(ocp, r), 1e-6);
+  SqpSolver full(ocp, with_elimination(false));
+  const SqpResult rf = full.solve(Vec::Zero(ocp.dims().n));
+  ASSERT_EQ(rf.status, SolveStatus::Converged);
+  EXPECT_GT(r.stats.inertia_corrections, rf.stats.inertia_corrections);
+  std::printf("non-convex controls without fallback: %d iterations (%d corrections, f = %.8f); full path %d (%d, "
+              "f = %.8f)\n",
+              r.stats.iterations, r.stats.inertia_corrections, r.objective, rf.stats.iterations,
+              rf.stats.inertia_corrections, rf.objective);
 }
 
 // --------------------------------------------------------------------------------------------------

@@ -1,5 +1,7 @@
 // No heap allocation inside SQP iterations once the solver is set up: neither through operator new,
-// nor through Eigen, nor through CHOLMOD (SuiteSparse's allocator hooks are counted too).
+// nor through Eigen, nor through CHOLMOD (SuiteSparse's allocator hooks are counted too); on the full
+// KKT path and on the condensed one (control blocks eliminated, with the fallback to the full
+// factorisation and with the delta_w correction of indefinite blocks).
 #include "support/no_malloc.hpp"  // first: replaces operator new/delete, turns Eigen's check on
 
 #include <gtest/gtest.h>
@@ -160,6 +162,7 @@ class InfeasibleCircle : public solver::Nlp {
 
 struct Counts {
   long news = 0, suitesparse = 0;
+  bool eliminates = false;  ///< the solver's KKT eliminated control blocks
 };
 
 /// Runs the whole solve after set-up and start() under the no-malloc scope (a second solve with the same
@@ -167,6 +170,7 @@ struct Counts {
 template <class NlpT>
 solver::SqpResult solve_counting(NlpT& nlp, Counts& counts, const solver::SqpOptions& opt = {}) {
   solver::SqpSolver solver(nlp, opt);  // set-up: every allocation happens here
+  counts.eliminates = solver.kkt().eliminates();
   Vec w0(nlp.dims().n);
   nlp.initial_point(w0);
   solver.start(w0, nullptr);
@@ -213,18 +217,51 @@ TEST(SqpNoMalloc, RestorationAllocatesNothing) {
 
 TEST(SqpNoMalloc, MultipleShootingWithBoundsAndInequalitiesAllocatesNothing) {
   test::LqOcp ocp(40, 9, 24, 4, 0.2, -0.1);
+  for (bool eliminate : {true, false}) {  // the condensed path (default) and the full KKT
+    solver::SqpOptions opt;
+    opt.kkt.eliminate_controls = eliminate;
+    Counts c;
+    const solver::SqpResult r = solve_counting(ocp, c, opt);
+    EXPECT_EQ(c.eliminates, eliminate);
+    EXPECT_EQ(r.status, SolveStatus::Converged);
+    EXPECT_GT(r.stats.iterations, 3);
+    EXPECT_EQ(c.news, 0) << "eliminate " << eliminate;
+    EXPECT_EQ(c.suitesparse, 0) << "eliminate " << eliminate;
+  }
+}
+
+TEST(SqpNoMalloc, CondensedControlsWithTerminalAndMixedRowsAllocateNothing) {
+  test::CoupledOcp ocp(40, 4, 3, 21);
   Counts c;
   const solver::SqpResult r = solve_counting(ocp, c);
+  EXPECT_TRUE(c.eliminates);
   EXPECT_EQ(r.status, SolveStatus::Converged);
-  EXPECT_GT(r.stats.iterations, 3);
   EXPECT_EQ(c.news, 0);
   EXPECT_EQ(c.suitesparse, 0);
+}
+
+TEST(SqpNoMalloc, IndefiniteControlBlocksAllocateNothing) {
+  // the fallback to the full factorisation (default), and the delta_w correction without it
+  test::CoupledOcp ocp(30, 3, 2, 17, 1.5, 0.5);
+  for (bool fallback : {true, false}) {
+    solver::SqpOptions opt;
+    opt.kkt.full_factorization_fallback = fallback;
+    Counts c;
+    const solver::SqpResult r = solve_counting(ocp, c, opt);
+    EXPECT_TRUE(c.eliminates);
+    EXPECT_EQ(r.status, SolveStatus::Converged);
+    EXPECT_GT(r.stats.inertia_corrections, 0);
+    EXPECT_EQ(r.stats.full_factorizations > 0, fallback);
+    EXPECT_EQ(c.news, 0) << "fallback " << fallback;
+    EXPECT_EQ(c.suitesparse, 0) << "fallback " << fallback;
+  }
 }
 
 TEST(SqpNoMalloc, NonConvexPendulumWithInertiaCorrectionAllocatesNothing) {
   test::PendulumOcp ocp(150, 15.0, 0.35);
   Counts c;
   const solver::SqpResult r = solve_counting(ocp, c);
+  EXPECT_TRUE(c.eliminates);
   EXPECT_EQ(r.status, SolveStatus::Converged);
   EXPECT_GT(r.stats.inertia_corrections, 0);
   EXPECT_EQ(c.news, 0);

@@ -85,6 +85,10 @@ struct KktOptions {
   /// Eliminate the control blocks passed to the constructor (Nlp::control_blocks()) by dense Cholesky
   /// factors before CHOLMOD factorises the Schur complement; false: CHOLMOD factorises all of K.
   bool eliminate_controls = true;
+  /// When an eliminated block is not positive definite, factorise all of K with CHOLMOD instead (its
+  /// symbolic analysis is done at set-up too): the inertia and the step are then those of the full
+  /// path. false: factorize() fails and eliminated_block_indefinite() is set (the SQP raises delta_w).
+  bool full_factorization_fallback = true;
 };
 
 /// What the set-up measured: the analysed orderings and the chosen one.
@@ -105,6 +109,8 @@ struct KktInfo {
   Index reduced_nnz = 0;           ///< its stored upper-triangle entries
   Index max_neighbours = 0;        ///< largest q_b = |N_b|
   double dense_flops = 0;          ///< sum_b p_b^3/3 + p_b^2 q_b + p_b q_b^2 per factorisation
+  double full_flops = 0;           ///< CHOLMOD's predicted flops for all of K (the fallback), if analysed
+  double full_lnz = 0;             ///< nonzeros of that factor
 };
 
 class KktSystem {
@@ -152,10 +158,15 @@ class KktSystem {
     const Inertia in = inertia();
     return factorized_ && in.zero == 0 && in.positive == n_ && in.negative == m_;
   }
-  /// True when the last factorize() stopped at an eliminated block that is not positive definite.
-  bool eliminated_block_indefinite() const { return failed_block_ >= 0; }
-  /// Index of that block among the eliminated ones (-1 if none).
+  /// True when the last factorize() stopped at an eliminated block that is not positive definite
+  /// (without the fallback): the inertia of K is then not established.
+  bool eliminated_block_indefinite() const { return failed_block_ >= 0 && !using_full_; }
+  /// Index (among the eliminated blocks) of the first block that was not positive definite in the last
+  /// factorize(), -1 if none.
   Index failed_block() const { return failed_block_; }
+  /// True when the last factorize() factorised all of K (full_factorization_fallback).
+  bool used_full_factorization() const { return using_full_; }
+  long num_full_factorizations() const { return num_full_factorizations_; }
   long num_factorizations() const { return num_factorizations_; }
   /// Refinement steps taken by the last solve, and its relative residual before refinement.
   int last_refinement_steps() const { return refinement_steps_; }
@@ -203,6 +214,9 @@ class KktSystem {
   /// y = [K z_u + C z_N; C^T z_u] for F = [K; C^T] holding K's lower triangle: one pass over F.
   static void block_multiply(const double* F, Index m, Index p, const double* z, double* y);
 
+  /// The fallback: K (vals_ with the current diagonal) gathered into the full CSC and factorised.
+  bool factorize_full();
+
   static double finite_norm(const Vec& r) {
     const double n = r.lpNorm<Eigen::Infinity>();
     return std::isfinite(n) ? n : std::numeric_limits<double>::infinity();
@@ -210,6 +224,13 @@ class KktSystem {
 
   const double* kvalues() const { return eliminates() ? vals_.data() : ldlt_->values(); }
   double* kvalues() { return eliminates() ? vals_.data() : ldlt_->values(); }
+
+  /// Orderings of the pattern `edges` restricted to the unknowns with pos >= 0 (natural positions pos,
+  /// dim of them), the choice of KktOptions::ordering, the final positions fpos, the permuted upper CSC
+  /// and CHOLMOD's symbolic analysis.
+  void analyse(CholmodLdlt& ldlt, const std::vector<std::pair<Index, Index>>& edges, const std::vector<int>& pos,
+               Index dim, std::vector<int>& fpos, std::vector<int>& colptr, std::vector<int>& rowind,
+               OrderingInfo& natural, OrderingInfo& amd, OrderingInfo& metis, Ordering& chosen) const;
 
   void select_blocks(const SparsityPattern& hess, const std::vector<VariableBlock>& blocks,
                      std::vector<int>& block_of);
@@ -251,6 +272,14 @@ class KktSystem {
   Vec fac_;                      // [L_b; V_b^T] per block
   Eigen::MatrixXd schur_;        // q_max x q_max scratch for V_b^T V_b
   mutable Vec tmp_z_, tmp_y_;    // m_max scratch (also used by the const matvec)
+  // the fallback: CHOLMOD's factor of all of K
+  std::unique_ptr<CholmodLdlt> full_ldlt_;
+  std::vector<int> full_map_;   // vals_ index of each entry of the full CSC
+  std::vector<int> full_diag_;  // full CSC index of the diagonal of each primal unknown
+  std::vector<int> int2full_;   // internal position -> position in the full factorisation
+  Vec full_b_;
+  bool using_full_ = false;
+  long num_full_factorizations_ = 0;
   Index nnz_r_ = 0;
   Index failed_block_ = -1;
   Index eliminated_ = 0;

@@ -98,42 +98,10 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
         for (std::size_t i = j + 1; i < nb.size(); ++i) sedges.emplace_back(nb[i], nb[j]);
   }
   const std::vector<std::pair<Index, Index>>& fedges = B > 0 ? sedges : edges;
-  std::vector<int> colptr, rowind;
-  build_upper_pattern(fedges, pos, dim_r_, colptr, rowind);
-
-  // --- orderings ------------------------------------------------------------------------------------
+  std::vector<int> colptr, rowind, fpos;
   ldlt_.reset(new CholmodLdlt());
-  ldlt_->common().dbound = opt_.pivot_floor;
-  std::vector<int> perm_nat, perm_amd, perm_metis;
   info_.dim = dim_;
-  auto want = [&](Ordering o) { return opt_.ordering == o || opt_.ordering == Ordering::Best; };
-  if (want(Ordering::Natural)) info_.natural = ldlt_->compute_ordering(dim_r_, colptr, rowind, Ordering::Natural, perm_nat);
-  if (want(Ordering::Amd)) info_.amd = ldlt_->compute_ordering(dim_r_, colptr, rowind, Ordering::Amd, perm_amd);
-  if (want(Ordering::Metis) && dim_r_ > 1)
-    info_.metis = ldlt_->compute_ordering(dim_r_, colptr, rowind, Ordering::Metis, perm_metis);
-  // Best: the fewest predicted flops, except that the natural (stage-wise, banded) ordering is kept
-  // unless another predicts at least 5% fewer: at equal flops it factorises faster (memory locality;
-  // see docs/benchmarks.md#solver).
-  const OrderingInfo* best = nullptr;
-  for (const OrderingInfo* oi : {&info_.natural, &info_.amd, &info_.metis})
-    if (oi->available && (!best || oi->flops < best->flops)) best = oi;
-  if (best && info_.natural.available && info_.natural.flops <= 1.05 * best->flops) best = &info_.natural;
-  if (!best) {  // METIS requested on a 1x1 system, or CHOLMOD refused: fall back to natural
-    info_.natural = ldlt_->compute_ordering(dim_r_, colptr, rowind, Ordering::Natural, perm_nat);
-    best = &info_.natural;
-  }
-  info_.chosen = best->ordering;
-  const std::vector<int>& perm =
-      best->ordering == Ordering::Natural ? perm_nat : (best->ordering == Ordering::Amd ? perm_amd : perm_metis);
-  // position of kept unknown u in the factorised matrix: natural position p = pos[u], final q with
-  // perm[q] = p; eliminated unknowns after them, block by block
-  std::vector<int> inv(static_cast<std::size_t>(dim_r_));
-  for (Index q = 0; q < dim_r_; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
-  std::vector<int> fpos(static_cast<std::size_t>(dim_), -1);
-  for (Index u = 0; u < dim_; ++u)
-    if (pos[std::size_t(u)] >= 0) fpos[std::size_t(u)] = inv[std::size_t(pos[std::size_t(u)])];
-  build_upper_pattern(fedges, fpos, dim_r_, colptr, rowind);
-  ldlt_->analyze(dim_r_, colptr, rowind);
+  analyse(*ldlt_, fedges, pos, dim_r_, fpos, colptr, rowind, info_.natural, info_.amd, info_.metis, info_.chosen);
   nnz_r_ = ldlt_->nnz();
   if (B == 0) info_.nnz = nnz_r_;
   info_.lnz = ldlt_->factor_nnz();
@@ -215,6 +183,28 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     for (Index j = 0; j < e.q; ++j)
       for (Index i = j; i < e.q; ++i) clique_map_[std::size_t(c++)] = locate(nb[std::size_t(i)], nb[std::size_t(j)]);
   }
+  if (B > 0 && opt_.full_factorization_fallback) {
+    // the fallback's analysis of all of K, in the ordering the full path would use
+    std::vector<int> natpos(static_cast<std::size_t>(dim_)), cpf, rif, fposf;
+    for (Index p = 0; p < dim_; ++p) natpos[std::size_t(natural[std::size_t(p)])] = int(p);
+    OrderingInfo nat, amd, metis;
+    Ordering chosen;
+    full_ldlt_.reset(new CholmodLdlt());
+    analyse(*full_ldlt_, edges, natpos, dim_, fposf, cpf, rif, nat, amd, metis, chosen);
+    info_.full_flops = full_ldlt_->predicted_flops();
+    info_.full_lnz = full_ldlt_->factor_nnz();
+    std::vector<Index> unk(static_cast<std::size_t>(dim_));
+    for (Index u = 0; u < dim_; ++u) unk[std::size_t(fposf[std::size_t(u)])] = u;
+    full_map_.resize(std::size_t(cpf.back()));
+    for (Index j = 0; j < dim_; ++j)
+      for (int q = cpf[std::size_t(j)]; q < cpf[std::size_t(j) + 1]; ++q)
+        full_map_[std::size_t(q)] = dest(unk[std::size_t(rif[std::size_t(q)])], unk[std::size_t(j)]);
+    full_diag_.resize(std::size_t(n_));
+    for (Index u = 0; u < n_; ++u) full_diag_[std::size_t(u)] = cpf[std::size_t(fposf[std::size_t(u)]) + 1] - 1;
+    int2full_.resize(std::size_t(dim_));
+    for (Index u = 0; u < dim_; ++u) int2full_[std::size_t(final_pos_[std::size_t(u)])] = fposf[std::size_t(u)];
+    full_b_.setZero(dim_);
+  }
   if (B > 0) {
     vals_.setZero(nv);
     fac_.setZero(nf);
@@ -234,8 +224,47 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
   assemble(nullptr, 0.0, nullptr, nullptr, nullptr, nullptr, nullptr);
   for (Index u = 0; u < dim_; ++u) base_diag_(u) = u < n_ ? 1.0 : -1.0;
   factorize(0.0, 0.0);
+  if (full_ldlt_) factorize_full();  // the fallback's numeric factor is allocated here too
   num_factorizations_ = 0;
+  num_full_factorizations_ = 0;
+  using_full_ = false;
   factorized_ = false;
+}
+
+inline void KktSystem::analyse(CholmodLdlt& ldlt, const std::vector<std::pair<Index, Index>>& edges,
+                               const std::vector<int>& pos, Index dim, std::vector<int>& fpos,
+                               std::vector<int>& colptr, std::vector<int>& rowind, OrderingInfo& natural,
+                               OrderingInfo& amd, OrderingInfo& metis, Ordering& chosen) const {
+  build_upper_pattern(edges, pos, dim, colptr, rowind);
+  ldlt.common().dbound = opt_.pivot_floor;
+  std::vector<int> perm_nat, perm_amd, perm_metis;
+  auto want = [&](Ordering o) { return opt_.ordering == o || opt_.ordering == Ordering::Best; };
+  if (want(Ordering::Natural)) natural = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Natural, perm_nat);
+  if (want(Ordering::Amd)) amd = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Amd, perm_amd);
+  if (want(Ordering::Metis) && dim > 1) metis = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Metis, perm_metis);
+  // Best: the fewest predicted flops, except that the natural (stage-wise, banded) ordering is kept
+  // unless another predicts at least 5% fewer: at equal flops it factorises faster (memory locality;
+  // see docs/benchmarks.md#solver).
+  const OrderingInfo* best = nullptr;
+  for (const OrderingInfo* oi : {&natural, &amd, &metis})
+    if (oi->available && (!best || oi->flops < best->flops)) best = oi;
+  if (best && natural.available && natural.flops <= 1.05 * best->flops) best = &natural;
+  if (!best) {  // METIS requested on a 1x1 system, or CHOLMOD refused: fall back to natural
+    natural = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Natural, perm_nat);
+    best = &natural;
+  }
+  chosen = best->ordering;
+  const std::vector<int>& perm =
+      best->ordering == Ordering::Natural ? perm_nat : (best->ordering == Ordering::Amd ? perm_amd : perm_metis);
+  // position of unknown u in the factorised matrix: natural position p = pos[u], final q with
+  // perm[q] = p (-1 for the unknowns it does not hold)
+  std::vector<int> inv(static_cast<std::size_t>(dim));
+  for (Index q = 0; q < dim; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
+  fpos.assign(pos.size(), -1);
+  for (std::size_t u = 0; u < pos.size(); ++u)
+    if (pos[u] >= 0) fpos[u] = inv[std::size_t(pos[u])];
+  build_upper_pattern(edges, fpos, dim, colptr, rowind);
+  ldlt.analyze(dim, colptr, rowind);
 }
 
 inline void KktSystem::select_blocks(const SparsityPattern& hess, const std::vector<VariableBlock>& blocks,
@@ -364,6 +393,7 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
     for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) + delta_w;
     return factorized_;
   }
+  using_full_ = false;
   // K itself (with delta_w, delta_c and eps_d, without eps_p) in vals_, for the refinement
   for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) + delta_w;
   for (Index u = n_; u < dim_; ++u) v[diag_map_[std::size_t(u)]] = base_diag_(u) - delta_c - opt_.static_reg_dual;
@@ -382,6 +412,12 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
       for (Index j = 0; j < e.p; ++j) f[j * e.m + j] += eps_p;
     if (!partial_cholesky(BlockMap(f, e.m, e.p, Eigen::OuterStride<>(e.m)))) {
       failed_block_ = Index(b);
+      if (full_ldlt_) {  // inertia of K not determined by S: factorise K itself
+        using_full_ = true;
+        ++num_full_factorizations_;
+        factorized_ = factorize_full();
+        return factorized_;
+      }
       factorized_ = false;
       return false;
     }
@@ -395,6 +431,15 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
   }
   factorized_ = ldlt_->factorize();
   return factorized_;
+}
+
+inline bool KktSystem::factorize_full() {
+  double* a = full_ldlt_->values();
+  const double* v = vals_.data();
+  for (std::size_t k = 0; k < full_map_.size(); ++k) a[k] = v[full_map_[k]];
+  if (opt_.static_reg_primal != 0)
+    for (Index u = 0; u < n_; ++u) a[full_diag_[std::size_t(u)]] += opt_.static_reg_primal;
+  return full_ldlt_->factorize();
 }
 
 inline bool KktSystem::partial_cholesky(BlockMap F) {
@@ -449,6 +494,7 @@ inline void KktSystem::block_multiply(const double* F, Index m, Index p, const d
 
 inline Inertia KktSystem::inertia() const {
   if (!eliminates()) return ldlt_->inertia();
+  if (using_full_) return full_ldlt_->inertia();
   Inertia in;
   if (!factorized_) {
     in.zero = dim_;
@@ -465,6 +511,13 @@ inline Inertia KktSystem::inertia() const {
 inline bool KktSystem::internal_solve(const double* b, double* x) {
   if (!eliminates()) return ldlt_->solve(b, x);
   if (!factorized_) return false;
+  if (using_full_) {
+    double* t = full_b_.data();
+    for (Index i = 0; i < dim_; ++i) t[int2full_[std::size_t(i)]] = b[i];
+    if (!full_ldlt_->solve(t, t)) return false;
+    for (Index i = 0; i < dim_; ++i) x[i] = t[int2full_[std::size_t(i)]];
+    return true;
+  }
   std::memcpy(x, b, sizeof(double) * std::size_t(dim_r_));
   double* z = tmp_z_.data();
   // forward: t_b = L_b^{-1} b_u (kept in x_u), x_r = b_r - sum_b P_b^T V_b^T t_b

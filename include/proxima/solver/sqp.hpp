@@ -139,6 +139,9 @@ struct SqpStatistics {
   int hessian_evaluations = 0;
   int factorizations = 0;
   int inertia_corrections = 0;  ///< factorisations beyond the first of an iteration
+  /// factorisations of all of K because an eliminated control block was not positive definite
+  /// (KktOptions::full_factorization_fallback)
+  int full_factorizations = 0;
   int soc_steps = 0;
   int refinement_steps = 0;  ///< iterative-refinement steps of the Newton-step solves
   // seconds: wall time, or this thread's CPU time with SqpOptions::cpu_time_statistics

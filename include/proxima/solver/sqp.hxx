@@ -410,6 +410,7 @@ inline void SqpSolver::least_squares_multipliers() {
   bool ok = kkt_->factorize(0.0, 0.0);
   stats_.time_factorization += (stat_clock() - tf);
   ++stats_.factorizations;
+  if (kkt_->used_full_factorization()) ++stats_.full_factorizations;
   double res = kInf;
   if (ok && kkt_->inertia_is_correct()) res = kkt_->solve(rhs_, sol_);
   stats_.time_linear_algebra += (stat_clock() - t);
@@ -581,10 +582,12 @@ inline bool SqpSolver::factorize_and_solve_step() {
     const bool fac = kkt_->factorize(dw, dc);
     stats_.time_factorization += (stat_clock() - tf);
     ++stats_.factorizations;
+    if (kkt_->used_full_factorization()) ++stats_.full_factorizations;
     if (attempts++ > 0) ++stats_.inertia_corrections;
     const Inertia in = kkt_->inertia();
-    // an eliminated control block that is not positive definite: the inertia of K is not established
-    // and delta_w is raised, as for a wrong inertia (kkt.hpp)
+    // an eliminated control block that is not positive definite (without the fallback to the full
+    // factorisation): the inertia of K is not established and delta_w is raised, as for a wrong
+    // inertia (kkt.hpp)
     const bool block_indefinite = kkt_->eliminated_block_indefinite();
     const bool singular = !block_indefinite && (!fac || in.zero > 0);
     bool inertia_ok = !singular && !block_indefinite && in.positive == n_ && in.negative == me_;
@@ -873,6 +876,7 @@ inline SolveStatus SqpSolver::restoration() {
       const bool fac = kkt_->factorize(dw, 0.0);
       stats_.time_factorization += (stat_clock() - tf);
       ++stats_.factorizations;
+      if (kkt_->used_full_factorization()) ++stats_.full_factorizations;
       if (fac && kkt_->inertia_is_correct()) {
         res = kkt_->solve(rhs_, sol_);
         if (res <= opt_.kkt_singular_residual) break;
