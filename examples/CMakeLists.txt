@@ -2,9 +2,15 @@
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 find_package(CLI11 CONFIG REQUIRED)
 
+# proxima_add_example(<name> [PORTABLE] <source>...): PORTABLE builds for the baseline ISA (no
+# -march=native), so that the results do not depend on the CPU (learn_proxy, whose output is shipped).
 function(proxima_add_example name)
-  add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE proxima::proxima proxima_warnings proxima_native CLI11::CLI11)
+  cmake_parse_arguments(ARG "PORTABLE" "" "" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE proxima::proxima proxima_warnings CLI11::CLI11)
+  if(NOT ARG_PORTABLE)
+    target_link_libraries(${name} PRIVATE proxima_native)
+  endif()
   target_compile_definitions(${name} PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              PROXIMA_ROBOTS_DIR="${PROXIMA_ROBOTS_DIR}")
 endfunction()
@@ -29,8 +35,8 @@ endif()
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
 
 # --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------
-proxima_add_example(learn_proxy learn_proxy.cpp)
-proxima_add_example(fit_gmm learn_proxy/fit_gmm.cpp)  # one timed EM fit (benchmarks/compare_sklearn.py)
+proxima_add_example(learn_proxy PORTABLE learn_proxy.cpp)
+proxima_add_example(fit_gmm PORTABLE learn_proxy/fit_gmm.cpp)  # one timed EM fit (benchmarks/compare_sklearn.py)
 # Figures of docs/learning.md (paper's Figs. 2-4): runs learn_proxy for both robots into the build tree,
 # then examples/plot/learning_figures.py with Debian's python3 (matplotlib is installed for it only).
 # Optional, never part of the test suite: `cmake --build build --target learning_figures`.

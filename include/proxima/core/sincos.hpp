@@ -17,10 +17,11 @@ namespace proxima {
 
 namespace detail {
 
-// Without -mavx2, GCC on x86-64 Linux also compiles an AVX2+FMA clone of the kernel and picks it at
-// load time (function multi-versioning): 4 lanes instead of 2 where the CPU has them.
+// Without -mavx2, GCC on x86-64 Linux also compiles an AVX2 clone of the kernel and picks it at load
+// time (function multi-versioning): 4 lanes instead of 2 where the CPU has them. The clone has no FMA,
+// so both versions perform the same IEEE operations and give the same bits on every x86-64 CPU.
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(__AVX2__)
-#define PROXIMA_SINCOS_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define PROXIMA_SINCOS_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define PROXIMA_SINCOS_CLONES
 #endif
