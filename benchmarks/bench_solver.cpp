@@ -326,16 +326,17 @@ void BM_LdltTriangularSolves(benchmark::State& st) {
 }
 BENCHMARK(BM_LdltTriangularSolves)->Args({500, 0})->Unit(benchmark::kMillisecond);
 
-// Assembly through the value maps (Hessian, Jacobian, condensed friction rows, diagonals).
+// Assembly through the value maps (Hessian, Jacobian, condensed friction rows, diagonals). Args: N,
+// eliminate_controls.
 void BM_KktAssemble(benchmark::State& st) {
-  KktFixture f(int(st.range(0)), proxima::solver::Ordering::Natural);
+  KktFixture f(int(st.range(0)), proxima::solver::Ordering::Natural, st.range(1) != 0);
   for (auto _ : st) {
     f.kkt->assemble(f.h.data(), 1.0, f.jc.data(), f.jg.data(), f.w_ineq.data(), f.pd.data(), f.dd.data());
     benchmark::ClobberMemory();
   }
   st.counters["pair_terms"] = double(f.kkt->info().pair_terms);
 }
-BENCHMARK(BM_KktAssemble)->Arg(500)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KktAssemble)->Args({500, 0})->Args({500, 1})->Unit(benchmark::kMillisecond);
 
 // The alternative that was measured and rejected: the positive-definite penalty form of the same step,
 // P = W + J_g^T Sigma J_g + J_c^T J_c / delta (inertia of K correct <=> P positive definite), factorised

@@ -445,6 +445,38 @@ TEST(KktCondensed, IndefiniteControlBlockIsDetectedAndCorrectedByDeltaW) {
               indefinite_seen, wrong_inertia_seen, dw);
 }
 
+TEST(KktCondensed, ReassemblyOverwritesEveryValueOnBothPaths) {
+  // assemble() with every term present writes each value's first contribution (no memset); with a
+  // term missing it clears and adds. Alternate both, with new values each time, and compare with the
+  // dense construction after each assembly.
+  test::CoupledOcp ocp(9, 3, 2, 31);
+  Rng rng(32);
+  NlpKkt p(ocp, rng);
+  for (bool eliminate : {false, true}) {
+    KktSystem kkt = p.make(eliminate);
+    EXPECT_EQ(kkt.eliminates(), eliminate);
+    for (int round = 0; round < 6; ++round) {
+      for (Eigen::Index k = 0; k < p.h.size(); ++k) p.h(k) = rng.normal();
+      for (Eigen::Index k = 0; k < p.jc.size(); ++k) p.jc(k) = rng.normal() + 2.0;
+      for (Eigen::Index k = 0; k < p.jg.size(); ++k) p.jg(k) = rng.normal();
+      for (Eigen::Index r = 0; r < p.mi; ++r) p.w(r) = std::exp(rng.uniform(-2, 2));
+      for (Eigen::Index i = 0; i < p.n; ++i) p.dx(i) = 10.0 + rng.uniform(0, 1);
+      for (Eigen::Index r = 0; r < p.m; ++r) p.dy(r) = -rng.uniform(0, 1);
+      const bool without_hessian = round % 3 == 2;
+      kkt.assemble(without_hessian ? nullptr : p.h.data(), 1.0, p.jc.data(), p.jg.data(), p.w.data(), p.dx.data(),
+                   p.dy.data());
+      ASSERT_TRUE(kkt.factorize(0.5, 0.0));
+      Mat K = p.dense(0.5, KktOptions().static_reg_dual);
+      if (without_hessian) K.topLeftCorner(p.n, p.n) -= solver::dense_from_pattern(p.H, p.h, true);
+      EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12) << "eliminate " << eliminate << " round " << round;
+      Vec b(p.n + p.m), x(p.n + p.m);
+      for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
+      EXPECT_LE(kkt.solve(b, x), 1e-10);
+      EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+    }
+  }
+}
+
 TEST(KktCondensed, RefinementRemovesThePrimalShift) {
   test::CoupledOcp ocp(8, 3, 2, 9);
   Rng rng(10);

@@ -206,6 +206,8 @@ class KktSystem {
   /// with L L^T the top p x p block and W = (bottom q x p block) L^{-T}. False if a pivot is not > 0.
   static bool partial_cholesky(BlockMap F);
   static double short_dot(const double* a, const double* b, Index n);
+  /// s[b] = sum_{i >= r0} F(i, b) z_i for the four columns b = 0..3 of the m-row matrix at c.
+  static void dot4(const double* c, Index m, Index r0, const double* z, double* s);
   /// z = [L^{-1} z_u; z_N - W L^{-1} z_u] for F = [L; W] (m x p, leading dimension m, the diagonal
   /// of L stored as its reciprocals): one forward pass.
   static void block_forward(const double* F, Index m, Index p, double* z);
@@ -261,7 +263,10 @@ class KktSystem {
   std::unique_ptr<CholmodLdlt> ldlt_;
   KktInfo info_;
   std::vector<int> final_pos_;  // unknown -> internal position
-  std::vector<int> hess_map_, jac_map_, diag_map_;  // -> value index in kvalues()
+  // -> value index in kvalues(); in hess_map_, jac_map_ and PairTerm::k, ~index marks a term that adds
+  // to a value an earlier term of assemble() writes first
+  std::vector<int> hess_map_, jac_map_, diag_map_;
+  std::vector<char> diag_first_;  // the diagonal term is the first to write its value
   std::vector<PairTerm> pairs_;
   Vec base_diag_, work_b_, work_x_, work_r_, work_d_;
   // control elimination

@@ -214,6 +214,28 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     tmp_z_.setZero(mmax);
     tmp_y_.setZero(mmax);
   }
+  // first contributor of each value (in the order of assemble(): H, J_c, pairs, diagonals): with
+  // every term present it assigns and the others add, so that no memset is needed (values that no
+  // term writes stay zero); the encoding ~index marks the adding entries
+  {
+    std::vector<char> written(eliminates() ? std::size_t(vals_.size()) : std::size_t(ldlt_->nnz()), 0);
+    auto mark = [&](int& d) {
+      if (written[std::size_t(d)]) {
+        d = ~d;
+      } else {
+        written[std::size_t(d)] = 1;
+      }
+    };
+    for (int& d : hess_map_) mark(d);
+    for (int& d : jac_map_) mark(d);
+    for (PairTerm& t : pairs_) mark(t.k);
+    diag_first_.assign(std::size_t(dim_), 0);
+    for (Index u = 0; u < dim_; ++u) {
+      const int d = diag_map_[std::size_t(u)];
+      diag_first_[std::size_t(u)] = !written[std::size_t(d)];
+      written[std::size_t(d)] = 1;
+    }
+  }
   base_diag_.setZero(dim_);
   work_b_.setZero(dim_);
   work_x_.setZero(dim_);
@@ -365,18 +387,54 @@ inline void KktSystem::assemble(const double* hess_values, double hess_scale, co
                                 const double* jac_ineq_values, const double* ineq_weight, const double* primal_diag,
                                 const double* dual_diag) {
   double* v = kvalues();
-  const std::size_t nv = eliminates() ? std::size_t(vals_.size()) : std::size_t(ldlt_->nnz());
-  std::memset(v, 0, sizeof(double) * nv);
-  if (hess_values)
-    for (std::size_t k = 0; k < hess_map_.size(); ++k) v[hess_map_[k]] += hess_scale * hess_values[k];
-  if (jac_eq_values)
-    for (std::size_t k = 0; k < jac_map_.size(); ++k) v[jac_map_[k]] += jac_eq_values[k];
-  if (jac_ineq_values && ineq_weight)
-    for (const PairTerm& t : pairs_) v[t.k] += ineq_weight[t.row] * jac_ineq_values[t.ja] * jac_ineq_values[t.jb];
-  if (primal_diag)
-    for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] += primal_diag[u];
-  if (dual_diag)
-    for (Index r = 0; r < m_; ++r) v[diag_map_[std::size_t(n_ + r)]] += dual_diag[r];
+  auto at = [](int d) { return d >= 0 ? d : ~d; };
+  if (hess_values && jac_eq_values && jac_ineq_values && ineq_weight && primal_diag && dual_diag) {
+    // every term present: first contributors assign (see the constructor), no memset
+    for (std::size_t k = 0; k < hess_map_.size(); ++k) {
+      const int d = hess_map_[k];
+      const double x = hess_scale * hess_values[k];
+      if (d >= 0)
+        v[d] = x;
+      else
+        v[~d] += x;
+    }
+    for (std::size_t k = 0; k < jac_map_.size(); ++k) {
+      const int d = jac_map_[k];
+      if (d >= 0)
+        v[d] = jac_eq_values[k];
+      else
+        v[~d] += jac_eq_values[k];
+    }
+    for (const PairTerm& t : pairs_) {
+      const double x = ineq_weight[t.row] * jac_ineq_values[t.ja] * jac_ineq_values[t.jb];
+      if (t.k >= 0)
+        v[t.k] = x;
+      else
+        v[~t.k] += x;
+    }
+    for (Index u = 0; u < dim_; ++u) {
+      const double x = u < n_ ? primal_diag[u] : dual_diag[u - n_];
+      const int d = diag_map_[std::size_t(u)];
+      if (diag_first_[std::size_t(u)])
+        v[d] = x;
+      else
+        v[d] += x;
+    }
+  } else {
+    const std::size_t nv = eliminates() ? std::size_t(vals_.size()) : std::size_t(ldlt_->nnz());
+    std::memset(v, 0, sizeof(double) * nv);
+    if (hess_values)
+      for (std::size_t k = 0; k < hess_map_.size(); ++k) v[at(hess_map_[k])] += hess_scale * hess_values[k];
+    if (jac_eq_values)
+      for (std::size_t k = 0; k < jac_map_.size(); ++k) v[at(jac_map_[k])] += jac_eq_values[k];
+    if (jac_ineq_values && ineq_weight)
+      for (const PairTerm& t : pairs_)
+        v[at(t.k)] += ineq_weight[t.row] * jac_ineq_values[t.ja] * jac_ineq_values[t.jb];
+    if (primal_diag)
+      for (Index u = 0; u < n_; ++u) v[diag_map_[std::size_t(u)]] += primal_diag[u];
+    if (dual_diag)
+      for (Index r = 0; r < m_; ++r) v[diag_map_[std::size_t(n_ + r)]] += dual_diag[r];
+  }
   for (Index u = 0; u < dim_; ++u) base_diag_(u) = v[diag_map_[std::size_t(u)]];
   factorized_ = false;
 }
@@ -455,36 +513,115 @@ inline bool KktSystem::partial_cholesky(BlockMap F) {
   return true;
 }
 
+// Dot products over the short columns of the blocks, with Eigen fixed-size 8-vectors as accumulators
+// (one AVX-512 register, two AVX2 or four SSE2 ones): a plain loop is not vectorised (reassociation).
 inline double KktSystem::short_dot(const double* a, const double* b, Index n) {
-  // eight independent partial sums (the compiler vectorises them); for the short columns of the blocks
-  double acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  using V8 = Eigen::Matrix<double, 8, 1>;
+  using M8 = Eigen::Map<const V8>;
+  V8 acc = V8::Zero();
   Index i = 0;
-  for (; i + 8 <= n; i += 8)
-    for (int k = 0; k < 8; ++k) acc[k] += a[i + k] * b[i + k];
-  double s = 0;
+  for (; i + 8 <= n; i += 8) acc += M8(a + i).cwiseProduct(M8(b + i));
+  double s = acc.sum();
   for (; i < n; ++i) s += a[i] * b[i];
-  return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + s;
+  return s;
+}
+
+inline void KktSystem::dot4(const double* c, Index m, Index r0, const double* z, double* s) {
+  // s[b] = sum_{i >= r0} c[b m + i] z[i], b = 0..3, sharing the loads of z
+  using V8 = Eigen::Matrix<double, 8, 1>;
+  using M8 = Eigen::Map<const V8>;
+  const double *c0 = c + r0, *c1 = c + m + r0, *c2 = c + 2 * m + r0, *c3 = c + 3 * m + r0;
+  const double* zz = z + r0;
+  const Index n = m - r0;
+  V8 a0 = V8::Zero(), a1 = V8::Zero(), a2 = V8::Zero(), a3 = V8::Zero();
+  Index i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const V8 zk = M8(zz + i);
+    a0 += M8(c0 + i).cwiseProduct(zk);
+    a1 += M8(c1 + i).cwiseProduct(zk);
+    a2 += M8(c2 + i).cwiseProduct(zk);
+    a3 += M8(c3 + i).cwiseProduct(zk);
+  }
+  double t0 = a0.sum(), t1 = a1.sum(), t2 = a2.sum(), t3 = a3.sum();
+  for (; i < n; ++i) {
+    t0 += c0[i] * zz[i];
+    t1 += c1[i] * zz[i];
+    t2 += c2[i] * zz[i];
+    t3 += c3[i] * zz[i];
+  }
+  s[0] = t0;
+  s[1] = t1;
+  s[2] = t2;
+  s[3] = t3;
 }
 
 inline void KktSystem::block_forward(const double* F, Index m, Index p, double* z) {
-  for (Index j = 0; j < p; ++j) {
+  // columns four at a time: the 4 x 4 triangle, then one pass over the rows below it
+  Index j = 0;
+  for (; j + 4 <= p; j += 4) {
+    const double *c0 = F + j * m, *c1 = c0 + m, *c2 = c1 + m, *c3 = c2 + m;
+    const double z0 = z[j] * c0[j];  // the diagonal holds 1 / L_jj
+    const double z1 = (z[j + 1] - z0 * c0[j + 1]) * c1[j + 1];
+    const double z2 = (z[j + 2] - z0 * c0[j + 2] - z1 * c1[j + 2]) * c2[j + 2];
+    const double z3 = (z[j + 3] - z0 * c0[j + 3] - z1 * c1[j + 3] - z2 * c2[j + 3]) * c3[j + 3];
+    z[j] = z0;
+    z[j + 1] = z1;
+    z[j + 2] = z2;
+    z[j + 3] = z3;
+    for (Index i = j + 4; i < m; ++i) z[i] -= (z0 * c0[i] + z1 * c1[i]) + (z2 * c2[i] + z3 * c3[i]);
+  }
+  for (; j < p; ++j) {
     const double* c = F + j * m;
-    const double zj = z[j] * c[j];  // the diagonal holds 1 / L_jj
+    const double zj = z[j] * c[j];
     z[j] = zj;
     for (Index i = j + 1; i < m; ++i) z[i] -= zj * c[i];
   }
 }
 
 inline void KktSystem::block_backward(const double* F, Index m, Index p, double* z) {
-  for (Index j = p - 1; j >= 0; --j) {
+  // the last p % 4 columns one by one, then four at a time: the dots with the rows below the 4 x 4
+  // triangle in one pass, then the triangle
+  const Index r = p % 4;
+  for (Index j = p - 1; j >= p - r; --j) {
     const double* c = F + j * m;
     z[j] = (z[j] - short_dot(c + j + 1, z + j + 1, m - j - 1)) * c[j];
+  }
+  for (Index j = p - r - 4; j >= 0; j -= 4) {
+    const double *c0 = F + j * m, *c1 = c0 + m, *c2 = c1 + m, *c3 = c2 + m;
+    double s[4];
+    dot4(c0, m, j + 4, z, s);
+    const double z3 = (z[j + 3] - s[3]) * c3[j + 3];
+    const double z2 = (z[j + 2] - s[2] - c2[j + 3] * z3) * c2[j + 2];
+    const double z1 = (z[j + 1] - s[1] - c1[j + 2] * z2 - c1[j + 3] * z3) * c1[j + 1];
+    const double z0 = (z[j] - s[0] - c0[j + 1] * z1 - c0[j + 2] * z2 - c0[j + 3] * z3) * c0[j];
+    z[j] = z0;
+    z[j + 1] = z1;
+    z[j + 2] = z2;
+    z[j + 3] = z3;
   }
 }
 
 inline void KktSystem::block_multiply(const double* F, Index m, Index p, const double* z, double* y) {
   std::fill(y, y + m, 0.0);
-  for (Index j = 0; j < p; ++j) {
+  Index j = 0;
+  for (; j + 4 <= p; j += 4) {
+    const double *c0 = F + j * m, *c1 = c0 + m, *c2 = c1 + m, *c3 = c2 + m;
+    const double z0 = z[j], z1 = z[j + 1], z2 = z[j + 2], z3 = z[j + 3];
+    // the symmetric 4 x 4 diagonal block (lower triangle stored)
+    y[j] += c0[j] * z0 + c0[j + 1] * z1 + c0[j + 2] * z2 + c0[j + 3] * z3;
+    y[j + 1] += c0[j + 1] * z0 + c1[j + 1] * z1 + c1[j + 2] * z2 + c1[j + 3] * z3;
+    y[j + 2] += c0[j + 2] * z0 + c1[j + 2] * z1 + c2[j + 2] * z2 + c2[j + 3] * z3;
+    y[j + 3] += c0[j + 3] * z0 + c1[j + 3] * z1 + c2[j + 3] * z2 + c3[j + 3] * z3;
+    // the rows below: y_i += K_i,J z_J (one pass) and y_J += K_J,i z_i (four dots)
+    double s[4];
+    dot4(c0, m, j + 4, z, s);
+    y[j] += s[0];
+    y[j + 1] += s[1];
+    y[j + 2] += s[2];
+    y[j + 3] += s[3];
+    for (Index i = j + 4; i < m; ++i) y[i] += (z0 * c0[i] + z1 * c1[i]) + (z2 * c2[i] + z3 * c3[i]);
+  }
+  for (; j < p; ++j) {
     const double* c = F + j * m;
     const double zj = z[j];
     y[j] += c[j] * zj + short_dot(c + j + 1, z + j + 1, m - j - 1);
