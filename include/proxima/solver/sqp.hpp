@@ -358,6 +358,7 @@ class SqpSolver {
   Vec c_, g_, grad_, jc_vals_, jg_vals_, h_vals_;
   // scaling
   double obj_scale_ = 1;
+  bool rows_c_scaled_ = false, rows_g_scaled_ = false;  ///< some row scale differs from 1
   Vec row_scale_c_, row_scale_g_, y_user_c_, y_user_g_;
   // KKT buffers
   Vec rhs_, sol_, primal_diag_, dual_diag_, ineq_w_, ones_, tmp_n_, tmp_mi_, tmp_mi2_, rx_, rs_, grad_lag_;

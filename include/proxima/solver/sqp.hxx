@@ -114,6 +114,7 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* ws) {
   obj_scale_ = 1;
   row_scale_c_.setOnes();
   row_scale_g_.setOnes();
+  rows_c_scaled_ = rows_g_scaled_ = false;
   if (!eval_fcg(x_, f_, c_, g_) || !eval_derivatives(x_)) return finish(SolveStatus::NonFiniteValue);
   if (opt_.gradient_scaling) {
     compute_scaling();
@@ -327,8 +328,10 @@ inline bool SqpSolver::eval_derivatives(const Vec& x) {
   stats_.time_evaluations += (stat_clock() - t);
   if (!ok || !all_finite(grad_) || !all_finite(jc_vals_) || !all_finite(jg_vals_)) return false;
   grad_ *= obj_scale_;
-  for (Index k = 0; k < jc_p_.nnz(); ++k) jc_vals_(k) *= row_scale_c_(jc_p_.rows[std::size_t(k)]);
-  for (Index k = 0; k < jg_p_.nnz(); ++k) jg_vals_(k) *= row_scale_g_(jg_p_.rows[std::size_t(k)]);
+  if (rows_c_scaled_)  // (most problems need no row scaling: skip the gathers)
+    for (Index k = 0; k < jc_p_.nnz(); ++k) jc_vals_(k) *= row_scale_c_(jc_p_.rows[std::size_t(k)]);
+  if (rows_g_scaled_)
+    for (Index k = 0; k < jg_p_.nnz(); ++k) jg_vals_(k) *= row_scale_g_(jg_p_.rows[std::size_t(k)]);
   return true;
 }
 
@@ -366,6 +369,8 @@ inline void SqpSolver::compute_scaling() {
   for (Index r = 0; r < mi_; ++r)
     if (rowmax_g(r) > opt_.scaling_max_gradient)
       row_scale_g_(r) = std::max(opt_.scaling_min_value, opt_.scaling_max_gradient / rowmax_g(r));
+  rows_c_scaled_ = (row_scale_c_.array() != 1.0).any();
+  rows_g_scaled_ = (row_scale_g_.array() != 1.0).any();
 }
 
 inline void SqpSolver::jt_add(const SparsityPattern& p, const Vec& vals, const Vec& y, Vec& out) {
