@@ -230,7 +230,9 @@ TEST(SqpLqr, MatchesRiccatiSolution) {
     SqpSolver solver(ocp, with_elimination(eliminate));
     EXPECT_EQ(solver.kkt().info().natural.available, true);
     EXPECT_EQ(solver.kkt().eliminates(), eliminate);
-    if (eliminate) EXPECT_EQ(solver.kkt().info().eliminated_blocks, N);
+    if (eliminate) {
+      EXPECT_EQ(solver.kkt().info().eliminated_blocks, N);
+    }
     const SqpResult r = solver.solve(Vec::Zero(L.num_variables()));
     ASSERT_EQ(r.status, SolveStatus::Converged) << "eliminate " << eliminate;
     EXPECT_LT((r.w - w).lpNorm<Eigen::Infinity>(), 1e-8) << "eliminate " << eliminate;
@@ -359,6 +361,33 @@ TEST(SqpCondensed, NonConvexControlBlocksFallBackAndTakeTheFullPathsSteps) {
   EXPECT_EQ(r.stats.inertia_corrections, rf.stats.inertia_corrections);
   EXPECT_LT((r.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
   EXPECT_LT(std::fabs(r.objective - rf.objective), 1e-9 * (1 + std::fabs(rf.objective)));
+}
+
+TEST(SqpCondensed, FallbackTakesTheFullPathsIteratesAcrossNonConvexInstances) {
+  // the two policies for indefinite control blocks over concave control costs (1 - beta)/2 |u|^2 and
+  // two bounds: the fallback reproduces the full path; the delta_w policy may convexify more
+  // (docs/solver.md quotes the printed counts)
+  for (double beta : {1.2, 1.5, 2.0, 3.0})
+    for (double umax : {0.5, 1.0}) {
+      test::CoupledOcp ocp(30, 3, 2, 17, beta, umax);
+      SqpOptions raise;
+      raise.kkt.full_factorization_fallback = false;
+      SqpSolver fallback(ocp), no_fallback(ocp, raise), full(ocp, with_elimination(false));
+      const SqpResult rf = full.solve(Vec::Zero(ocp.dims().n));
+      const SqpResult rb = fallback.solve(Vec::Zero(ocp.dims().n));
+      const SqpResult rr = no_fallback.solve(Vec::Zero(ocp.dims().n));
+      ASSERT_EQ(rf.status, SolveStatus::Converged) << "beta " << beta << " umax " << umax;
+      EXPECT_EQ(rb.status, SolveStatus::Converged);
+      EXPECT_EQ(rb.stats.iterations, rf.stats.iterations) << "beta " << beta << " umax " << umax;
+      EXPECT_LT((rb.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
+      EXPECT_GT(rb.stats.full_factorizations, 0);
+      EXPECT_TRUE(rr.status == SolveStatus::Converged || rr.status == SolveStatus::Acceptable);
+      EXPECT_GE(rr.stats.iterations, rf.stats.iterations);
+      std::printf("beta %.1f umax %.1f: full path %d iterations, fallback %d (%d full factorisations of %d), "
+                  "delta_w policy %d (%s)\n",
+                  beta, umax, rf.stats.iterations, rb.stats.iterations, rb.stats.full_factorizations,
+                  rb.stats.factorizations, rr.stats.iterations, to_string(rr.status));
+    }
 }
 
 TEST(SqpCondensed, NonConvexControlBlocksWithoutFallbackAreConvexifiedByDeltaW) {

@@ -374,7 +374,21 @@ inline void SqpSolver::compute_scaling() {
 }
 
 inline void SqpSolver::jt_add(const SparsityPattern& p, const Vec& vals, const Vec& y, Vec& out) {
-  for (Index k = 0; k < p.nnz(); ++k) out(p.cols[std::size_t(k)]) += vals(k) * y(p.rows[std::size_t(k)]);
+  // runs of entries in the same column (dense blocks are laid out column by column) are summed in a
+  // register: no chain of read-modify-writes of out(c)
+  const Index nnz = p.nnz();
+  const Index* rows = p.rows.data();
+  const Index* cols = p.cols.data();
+  Index k = 0;
+  while (k < nnz) {
+    const Index c = cols[k];
+    double acc = 0;
+    do {
+      acc += vals(k) * y(rows[k]);
+      ++k;
+    } while (k < nnz && cols[k] == c);
+    out(c) += acc;
+  }
 }
 
 inline void SqpSolver::j_times(const SparsityPattern& p, const Vec& vals, const Vec& x, Vec& out) {
@@ -794,7 +808,7 @@ inline void SqpSolver::accept_trial(bool soc) {
   v_ += alpha_du_ * dv_;
   safeguard_bound_multipliers();
   theta_ = theta_t_;
-  phi_ = phi_of(f_, x_, s_);
+  phi_ = phi_t_;  // phi_mu at the accepted trial point, computed by eval_trial with the same mu
 }
 
 inline void SqpSolver::safeguard_bound_multipliers() {
