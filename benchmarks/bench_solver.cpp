@@ -1,6 +1,9 @@
 // bench_solver: the sparse KKT factorisation and the SQP iteration on the structure of the centroidal
 // multiple-shooting OCP (issue 5's goals: numeric factorisation + solve of the 500-stage KKT with
-// nx = 9, nu = 24 in <= 5 ms; the rest of one SQP iteration at most half of that).
+// nx = 9, nu = 24 in <= 5 ms; the rest of one SQP iteration at most half of that), on the full KKT
+// and with the control blocks eliminated (KktOptions::eliminate_controls, the default). Figures in
+// docs/benchmarks.md#solver; time the CPU (other builds share the machine), e.g.
+// bench_solver --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //
 // The synthetic OCP (MsOcp) has the OCP's pattern: w = (x_0, u_0, ..., x_N), dense 33 x 33 (x_k, u_k)
 // Hessian blocks, defects x_{k+1} - F(x_k, u_k) with dense 9 x 9 and 9 x 24 Jacobian blocks
@@ -453,6 +456,8 @@ void BM_SqpSolve(benchmark::State& st) {
   st.counters["iterations"] = r.stats.iterations;
   st.counters["objective"] = r.objective;
   st.counters["factorizations"] = r.stats.factorizations;
+  st.counters["full_factorizations"] = r.stats.full_factorizations;  // fallbacks (indefinite control block)
+  st.counters["eliminated_blocks"] = double(solver.kkt().info().eliminated_blocks);
   st.counters["soc_steps"] = r.stats.soc_steps;
   st.counters["refinement_steps"] = r.stats.refinement_steps;
   st.counters["factorization_ms"] = 1e3 * r.stats.time_factorization;
