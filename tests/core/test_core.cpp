@@ -111,6 +111,7 @@ TEST(Rng, IndexIsUniformAndInRange) {
     ++counts[k];
   }
   for (int c : counts) EXPECT_NEAR(c, n / 7.0, 5 * std::sqrt(n / 7.0));
+  EXPECT_THROW(rng.index(0), ValueError);
 }
 
 }  // namespace

@@ -62,13 +62,29 @@ TYPED_TEST(SelfCollision, HalfSittingIsFree) {
   EXPECT_GT(min_capsule_distance(model, data), 0.0);
 }
 
+TYPED_TEST(SelfCollision, NegativeMarginDeeperThanTheRadiiNeverCollides) {
+  // distance < r_i + r_j + margin cannot hold when the right side is negative
+  const auto& model = TypeParam::model();
+  TreeData<double, typename TypeParam::Structure> data(model);
+  Rng rng(21);
+  int colliding = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    forward_kinematics(model, data, random_configuration(model, rng));
+    colliding += self_collision(model, data);
+    EXPECT_FALSE(self_collision(model, data, -10.0)) << "trial " << trial;
+  }
+  EXPECT_GT(colliding, 0);  // the configurations do collide with margin 0
+}
+
 TYPED_TEST(SelfCollision, PairsSkipAdjacentBodiesAndAreValid) {
   const auto& model = TypeParam::model();
   ASSERT_FALSE(model.collision_pairs.empty());
   using Model = std::decay_t<decltype(model)>;
   for (const auto& pr : model.collision_pairs) {
-    ASSERT_GE(pr[0], 0);
-    ASSERT_LT(pr[1], int(model.capsules.size()));
+    for (int k : {0, 1}) {
+      ASSERT_GE(pr[k], 0);
+      ASSERT_LT(pr[k], int(model.capsules.size()));
+    }
     const int a = model.capsules[pr[0]].body, b = model.capsules[pr[1]].body;
     EXPECT_NE(a, b);
     EXPECT_NE(Model::parents[a], b) << model.body_names[a] << " - " << model.body_names[b];

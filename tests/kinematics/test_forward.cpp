@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <limits>
 #include <map>
 
 #include "proxima/kinematics/com.hpp"
@@ -152,6 +153,45 @@ TYPED_TEST(Forward, WrongConfigurationSizeThrowsWithSizes) {
     EXPECT_NE(std::string(e.what()).find("expected model.nq = " + std::to_string(TypeParam::Structure::nq)),
               std::string::npos)
         << e.what();
+  }
+}
+
+TYPED_TEST(Forward, NonFiniteOrZeroQuaternionConfigurationThrowsNamingTheEntry) {
+  const auto& model = TypeParam::model();
+  TreeData<double, typename TypeParam::Structure> data(model);
+  auto expect_throw = [&](const auto& q, const std::string& needle) {
+    try {
+      forward_kinematics(model, data, q);
+      ADD_FAILURE() << "no throw for " << needle;
+    } catch (const ValueError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  auto q = model.reference;
+  q(7 + 3) = std::numeric_limits<double>::quiet_NaN();
+  expect_throw(q, "q(10) = nan (" + model.joint_names[3] + ")");
+  q = model.reference;
+  q(1) = std::numeric_limits<double>::infinity();
+  expect_throw(q, "q(1) = inf (base position)");
+  q = model.reference;
+  q.template segment<4>(3).setZero();
+  expect_throw(q, "quaternion q(3..6) = (0, 0, 0, 0) is zero");
+  // the valid configurations it was made from still pass, and a non-unit quaternion is normalised
+  q = model.reference;
+  q.template segment<4>(3) *= 3.0;
+  EXPECT_NO_THROW(forward_kinematics(model, data, q));
+}
+
+TYPED_TEST(Forward, FrameIndexOutOfRangeThrows) {
+  const auto& model = TypeParam::model();
+  TreeData<double, typename TypeParam::Structure> data(model);
+  com_in_end_effectors(model, data, model.reference);
+  const int nf = int(model.frames.size());
+  for (int f : {-1, nf}) {
+    EXPECT_THROW(frame_placement(model, data, f), ValueError) << f;
+    EXPECT_THROW(com_in_frame(model, data, f), ValueError) << f;
+    Eigen::Matrix<double, 3, TypeParam::Structure::nj> J;
+    EXPECT_THROW(com_in_frame_jacobian(model, data, f, J), ValueError) << f;
   }
 }
 

@@ -4,6 +4,8 @@
 // lazy collision test is the kinematics predicate; the CSV; invalid options.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <sstream>
 #include <string>
 
@@ -195,6 +197,16 @@ TEST(ConfigSampler, RejectsInvalidOptions) {
   o.collision_margin = 0;
   o.block = 0;
   EXPECT_THROW(sample_com(robots::hrp2(), o), ValueError);
+  o.block = SamplerOptions().block;
+  auto model = robots::hrp2();
+  model.joints[2].upper = std::numeric_limits<double>::infinity();
+  try {
+    sample_com(model, o);
+    ADD_FAILURE() << "no exception for an infinite limit";
+  } catch (const ValueError& e) {
+    EXPECT_NE(std::string(e.what()).find("joint '" + model.joint_names[2] + "' has limits"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <type_traits>
 
 namespace proxima {
 
@@ -39,6 +40,17 @@ Mat3<typename D::Scalar> skew(const Eigen::MatrixBase<D>& v) {
   Mat3<S> m;
   m << S(0), -v(2), v(1), v(2), S(0), -v(0), -v(1), v(0), S(0);
   return m;
+}
+
+/// The value of a scalar as a double: x itself for arithmetic types, x.value() for Eigen's
+/// AutoDiffScalar (for checks and branches in code templated on the scalar).
+template <class T>
+double scalar_value(const T& x) {
+  if constexpr (std::is_arithmetic<T>::value) {
+    return double(x);
+  } else {
+    return double(x.value());
+  }
 }
 
 }  // namespace proxima

@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "proxima/core/exception.hpp"
+
 namespace proxima {
 
 class Rng {
@@ -48,8 +50,9 @@ class Rng {
   /// Uniform in [a, b).
   double uniform(double a, double b) { return a + (b - a) * uniform(); }
 
-  /// Uniform integer in [0, n), unbiased (rejects the 2^64 mod n lowest draws). n must be > 0.
+  /// Uniform integer in [0, n), unbiased (rejects the 2^64 mod n lowest draws); ValueError for n = 0.
   std::uint64_t index(std::uint64_t n) {
+    PROXIMA_CHECK(n > 0, ValueError, "Rng::index: n = 0, expected n > 0 (an index in [0, n))");
     const std::uint64_t threshold = (0 - n) % n;  // 2^64 mod n
     std::uint64_t r;
     do {

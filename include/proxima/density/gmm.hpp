@@ -364,15 +364,6 @@ PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
   e = l.max(S(exp_clamp<S>())).exp() * mask;
 }
 
-template <class T>
-double scalar_value(const T& x) {
-  if constexpr (std::is_arithmetic<T>::value) {
-    return double(x);
-  } else {
-    return double(x.value());
-  }
-}
-
 /// a_k and l_k for the components of one chunk, computed in local arrays (registers for D = 3) and
 /// written once.
 template <class S, int D, class Dx>

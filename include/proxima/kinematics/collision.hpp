@@ -37,6 +37,7 @@ int first_collision(const TreeModel<S, St>& model, const TreeData<S, St>& data, 
     const S reach = ci.bounding_radius() + cj.bounding_radius() + margin;
     if ((data.capsule_center[i] - data.capsule_center[j]).squaredNorm() > reach * reach) continue;
     const S rr = ci.radius + cj.radius + margin;
+    if (!(rr > S(0))) continue;  // a negative margin deeper than both radii: no distance is below it
     if (segment_segment_distance_squared(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j],
                                          data.capsule_b[j]) < rr * rr)
       return int(k);

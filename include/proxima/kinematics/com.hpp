@@ -94,9 +94,7 @@ const Eigen::Matrix<S, 3, St::nv>& com_jacobian(const TreeModel<S, St>& model, T
 template <class S, class St>
 void frame_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f,
                     Eigen::Matrix<S, 6, St::nv>& J, ReferenceFrame rf = ReferenceFrame::LocalWorldAligned) {
-  PROXIMA_CHECK(f >= 0 && f < int(model.frames.size()), ValueError,
-                "frame_jacobian: frame index " << f << " out of range [0, " << model.frames.size() << ")");
-  const SE3<S> M = frame_placement(model, data, f);
+  const SE3<S> M = frame_placement(model, data, f);  // checks f
   J.setZero();
   J.template block<3, 3>(0, 0) = data.R[0];
   J.template block<3, 3>(0, 3).noalias() = -skew(M.p - data.p[0]) * data.R[0];

@@ -9,6 +9,8 @@
 #pragma once
 
 #include <cmath>
+#include <string>
+#include <type_traits>
 #include <utility>
 
 #include "proxima/core/exception.hpp"
@@ -37,6 +39,35 @@ inline void check_configuration_size(const Model& model, const Eigen::MatrixBase
                       << "')");
 }
 
+/// Throws ValueError, naming the first bad entry, when q holds NaN or inf or its quaternion is zero:
+/// such a configuration has no placement (FK would return NaN everywhere). The common case costs one
+/// vectorised pass (x * 0 is 0 for finite x, NaN otherwise).
+template <class Model, class D>
+inline void check_configuration_values(const Model& model, const Eigen::MatrixBase<D>& q, const char* where) {
+  using S = typename D::Scalar;
+  double zero;
+  if constexpr (std::is_arithmetic<S>::value) {
+    zero = (q.array() * 0.0).sum();
+  } else {
+    zero = 0;
+    for (Index i = 0; i < q.size(); ++i) zero += scalar_value(q(i)) * 0.0;
+  }
+  const double n2 = scalar_value(q(3)) * scalar_value(q(3)) + scalar_value(q(4)) * scalar_value(q(4)) +
+                    scalar_value(q(5)) * scalar_value(q(5)) + scalar_value(q(6)) * scalar_value(q(6));
+  if (zero == 0 && n2 > 0) return;
+  for (Index i = 0; i < q.size(); ++i) {
+    const double v = scalar_value(q(i));
+    PROXIMA_CHECK(std::isfinite(v), ValueError,
+                  where << ": q(" << i << ") = " << v << " ("
+                        << (i < 3 ? std::string("base position")
+                                  : i < 7 ? std::string("base quaternion") : model.joint_names[std::size_t(i - 7)])
+                        << "), expected a finite value");
+  }
+  PROXIMA_THROW(ValueError, where << ": the base quaternion q(3..6) = (" << scalar_value(q(3)) << ", "
+                                  << scalar_value(q(4)) << ", " << scalar_value(q(5)) << ", "
+                                  << scalar_value(q(6)) << ") is zero or too small to normalise");
+}
+
 }  // namespace detail
 
 /// Sets data.cos_q, data.sin_q and the placement (data.R[b], data.p[b]) of every body.
@@ -44,6 +75,7 @@ template <class S, class St, class D>
 void forward_kinematics(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
   constexpr int nj = St::nj;
   detail::check_configuration_size(model, q, "forward_kinematics");
+  detail::check_configuration_values(model, q, "forward_kinematics");
   data.p[0] = q.template head<3>();
   data.R[0] = rotation_from_quaternion<S>(q(3), q(4), q(5), q(6));
   std::array<S, nj> qa;
@@ -56,6 +88,9 @@ void forward_kinematics(const TreeModel<S, St>& model, TreeData<S, St>& data, co
 /// Placement of frame f in the world. Requires forward_kinematics.
 template <class S, class St>
 SE3<S> frame_placement(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f) {
+  PROXIMA_CHECK(f >= 0 && f < int(model.frames.size()), ValueError,
+                "frame index " << f << " out of range [0, " << model.frames.size() << ") of '" << model.name
+                               << "'");
   const Frame<S>& fr = model.frames[f];
   return SE3<S>(data.R[fr.body] * fr.placement.R, data.p[fr.body] + data.R[fr.body] * fr.placement.p);
 }

@@ -248,10 +248,13 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
       options.collision_margin >= 0 && std::isfinite(options.collision_margin), ValueError,
       "sample_com: collision_margin = " << options.collision_margin << ", expected a finite number >= 0");
   for (int j = 0; j < nj; ++j)
-    PROXIMA_CHECK(model.joints[std::size_t(j)].lower <= model.joints[std::size_t(j)].upper, ValueError,
-                  "sample_com: joint '" << model.joint_names[std::size_t(j)] << "' has lower limit "
-                                        << model.joints[std::size_t(j)].lower << " > upper limit "
-                                        << model.joints[std::size_t(j)].upper);
+    PROXIMA_CHECK(std::isfinite(model.joints[std::size_t(j)].lower) && std::isfinite(model.joints[std::size_t(j)].upper) &&
+                      model.joints[std::size_t(j)].lower <= model.joints[std::size_t(j)].upper,
+                  ValueError,
+                  "sample_com: joint '" << model.joint_names[std::size_t(j)] << "' has limits ["
+                                        << model.joints[std::size_t(j)].lower << ", "
+                                        << model.joints[std::size_t(j)].upper
+                                        << "], expected finite limits with lower <= upper");
   const auto t0 = std::chrono::steady_clock::now();
   const Index N = options.samples;
   const Index max_candidates = options.max_candidates > 0 ? options.max_candidates : 1000 * N + 100000;
