@@ -1,6 +1,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "proxima/solver/derivative_check.hpp"
 #include "proxima/solver/sqp.hpp"
@@ -528,6 +532,68 @@ TEST(SqpInput, BadSizesAndBoundsThrow) {
   SqpOptions opt;
   opt.tol_dual = 0;
   EXPECT_THROW(SqpSolver(nlp, opt), ValueError);
+  // options that would make the inertia correction, the barrier update or the line search loop
+  // without end are refused, with the option's name and value in the message
+  const double inf = std::numeric_limits<double>::infinity();
+  const std::vector<std::pair<const char*, void (*)(SqpOptions&)>> bad_options = {
+      {"delta_w_first", [](SqpOptions& o) { o.delta_w_first = 0; }},
+      {"delta_w_first", [](SqpOptions& o) { o.delta_w_first = -1e-4; }},
+      {"delta_w_min", [](SqpOptions& o) { o.delta_w_min = 0; }},
+      {"delta_w_max", [](SqpOptions& o) { o.delta_w_max = std::numeric_limits<double>::infinity(); }},
+      {"delta_w_max", [](SqpOptions& o) { o.delta_w_max = 0.5 * o.delta_w_first; }},
+      {"kappa_w_plus", [](SqpOptions& o) { o.kappa_w_plus = 1; }},
+      {"kappa_w_plus", [](SqpOptions& o) { o.kappa_w_plus = std::nan(""); }},
+      {"kappa_w_plus_first", [](SqpOptions& o) { o.kappa_w_plus_first = 0.5; }},
+      {"kappa_w_minus", [](SqpOptions& o) { o.kappa_w_minus = 0; }},
+      {"kappa_w_minus", [](SqpOptions& o) { o.kappa_w_minus = 1; }},
+      {"kkt_singular_residual", [](SqpOptions& o) { o.kkt_singular_residual = 0; }},
+      {"kkt_singular_residual", [](SqpOptions& o) { o.kkt_singular_residual = std::numeric_limits<double>::infinity(); }},
+      {"delta_c_bar", [](SqpOptions& o) { o.delta_c_bar = 0; }},
+      {"kappa_c", [](SqpOptions& o) { o.kappa_c = -1; }},
+      {"mu_init", [](SqpOptions& o) { o.mu_init = std::numeric_limits<double>::infinity(); }},
+      {"mu_min", [](SqpOptions& o) { o.mu_min = 0; }},
+      {"kappa_eps", [](SqpOptions& o) { o.kappa_eps = std::nan(""); }},
+      {"gamma_theta", [](SqpOptions& o) { o.gamma_theta = 0; }},
+      {"gamma_phi", [](SqpOptions& o) { o.gamma_phi = 1; }},
+      {"gamma_alpha", [](SqpOptions& o) { o.gamma_alpha = 0; }},
+      {"s_theta", [](SqpOptions& o) { o.s_theta = 1; }},
+      {"s_phi", [](SqpOptions& o) { o.s_phi = 0.5; }},
+      {"eta_phi", [](SqpOptions& o) { o.eta_phi = 0.5; }},
+      {"delta_switch", [](SqpOptions& o) { o.delta_switch = 0; }},
+      {"theta_max_fact", [](SqpOptions& o) { o.theta_max_fact = -1; }},
+      {"theta_min_fact", [](SqpOptions& o) { o.theta_min_fact = std::nan(""); }},
+      {"kappa_soc", [](SqpOptions& o) { o.kappa_soc = 0; }},
+      {"kappa_resto", [](SqpOptions& o) { o.kappa_resto = 1; }},
+      {"max_restoration_iterations", [](SqpOptions& o) { o.max_restoration_iterations = -1; }},
+      {"kappa_sigma", [](SqpOptions& o) { o.kappa_sigma = 0.5; }},
+      {"s_max", [](SqpOptions& o) { o.s_max = 0; }},
+      {"scaling_max_gradient", [](SqpOptions& o) { o.scaling_max_gradient = 0; }},
+      {"scaling_min_value", [](SqpOptions& o) { o.scaling_min_value = -1; }},
+      {"bound_mult_init", [](SqpOptions& o) { o.bound_mult_init = 0; }},
+      {"warm_start_bound_push", [](SqpOptions& o) { o.warm_start_bound_push = 0; }},
+      {"warm_start_mult_push", [](SqpOptions& o) { o.warm_start_mult_push = 0; }},
+      {"max_wall_time", [](SqpOptions& o) { o.max_wall_time = std::nan(""); }},
+      {"acceptable_iterations", [](SqpOptions& o) { o.acceptable_iterations = -1; }},
+  };
+  for (const auto& b : bad_options) {
+    SqpOptions o;
+    b.second(o);
+    try {
+      SqpSolver s(nlp, o);
+      ADD_FAILURE() << b.first << ": no exception";
+    } catch (const ValueError& e) {
+      EXPECT_NE(std::string(e.what()).find(b.first), std::string::npos) << e.what();
+    }
+  }
+  // the limits that remain allowed: no time limit, unbounded acceptable multipliers, a huge iteration
+  // limit (the filter's storage is capped, not sized by max_iterations)
+  SqpOptions ok;
+  ok.max_wall_time = inf;
+  ok.constr_mult_init_max = inf;
+  ok.max_iterations = std::numeric_limits<int>::max();
+  ok.max_restoration_iterations = std::numeric_limits<int>::max();
+  SqpSolver big(nlp, ok);
+  EXPECT_EQ(big.solve().status, SolveStatus::Converged);
 }
 
 TEST(SqpStatistics, TimesAndCountsAreConsistent) {

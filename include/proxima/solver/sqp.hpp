@@ -200,6 +200,8 @@ class SqpSolver {
  private:
   using Clock = std::chrono::steady_clock;
   static constexpr double kInf = std::numeric_limits<double>::infinity();
+  /// Cap of the filter's storage (reserved once; see filter_add()).
+  static constexpr std::size_t kMaxFilterEntries = 10000;
   enum class LineSearchOutcome { Accepted, AcceptedSoc, Failed };
 
   static double seconds_since(Clock::time_point t);
@@ -286,6 +288,8 @@ class SqpSolver {
   // ---------------------------------------------------------------------------------------------------
   bool filter_acceptable(double theta, double phi) const;
 
+  /// Adds (theta, phi), dropping the entries it dominates; a full filter (filter_capacity_ entries)
+  /// drops its oldest entry first. No allocation.
   void filter_add(double theta, double phi);
 
   /// Trial point x + alpha dx, s + alpha ds: evaluates and returns false if the callbacks failed.
@@ -373,6 +377,7 @@ class SqpSolver {
   bool f_type_ = false, accepted_f_type_ = false, eval_failures_only_ = false, tiny_step_ = false, in_restoration_ = false;
   int ls_count_ = 0;
   std::vector<std::pair<double, double>> filter_;
+  std::size_t filter_capacity_ = 0;  ///< entries reserved for filter_ (at most kMaxFilterEntries)
   // errors
   double dual_ = 0, primal_ = 0, primal_user_ = 0, compl0_ = 0, s_d_ = 1, s_c_ = 1;
   double dual_scaled_ = 0, compl_scaled_ = 0;

@@ -256,23 +256,95 @@ inline double SqpSolver::stat_clock() const {
 }
 
 inline void SqpSolver::check_options() const {
+  // Every threshold a loop depends on is validated here: a zero step factor, a growth factor <= 1 or a
+  // NaN would make the inertia correction, the barrier update or the line search cycle without end.
+  using std::isfinite;
+  auto positive = [](const char* name, double v) {
+    PROXIMA_CHECK(isfinite(v) && v > 0, ValueError, "SqpOptions::" << name << " = " << v << ", expected finite and > 0");
+  };
+  auto nonnegative = [](const char* name, double v) {
+    PROXIMA_CHECK(isfinite(v) && v >= 0, ValueError, "SqpOptions::" << name << " = " << v << ", expected finite and >= 0");
+  };
+  auto open_unit = [](const char* name, double v) {  // (0, 1)
+    PROXIMA_CHECK(v > 0 && v < 1, ValueError, "SqpOptions::" << name << " = " << v << ", expected in (0, 1)");
+  };
+  auto above_one = [](const char* name, double v) {
+    PROXIMA_CHECK(isfinite(v) && v > 1, ValueError, "SqpOptions::" << name << " = " << v << ", expected finite and > 1");
+  };
+  // termination
   PROXIMA_CHECK(opt_.max_iterations >= 0, ValueError, "SqpOptions::max_iterations = " << opt_.max_iterations);
+  PROXIMA_CHECK(opt_.max_wall_time >= 0, ValueError,
+                "SqpOptions::max_wall_time = " << opt_.max_wall_time << ", expected >= 0 (+inf: no limit)");
   PROXIMA_CHECK(opt_.tol_primal > 0 && opt_.tol_dual > 0 && opt_.tol_compl > 0, ValueError,
                 "SqpOptions: tolerances must be > 0 (tol_primal = " << opt_.tol_primal << ", tol_dual = "
                                                                      << opt_.tol_dual << ", tol_compl = "
                                                                      << opt_.tol_compl << ")");
-  PROXIMA_CHECK(opt_.mu_init > 0, ValueError, "SqpOptions::mu_init = " << opt_.mu_init << ", expected > 0");
+  PROXIMA_CHECK(opt_.acceptable_primal >= 0 && opt_.acceptable_dual >= 0 && opt_.acceptable_compl >= 0, ValueError,
+                "SqpOptions: acceptable tolerances must be >= 0 (acceptable_primal = "
+                    << opt_.acceptable_primal << ", acceptable_dual = " << opt_.acceptable_dual
+                    << ", acceptable_compl = " << opt_.acceptable_compl << ")");
+  PROXIMA_CHECK(opt_.acceptable_iterations >= 0, ValueError,
+                "SqpOptions::acceptable_iterations = " << opt_.acceptable_iterations << ", expected >= 0");
+  positive("s_max", opt_.s_max);
+  // barrier
+  positive("mu_init", opt_.mu_init);
+  positive("mu_min", opt_.mu_min);
   PROXIMA_CHECK(opt_.kappa_mu > 0 && opt_.kappa_mu < 1, ValueError,
                 "SqpOptions::kappa_mu = " << opt_.kappa_mu << ", expected in (0, 1)");
   PROXIMA_CHECK(opt_.theta_mu > 1 && opt_.theta_mu < 2, ValueError,
                 "SqpOptions::theta_mu = " << opt_.theta_mu << ", expected in (1, 2)");
+  positive("kappa_eps", opt_.kappa_eps);
   PROXIMA_CHECK(opt_.tau_min > 0 && opt_.tau_min < 1, ValueError,
                 "SqpOptions::tau_min = " << opt_.tau_min << ", expected in (0, 1)");
-  PROXIMA_CHECK(opt_.bound_push > 0 && opt_.bound_frac > 0 && opt_.bound_frac <= 0.5, ValueError,
+  PROXIMA_CHECK(isfinite(opt_.kappa_sigma) && opt_.kappa_sigma >= 1, ValueError,
+                "SqpOptions::kappa_sigma = " << opt_.kappa_sigma << ", expected finite and >= 1");
+  nonnegative("kappa_d", opt_.kappa_d);
+  // initial point
+  PROXIMA_CHECK(isfinite(opt_.bound_push) && opt_.bound_push > 0 && opt_.bound_frac > 0 && opt_.bound_frac <= 0.5,
+                ValueError,
                 "SqpOptions: bound_push = " << opt_.bound_push << ", bound_frac = " << opt_.bound_frac
-                                            << "; expected > 0 and bound_frac <= 0.5");
-  PROXIMA_CHECK(opt_.bound_relax >= 0, ValueError, "SqpOptions::bound_relax = " << opt_.bound_relax);
+                                            << "; expected finite > 0 and bound_frac in (0, 0.5]");
+  PROXIMA_CHECK(isfinite(opt_.bound_relax) && opt_.bound_relax >= 0, ValueError,
+                "SqpOptions::bound_relax = " << opt_.bound_relax);
+  positive("bound_mult_init", opt_.bound_mult_init);
+  PROXIMA_CHECK(opt_.constr_mult_init_max >= 0, ValueError,
+                "SqpOptions::constr_mult_init_max = " << opt_.constr_mult_init_max << ", expected >= 0");
+  PROXIMA_CHECK(opt_.warm_start_bound_push > 0 && opt_.warm_start_bound_push <= 0.5, ValueError,
+                "SqpOptions::warm_start_bound_push = " << opt_.warm_start_bound_push << ", expected in (0, 0.5]");
+  positive("warm_start_mult_push", opt_.warm_start_mult_push);
+  // scaling
+  positive("scaling_max_gradient", opt_.scaling_max_gradient);
+  positive("scaling_min_value", opt_.scaling_min_value);
+  // filter line search
+  open_unit("gamma_theta", opt_.gamma_theta);
+  open_unit("gamma_phi", opt_.gamma_phi);
+  positive("delta_switch", opt_.delta_switch);
+  above_one("s_theta", opt_.s_theta);
+  above_one("s_phi", opt_.s_phi);
+  PROXIMA_CHECK(opt_.eta_phi > 0 && opt_.eta_phi < 0.5, ValueError,
+                "SqpOptions::eta_phi = " << opt_.eta_phi << ", expected in (0, 0.5)");
+  PROXIMA_CHECK(opt_.gamma_alpha > 0 && opt_.gamma_alpha <= 1, ValueError,
+                "SqpOptions::gamma_alpha = " << opt_.gamma_alpha << ", expected in (0, 1]");
+  positive("theta_max_fact", opt_.theta_max_fact);
+  positive("theta_min_fact", opt_.theta_min_fact);
   PROXIMA_CHECK(opt_.max_soc >= 0, ValueError, "SqpOptions::max_soc = " << opt_.max_soc);
+  positive("kappa_soc", opt_.kappa_soc);
+  // restoration
+  PROXIMA_CHECK(opt_.max_restoration_iterations >= 0, ValueError,
+                "SqpOptions::max_restoration_iterations = " << opt_.max_restoration_iterations << ", expected >= 0");
+  open_unit("kappa_resto", opt_.kappa_resto);
+  // inertia correction
+  positive("delta_w_first", opt_.delta_w_first);
+  positive("delta_w_min", opt_.delta_w_min);
+  PROXIMA_CHECK(isfinite(opt_.delta_w_max) && opt_.delta_w_max >= opt_.delta_w_first, ValueError,
+                "SqpOptions::delta_w_max = " << opt_.delta_w_max << ", expected finite and >= delta_w_first = "
+                                             << opt_.delta_w_first);
+  open_unit("kappa_w_minus", opt_.kappa_w_minus);
+  above_one("kappa_w_plus", opt_.kappa_w_plus);
+  above_one("kappa_w_plus_first", opt_.kappa_w_plus_first);
+  positive("delta_c_bar", opt_.delta_c_bar);
+  nonnegative("kappa_c", opt_.kappa_c);
+  positive("kkt_singular_residual", opt_.kkt_singular_residual);
 }
 
 inline void SqpSolver::allocate() {
@@ -291,7 +363,11 @@ inline void SqpSolver::allocate() {
   z(rx_, n_); z(rs_, mi_); z(grad_lag_, n_);
   z(x_ref_, n_); z(dr_, n_);
   ones_.setOnes();
-  filter_.reserve(std::size_t(opt_.max_iterations) + std::size_t(opt_.max_restoration_iterations) + 16);
+  // a filter holds at most one entry per iteration since the last barrier update; its storage is
+  // capped (filter_add() replaces the oldest entry of a full filter)
+  filter_capacity_ = std::min(kMaxFilterEntries, std::size_t(opt_.max_iterations) +
+                                                     std::size_t(opt_.max_restoration_iterations) + 16);
+  filter_.reserve(filter_capacity_);
   single_lower_.assign(std::size_t(n_), 0);
   single_upper_.assign(std::size_t(n_), 0);
   for (Index i = 0; i < n_; ++i) {
@@ -596,6 +672,7 @@ inline bool SqpSolver::factorize_and_solve_step() {
   double dw = 0, dc = 0;
   if (perturbed_count_ >= 2 && delta_w_last_ > 0) dw = std::max(opt_.delta_w_min, opt_.kappa_w_minus * delta_w_last_);
   int attempts = 0;
+  bool dc_tried = false;  // delta_c is tried once (even if delta_c_bar mu^kappa_c underflows to 0)
   while (true) {
     const double tf = stat_clock();
     const bool fac = kkt_->factorize(dw, dc);
@@ -616,7 +693,8 @@ inline bool SqpSolver::factorize_and_solve_step() {
       accurate = res <= opt_.kkt_singular_residual;
       if (accurate) break;
     }
-    if ((singular || (inertia_ok && !accurate)) && dc == 0 && me_ > 0) {
+    if ((singular || (inertia_ok && !accurate)) && !dc_tried && me_ > 0) {
+      dc_tried = true;
       dc = opt_.delta_c_bar * std::pow(mu_, opt_.kappa_c);
       continue;
     }
@@ -688,7 +766,10 @@ inline void SqpSolver::filter_add(double theta, double phi) {
   for (std::size_t i = 0; i < filter_.size(); ++i)
     if (!(filter_[i].first >= theta && filter_[i].second >= phi)) filter_[k++] = filter_[i];
   filter_.resize(k);
-  if (filter_.size() < filter_.capacity()) filter_.emplace_back(theta, phi);
+  // full (filter_capacity_ mutually non-dominated entries): the oldest entry, added first and so
+  // usually the one of largest theta, makes room; the storage reserved in allocate() is never exceeded
+  if (filter_.size() >= filter_capacity_) filter_.erase(filter_.begin());  // (filter_capacity_ >= 16)
+  filter_.emplace_back(theta, phi);
 }
 
 inline bool SqpSolver::eval_trial(const Vec& dx, const Vec& ds, double alpha, double& ft, double& theta_t, double& phi_t) {
