@@ -50,12 +50,6 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The KL reference of end-effector e draws from its own seed: the first output of stream
-/// 2^63 + 0x4B4C + e (the sampler's candidates use streams 0, 1, 2, ...; the EM fits 2^63 + 0x4B00 + K).
-std::uint64_t kl_seed_for(std::uint64_t seed, int e) {
-  return Rng(seed, (std::uint64_t(1) << 63) + 0x4B4Cu + std::uint64_t(e))();
-}
-
 template <class Model>
 int learn(const Model& model, const Args& a) {
   namespace fs = std::filesystem;
@@ -238,8 +232,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--seed", a.seed, "seed of the sampler, the KL draws and the EM fits")
       ->capture_default_str();
-  app.add_option("--kmax", a.kmax, "largest number of Gaussians tried (>= 1, <= samples)")
-      ->check(integer_at_least(1))
+  app.add_option("--kmax", a.kmax, "largest number of Gaussians tried (1..75, <= samples)")
+      ->check(CLI::Range(1, kMaxScanComponents))
       ->capture_default_str();
   app.add_option("--select", a.select, "scan (K = 1..kmax) or bisection")
       ->check(CLI::IsMember({"scan", "bisection"}))

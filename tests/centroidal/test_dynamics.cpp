@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <unsupported/Eigen/AutoDiff>
 
 #include "proxima/centroidal/dynamics.hpp"
@@ -156,6 +158,13 @@ TEST(CentroidalDynamics, RejectsBadModels) {
   Model::Points P = Model::Points::Zero(3, 4);
   EXPECT_THROW(Model(0.0, P), ValueError);
   EXPECT_THROW(Model(-1.0, P), ValueError);
+  EXPECT_THROW(Model(std::numeric_limits<double>::infinity(), P), ValueError);
+  {
+    const Model m(1.0, P);
+    Model::Data d(m);
+    Model::State xdot;
+    EXPECT_THROW(m.calc(d, Model::State::Zero(), Model::Control::Zero(9), xdot), DimensionError);
+  }
   Eigen::Matrix3Xd too_many = Eigen::Matrix3Xd::Zero(3, kMaxContactPoints + 1);
   EXPECT_THROW(Model(1.0, too_many), DimensionError);
   Eigen::MatrixXd wrong_rows = Eigen::MatrixXd::Zero(2, 4);

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 
 #include "proxima/centroidal/dynamics.hpp"
@@ -231,6 +233,10 @@ TEST(Rk4, RejectsBadArguments) {
     EXPECT_NE(std::string(e.what()).find("u has size 9, expected model.nu() = 12"), std::string::npos) << e.what();
   }
   EXPECT_THROW(rk4_step(m, data, x, Model::Control::Zero(12), 0.1, 0), ValueError);
+  for (double dt : {0.0, -0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    EXPECT_THROW(rk4_step(m, data, x, Model::Control::Zero(12), dt), ValueError) << dt;
+    EXPECT_THROW(rk4_step_diff(m, data, x, Model::Control::Zero(12), dt), ValueError) << dt;
+  }
 }
 
 TEST(Rk4, StepsAllocateNothingEvenWhenThePhaseChanges) {

@@ -131,6 +131,17 @@ TEST(FrictionCone, RejectsBadParameters) {
   EXPECT_THROW(FrictionConed(0.3, n, t, ConeSpec(), -1.0), ValueError);
   EXPECT_EQ(cone_model_from_string("pyramid"), ConeModel::Pyramid);
   EXPECT_THROW(cone_model_from_string("ice-cream"), ValueError);
+  const FrictionConed pyr(0.3, n, t, ConeSpec{ConeModel::Pyramid, 6});
+  Eigen::VectorXd g(3);
+  EXPECT_THROW(pyr.calc(Vec3d(0, 0, 1), g), DimensionError);
+  Eigen::MatrixXd dg(6, 2);
+  EXPECT_THROW(pyr.calc_diff(Vec3d(0, 0, 1), dg), DimensionError);
+}
+
+TEST(ConeSpec, FacetsOnlyMatterForThePyramid) {
+  EXPECT_EQ((ConeSpec{ConeModel::Quadratic, 4}), (ConeSpec{ConeModel::Quadratic, 8}));
+  EXPECT_NE((ConeSpec{ConeModel::Pyramid, 4}), (ConeSpec{ConeModel::Pyramid, 8}));
+  EXPECT_NE((ConeSpec{ConeModel::Pyramid, 4}), (ConeSpec{ConeModel::Quadratic, 4}));
 }
 
 TEST(FrictionCone, ValuesAndJacobiansAllocateNothing) {

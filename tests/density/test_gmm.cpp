@@ -2,6 +2,8 @@
 // Hessian against central finite differences and against AutoDiff, far points, float, validation.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -243,16 +245,27 @@ TEST(Gmm, MixtureMomentsAndDrawsAgree) {
   // 6 standard errors of the sample mean; the covariance to a few percent.
   for (int i = 0; i < 3; ++i) EXPECT_NEAR(mean(i), m.mixture_mean()(i), 6 * std::sqrt(C(i, i) / double(n)));
   EXPECT_LT((cov - C).norm() / C.norm(), 0.02);
-  // The draws follow the density: their mean log-density matches its Monte-Carlo value for a second
-  // stream (both estimate -H(p)).
+  // The draws follow the density: their mean log-density matches that of draws made here independently
+  // (component by inverse-CDF on the weights, then mean + chol(covariance) z with Eigen's LLT); both
+  // estimate -H(p), within 6 standard errors.
   GmmData3d d(m);
-  double a = 0, b = 0;
-  const Eigen::Matrix3Xd Y = draw(m, r2, n);
+  std::vector<Eigen::LLT<Mat3>> llt;
+  for (const auto& c : m.components()) llt.emplace_back(c.covariance);
+  Rng r3(10);
+  double a = 0, b = 0, bb = 0;
   for (Index k = 0; k < n; ++k) {
     a += log_pdf(m, d, Vec3(X.col(k)));
-    b += log_pdf(m, d, Vec3(Y.col(k)));
+    double u = r3.uniform();
+    Index j = 0;
+    while (j + 1 < m.num_components() && u >= m.component(j).weight) u -= m.component(j++).weight;
+    const Vec3 z(r3.normal(), r3.normal(), r3.normal());
+    const Vec3 y = m.component(j).mean + llt[std::size_t(j)].matrixL() * z;
+    const double l = log_pdf(m, d, y);
+    b += l;
+    bb += l * l;
   }
-  EXPECT_NEAR(a / double(n), b / double(n), 0.02);
+  const double se = std::sqrt((bb / double(n) - (b / double(n)) * (b / double(n))) / double(n));
+  EXPECT_NEAR(a / double(n), b / double(n), 6 * std::sqrt(2.0) * se);
 }
 
 TEST(Gmm, ConstructorRejectsInvalidInput) {

@@ -141,6 +141,11 @@ TEST(Kl, BisectionAndScanShareTheirFitsAndAgreeOnAMonotoneCurve) {
       best_se = c.kl.standard_error;
     }
   EXPECT_LE(chosen.kl.kl, best + best_se);
+  for (const auto& c : bis.candidates) {
+    if (c.components == chosen.components - 1) {
+      EXPECT_GT(c.kl.kl, best + best_se) << "K - 1 = " << c.components;
+    }
+  }
   EXPECT_EQ(bis.chosen_components, scan.chosen_components);
 }
 
@@ -174,9 +179,18 @@ TEST(Kl, RejectsInvalidOptions) {
     select_components(X, ref, o);
     ADD_FAILURE() << "no exception";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= N = 10"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= min(N = 10, 75)"), std::string::npos)
         << e.what();
   }
+  o.kmax = 0;
+  EXPECT_THROW(select_components(X, ref, o), ValueError);
+  // the EM streams of K > 75 would be the KL references' ones
+  EXPECT_NE(em_seed_for(1, 75), kl_seed_for(1, 0));
+  EXPECT_THROW(em_seed_for(1, 76), ValueError);
+  EXPECT_THROW(kl_seed_for(1, 4), ValueError);
+  const Eigen::Matrix3Xd Y = three_clusters(120, rng);  // kmax = 76 <= N
+  o.kmax = 76;
+  EXPECT_THROW(select_components(Y, ref, o), ValueError);
   o.kmax = 0;
   EXPECT_THROW(select_components(X, ref, o), ValueError);
   EXPECT_THROW(make_kl_reference(kde, 1, 1), ValueError);

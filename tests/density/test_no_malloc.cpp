@@ -5,6 +5,8 @@
 // clang-format on
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "density_fixtures.hpp"
 #include "proxima/density/em.hpp"
 #include "proxima/density/gmm.hpp"
@@ -73,6 +75,28 @@ TEST(DensityNoMalloc, EmIteration) {
   }
   EXPECT_EQ(allocations, 0);
   EXPECT_TRUE(std::isfinite(ll));
+}
+
+TEST(DensityNoMalloc, EmRunAllocatesTheSameForTwoAndForFortyIterations) {
+  // the allocations of a restart are those of its set-up: none per iteration
+  Rng rng(3);
+  const Eigen::Matrix3Xd X = draw(test::random_gmm<3>(5, rng), rng, 2000);
+  detail::EmWorkspace<double, 3> w(X, 5);
+  std::vector<double> history;
+  auto allocations_for = [&](int iterations) {
+    EmOptions o;
+    o.max_iterations = iterations;
+    o.tolerance = -std::numeric_limits<double>::infinity();  // never converged: run them all
+    const long before = test::allocation_counter().load();  // counted, not forbidden: the set-up allocates
+    const auto run = detail::em_run(w, o, 0, history);
+    const long a = test::allocation_counter().load() - before;
+    EXPECT_EQ(run.status, SolveStatus::IterationLimit);
+    EXPECT_EQ(run.iterations, iterations);
+    return a;
+  };
+  const long a2 = allocations_for(2), a40 = allocations_for(40);
+  EXPECT_EQ(a40, a2);
+  EXPECT_EQ(history.size(), 41u);
 }
 
 }  // namespace

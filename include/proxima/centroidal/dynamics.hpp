@@ -23,6 +23,7 @@
 #pragma once
 
 #include <cassert>
+#include <cmath>
 
 #include <Eigen/Geometry>
 
@@ -76,7 +77,8 @@ struct CentroidalModel {
   explicit CentroidalModel(S mass_) : points(3, 0) { set_mass(mass_); }
 
   void set_mass(S m) {
-    PROXIMA_CHECK(m > S(0), ValueError, "CentroidalModel: mass: expected > 0, got " << m);
+    PROXIMA_CHECK(m > S(0) && std::isfinite(scalar_value(m)), ValueError,
+                  "CentroidalModel: mass: expected a finite value > 0, got " << m);
     mass = m;
     inv_mass = S(1) / m;
   }
@@ -97,7 +99,8 @@ struct CentroidalModel {
   /// xdot = f(x, u). Stores F, tau and c in data (read by calc_diff and the structured products).
   void calc(Data& d, const State& x, const Control& u, State& xdot) const {
     const Index n = points.cols();
-    assert(u.size() == 3 * n);
+    PROXIMA_CHECK(u.size() == 3 * n, DimensionError,
+                  "CentroidalModel::calc: u has size " << u.size() << ", expected 3 x " << n << " contact points");
     d.F.setZero();
     d.tau.setZero();
     for (Index k = 0; k < n; ++k) {

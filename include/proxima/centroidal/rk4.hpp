@@ -30,6 +30,7 @@
 // Nothing is allocated per step when the Jacobian types are fixed-size or fixed-capacity.
 #pragma once
 
+#include <cmath>
 #include <type_traits>
 
 #include "proxima/core/exception.hpp"
@@ -157,6 +158,8 @@ void rk4_step(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::
   PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
                 "rk4_step: u has size " << u.size() << ", expected model.nu() = " << model.nu());
   PROXIMA_CHECK(substeps >= 1, ValueError, "rk4_step: substeps: expected >= 1, got " << substeps);
+  PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
+                "rk4_step: dt = " << dt << ", expected a finite step > 0");
   const S h = dt / S(substeps);
   const S a[4] = {S(0), h / S(2), h / S(2), h};
   const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};
@@ -184,6 +187,8 @@ void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename 
   PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
                 "rk4_step_diff: u has size " << u.size() << ", expected model.nu() = " << model.nu());
   PROXIMA_CHECK(substeps >= 1, ValueError, "rk4_step_diff: substeps: expected >= 1, got " << substeps);
+  PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
+                "rk4_step_diff: dt = " << dt << ", expected a finite step > 0");
   if (data.dxnext_du.cols() != model.nu()) data.resize(model);
   const S h = dt / S(substeps);
   const S a[4] = {S(0), h / S(2), h / S(2), h};              // a_i h

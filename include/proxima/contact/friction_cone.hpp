@@ -46,7 +46,10 @@ constexpr int kMaxConeRows = kMaxConeFacets + 1;
 struct ConeSpec {
   ConeModel model = ConeModel::Quadratic;
   int facets = 4;
-  bool operator==(const ConeSpec& o) const { return model == o.model && facets == o.facets; }
+  /// facets only matters for the pyramid: two quadratic cones are equal whatever their facets field.
+  bool operator==(const ConeSpec& o) const {
+    return model == o.model && (model == ConeModel::Quadratic || facets == o.facets);
+  }
   bool operator!=(const ConeSpec& o) const { return !(*this == o); }
 };
 
@@ -96,7 +99,8 @@ class FrictionCone {
   /// g(f) (rows() values, >= 0 inside).
   template <class DF>
   void calc(const Eigen::MatrixBase<DF>& f, Eigen::Ref<VecX<S>> g) const {
-    assert(g.size() == rows());
+    PROXIMA_CHECK(g.size() == rows(), DimensionError,
+                  "FrictionCone::calc: g has size " << g.size() << ", expected rows() = " << rows());
     const S fn = n_.dot(f);
     if (spec_.model == ConeModel::Quadratic) {
       g(0) = fn;
@@ -111,7 +115,9 @@ class FrictionCone {
   /// dg_df (rows() x 3).
   template <class DF>
   void calc_diff(const Eigen::MatrixBase<DF>& f, Eigen::Ref<MatX<S>> dg_df) const {
-    assert(dg_df.rows() == rows() && dg_df.cols() == 3);
+    PROXIMA_CHECK(dg_df.rows() == rows() && dg_df.cols() == 3, DimensionError,
+                  "FrictionCone::calc_diff: dg_df is " << dg_df.rows() << " x " << dg_df.cols() << ", expected "
+                                                       << rows() << " x 3");
     if (spec_.model == ConeModel::Quadratic) {
       const S fn = n_.dot(f);
       dg_df.row(0) = n_.transpose();

@@ -322,9 +322,12 @@ EmRun em_run(EmWorkspace<S, D>& w, const EmOptions& options, std::uint64_t resta
   w.floored = 0;  // count the activations of the EM iterations (not of the initial hard assignment)
   EmRun run;
   history.clear();
-  std::vector<S> prev_weights;
-  std::vector<typename EmWorkspace<S, D>::Vec> prev_means;
-  std::vector<typename EmWorkspace<S, D>::Mat> prev_covs;
+  // everything the iterations write is allocated here: they allocate nothing (up to 100 000 iterations,
+  // beyond which the history grows by doubling)
+  history.reserve(std::size_t(std::min(options.max_iterations, 100000)) + 1);
+  std::vector<S> prev_weights = w.weights;
+  std::vector<typename EmWorkspace<S, D>::Vec> prev_means = w.means;
+  std::vector<typename EmWorkspace<S, D>::Mat> prev_covs = w.covariances;
   for (int it = 0;; ++it) {
     const bool ok = em_prepare(w);
     const S ll = ok ? em_e_step(w) : S(std::numeric_limits<double>::quiet_NaN());

@@ -176,10 +176,26 @@ struct KSelection {
   }
 };
 
-/// The EM seed of the fit with K components: the first output of stream 2^63 + 0x4B00 + K of the seed
-/// (streams far above those a sampler uses for its candidates).
+/// Random streams of one seed (the sampler's candidates use streams 0, 1, 2, ...): the EM fit with K
+/// components starts from stream 2^63 + 0x4B00 + K, the KL reference of end-effector e draws from
+/// stream 2^63 + 0x4B4C + e. Both are kept as the shipped GMMs were learnt with them, so K is limited
+/// to kMaxScanComponents (K = 76 would share end-effector 0's stream).
+constexpr int kMaxScanComponents = 0x4B;
+
+/// The EM seed of the fit with K components (1 <= K <= kMaxScanComponents): the first output of stream
+/// 2^63 + 0x4B00 + K of the seed.
 inline std::uint64_t em_seed_for(std::uint64_t seed, int K) {
+  PROXIMA_CHECK(K >= 1 && K <= kMaxScanComponents, ValueError,
+                "em_seed_for: K = " << K << ", expected 1 <= K <= " << kMaxScanComponents
+                                    << " (larger K would share the KL references' random streams)");
   return Rng(seed, (std::uint64_t(1) << 63) + 0x4B00u + std::uint64_t(K))();
+}
+
+/// The seed of the KL reference draws of end-effector e (0 <= e < 4): the first output of stream
+/// 2^63 + 0x4B4C + e of the seed.
+inline std::uint64_t kl_seed_for(std::uint64_t seed, int e) {
+  PROXIMA_CHECK(e >= 0 && e < 4, ValueError, "kl_seed_for: end-effector index " << e << ", expected 0..3");
+  return Rng(seed, (std::uint64_t(1) << 63) + 0x4B4Cu + std::uint64_t(e))();
 }
 
 /// Fits GMMs of K components to the columns of X (D x N), scores them by KL(p || GMM) on `ref` (the
@@ -187,8 +203,10 @@ inline std::uint64_t em_seed_for(std::uint64_t seed, int K) {
 template <class S, int D, class DX>
 KSelection<S, D> select_components(const Eigen::MatrixBase<DX>& X, const KlReference<S, D>& ref,
                                    const KSelectionOptions& options) {
-  PROXIMA_CHECK(options.kmax >= 1 && Index(options.kmax) <= X.cols(), ValueError,
-                "select_components: kmax = " << options.kmax << ", expected 1 <= kmax <= N = " << X.cols());
+  PROXIMA_CHECK(options.kmax >= 1 && Index(options.kmax) <= X.cols() && options.kmax <= kMaxScanComponents,
+                ValueError,
+                "select_components: kmax = " << options.kmax << ", expected 1 <= kmax <= min(N = " << X.cols()
+                                             << ", " << kMaxScanComponents << ")");
   PROXIMA_CHECK(options.se_factor >= 0 && std::isfinite(options.se_factor), ValueError,
                 "select_components: se_factor = " << options.se_factor << ", expected a finite number >= 0");
   PROXIMA_CHECK(ref.size() >= 2, ValueError,
