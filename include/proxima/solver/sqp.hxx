@@ -1062,8 +1062,7 @@ inline SolveStatus SqpSolver::restoration() {
     }
     compute_primal_user();
     if (accepted && primal_user_ <= opt_.tol_primal && primal_ <= opt_.tol_primal) {
-      // feasible, but not acceptable to the filter (its phi is too high): start the filter afresh
-      filter_.clear();
+      // feasible (possibly not acceptable to the filter: leave_restoration() then restarts it)
       if (!eval_derivatives(x_)) return SolveStatus::NonFiniteValue;
       return leave_restoration();
     }
@@ -1110,7 +1109,6 @@ inline void SqpSolver::compute_primal_user() {
 }
 
 inline SolveStatus SqpSolver::leave_restoration() {
-  in_restoration_ = false;
   for (int i : lower_) zl_(i) = std::min(mu_ / (x_(i) - xl_(i)), 1e3);
   for (int i : upper_) zu_(i) = std::min(mu_ / (xu_(i) - x_(i)), 1e3);
   for (Index j = 0; j < mi_; ++j) v_(j) = std::min(mu_ / (s_(j) - sl_), 1e3);
@@ -1118,6 +1116,9 @@ inline SolveStatus SqpSolver::leave_restoration() {
   if (!eval_hessian(x_)) return SolveStatus::NonFiniteValue;
   theta_ = theta_of(c_, g_, s_);
   phi_ = phi_of(f_, x_, s_);
+  // a point the filter rejects (feasible, but its phi too high) would stall the next line search:
+  // start the filter afresh, whichever exit of restoration() led here
+  if (!filter_acceptable(theta_, phi_)) filter_.clear();
   return SolveStatus::Converged;
 }
 
