@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -55,12 +56,15 @@ Mat3X<double> read_cloud(const std::string& path, const std::string& ee) {
     while (std::getline(ls, cell, ',')) {
       for (int i = 0; i < 3; ++i)
         if (c == col[i]) {
+          std::size_t used = 0;
           try {
-            v[i] = std::stod(cell);
+            v[i] = std::stod(cell, &used);
           } catch (...) {
-            PROXIMA_THROW(ParseError, path << ": row " << row << ", column '" << header[std::size_t(c)]
-                                           << "': not a number ('" << cell << "')");
+            used = 0;
           }
+          PROXIMA_CHECK(used > 0 && used == cell.size() && std::isfinite(v[i]), ParseError,
+                        path << ": row " << row << ", column '" << header[std::size_t(c)]
+                             << "': not a finite number ('" << cell << "')");
           ++found;
         }
       ++c;

@@ -121,6 +121,11 @@ TEST(ScenarioIo, ErrorsNameTheFileAndTheField) {
   EXPECT_NE(parse_error(bad).find("phases[0].contacts[1].rpy: expected an array of 3 numbers"), std::string::npos)
       << parse_error(bad);
   bad = kExplicit;
+  bad.replace(bad.find("\"rpy\": [0, 0, 0.2]"), 18, "\"quaternion\": [0.3, 0, 0, 0]");
+  EXPECT_NE(parse_error(bad).find("phases[0].contacts[1].quaternion: expected a quaternion of norm near 1 (0.5 to 2; it is normalised), got norm 0.3"),
+            std::string::npos)
+      << parse_error(bad);
+  bad = kExplicit;
   bad.replace(bad.find("\"ee\": \"rh\""), 10, "\"ee\": \"rg\"");
   EXPECT_NE(parse_error(bad).find("phases[1].contacts[1].ee: unknown end-effector 'rg'"), std::string::npos)
       << parse_error(bad);

@@ -203,7 +203,9 @@ inline SE3d read_placement(const Reader& r, const json& c, const std::string& pa
     if (!j->is_array() || j->size() != 4) r.fail(p, "expected [w, x, y, z], got " + Reader::kind(*j));
     const Eigen::Quaterniond q(r.number((*j)[0], p + "[0]"), r.number((*j)[1], p + "[1]"), r.number((*j)[2], p + "[2]"),
                                r.number((*j)[3], p + "[3]"));
-    if (!(q.norm() > 0.5 && q.norm() < 2)) r.fail(p, "expected a unit quaternion, got norm " + Reader::str(q.norm()));
+    // normalised below; a norm far from 1 is taken for a typo
+    if (!(q.norm() > 0.5 && q.norm() < 2))
+      r.fail(p, "expected a quaternion of norm near 1 (0.5 to 2; it is normalised), got norm " + Reader::str(q.norm()));
     M.R = q.normalized().toRotationMatrix();
     ++given;
   }
