@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "proxima/core/random.hpp"
 #include "proxima/solver/derivative_check.hpp"
@@ -90,6 +92,69 @@ TEST(NlpDerivatives, CheckerDetectsAWrongHessianEntry) {
   const auto e = solver::check_derivatives(nlp, test::hs071().x0, 1.0, Vec::Ones(1), Vec::Ones(1));
   EXPECT_LT(e.gradient, 1e-7);
   EXPECT_GT(e.hessian, 1e-3);
+}
+
+/// HS71 with a broken pattern or a failing callback.
+class BrokenNlp : public test::DenseNlp {
+ public:
+  enum Fault { HessianAboveDiagonal, JacobianOutOfRange, JacobianWrongSize, GradientFails };
+  explicit BrokenNlp(Fault f) : DenseNlp(test::hs071()), fault_(f) {}
+  void hessian_pattern(solver::SparsityPattern& s) const override {
+    DenseNlp::hessian_pattern(s);
+    if (fault_ == HessianAboveDiagonal) std::swap(s.rows[1], s.cols[1]);  // (0, 1) instead of (1, 0)
+  }
+  void jacobian_eq_pattern(solver::SparsityPattern& s) const override {
+    DenseNlp::jacobian_eq_pattern(s);
+    if (fault_ == JacobianOutOfRange) s.cols[2] = 4;  // n = 4: column 4 does not exist
+    if (fault_ == JacobianWrongSize) s.nrows = 2;     // m_eq = 1
+  }
+  bool gradient(const solver::VecCRef& w, solver::VecRef g) override {
+    DenseNlp::gradient(w, g);
+    return fault_ != GradientFails;
+  }
+
+ private:
+  Fault fault_;
+};
+
+TEST(NlpDerivatives, CheckerRefusesBadPatternsAndFailingCallbacks) {
+  const Vec w = test::hs071().x0;
+  auto message = [&](BrokenNlp::Fault f) -> std::string {
+    BrokenNlp nlp(f);
+    try {
+      solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
+    } catch (const Error& e) {
+      return e.what();
+    }
+    return "no exception";
+  };
+  EXPECT_THROW(
+      {
+        BrokenNlp nlp(BrokenNlp::HessianAboveDiagonal);
+        solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
+      },
+      ValueError);
+  EXPECT_NE(message(BrokenNlp::HessianAboveDiagonal).find("hessian_pattern: entry 1 = (0, 1)"), std::string::npos);
+  EXPECT_THROW(
+      {
+        BrokenNlp nlp(BrokenNlp::JacobianOutOfRange);
+        solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
+      },
+      DimensionError);
+  EXPECT_NE(message(BrokenNlp::JacobianOutOfRange).find("jacobian_eq_pattern: entry 2 = (0, 4)"), std::string::npos);
+  EXPECT_THROW(
+      {
+        BrokenNlp nlp(BrokenNlp::JacobianWrongSize);
+        solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
+      },
+      DimensionError);
+  EXPECT_THROW(
+      {
+        BrokenNlp nlp(BrokenNlp::GradientFails);
+        solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
+      },
+      ValueError);
+  EXPECT_NE(message(BrokenNlp::GradientFails).find("Nlp::gradient returned false"), std::string::npos);
 }
 
 TEST(SparsityPattern, BlocksHandOutColumnMajorOffsets) {

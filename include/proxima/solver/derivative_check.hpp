@@ -7,11 +7,14 @@
 //
 // Each error is numdiff::relative_error (max abs difference over max(1, max |reference|)); with the
 // default steps a correct implementation gives ~1e-8 or better. Meant for tests and for users writing
-// their own NLPs (the OCP transcription); it allocates.
+// their own NLPs (the OCP transcription); it allocates. The three patterns are checked as the solver
+// checks them (SparsityPattern::check: DimensionError/ValueError naming the pattern and the entry), and
+// a callback that returns false, at w or at a finite-difference point, throws ValueError naming it.
 #pragma once
 
 #include <Eigen/Core>
 
+#include "proxima/core/exception.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/solver/nlp.hpp"
 
@@ -55,34 +58,40 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
   nlp.hessian_pattern(hp);
   nlp.jacobian_eq_pattern(jcp);
   nlp.jacobian_ineq_pattern(jgp);
+  hp.check("check_derivatives: Nlp::hessian_pattern", d.n, d.n, true);
+  jcp.check("check_derivatives: Nlp::jacobian_eq_pattern", d.m_eq, d.n, false);
+  jgp.check("check_derivatives: Nlp::jacobian_ineq_pattern", d.m_ineq, d.n, false);
+  auto ok = [](bool r, const char* callback) {
+    PROXIMA_CHECK(r, ValueError, "check_derivatives: Nlp::" << callback << " returned false");
+  };
   auto f = [&](const Vec& x) {
     double v = 0;
-    nlp.objective(x, v);
+    ok(nlp.objective(x, v), "objective");
     return v;
   };
   auto grad = [&](const Vec& x) {
     Vec g(d.n);
-    nlp.gradient(x, g);
+    ok(nlp.gradient(x, g), "gradient");
     return g;
   };
   auto c = [&](const Vec& x) {
     Vec v(d.m_eq);
-    nlp.constraints_eq(x, v);
+    ok(nlp.constraints_eq(x, v), "constraints_eq");
     return v;
   };
   auto g = [&](const Vec& x) {
     Vec v(d.m_ineq);
-    nlp.constraints_ineq(x, v);
+    ok(nlp.constraints_ineq(x, v), "constraints_ineq");
     return v;
   };
   auto jc = [&](const Vec& x) {
     Vec v(jcp.nnz());
-    nlp.jacobian_eq(x, v);
+    ok(nlp.jacobian_eq(x, v), "jacobian_eq");
     return dense_from_pattern(jcp, v, false);
   };
   auto jg = [&](const Vec& x) {
     Vec v(jgp.nnz());
-    nlp.jacobian_ineq(x, v);
+    ok(nlp.jacobian_ineq(x, v), "jacobian_ineq");
     return dense_from_pattern(jgp, v, false);
   };
   auto grad_lagrangian = [&](const Vec& x) {
@@ -96,7 +105,7 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
   if (d.m_eq) e.jacobian_eq = numdiff::relative_error(jc(w), numdiff::jacobian<double>(c, w));
   if (d.m_ineq) e.jacobian_ineq = numdiff::relative_error(jg(w), numdiff::jacobian<double>(g, w));
   Vec hv(hp.nnz());
-  nlp.hessian(w, sigma, y_eq, y_ineq, hv);
+  ok(nlp.hessian(w, sigma, y_eq, y_ineq, hv), "hessian");
   e.hessian = numdiff::relative_error(dense_from_pattern(hp, hv, true),
                                       numdiff::hessian_from_gradient<double>(grad_lagrangian, w));
   return e;
