@@ -228,6 +228,25 @@ TEST(MultipleShootingLayout, OffsetsStagesAndDefectBlocks) {
   EXPECT_EQ(Jd.topRows(4).norm(), 0.0);
   EXPECT_THROW(L.add_defect_pattern(J, 0, 3), DimensionError);
   EXPECT_THROW(solver::MultipleShootingLayout(2, 3, std::vector<Eigen::Index>{1}), DimensionError);
+  // every entry point taking a user k checks it: stages in [0, N], intervals in [0, N)
+  solver::SparsityPattern H(L.num_variables(), L.num_variables());
+  EXPECT_EQ(L.add_stage_hessian_pattern(H, 3), 0);  // x_N alone
+  EXPECT_EQ(H.nnz(), 3);
+  EXPECT_THROW(L.add_stage_hessian_pattern(H, 4), DimensionError);
+  EXPECT_THROW(L.add_stage_hessian_pattern(H, -1), DimensionError);
+  EXPECT_EQ(H.nnz(), 3);
+  EXPECT_THROW(L.x_offset(4), DimensionError);
+  EXPECT_THROW(L.x_offset(-1), DimensionError);
+  EXPECT_THROW(L.u_offset(3), DimensionError);
+  EXPECT_THROW(L.u_offset(-1), DimensionError);
+  EXPECT_THROW(L.nu(3), DimensionError);
+  EXPECT_THROW(L.nu(-1), DimensionError);
+  EXPECT_EQ(L.nu(2), 2);
+  try {
+    L.u_offset(3);
+  } catch (const DimensionError& e) {
+    EXPECT_NE(std::string(e.what()).find("u_offset: interval 3 outside [0, 3)"), std::string::npos) << e.what();
+  }
 }
 
 TEST(MultipleShootingLayout, ControlBlocksAreTheControlsAndSkipEmptyIntervals) {

@@ -229,19 +229,36 @@ class MultipleShootingLayout {
   MultipleShootingLayout(Index num_intervals, Index nx, Index nu)
       : MultipleShootingLayout(num_intervals, nx, std::vector<Index>(std::size_t(num_intervals), nu)) {}
 
+  // The accessors taking a stage or interval k check it (DimensionError with the range): one compare
+  // against a member, not measurable next to the evaluation work they index. The class itself uses
+  // the unchecked arrays.
   Index num_intervals() const { return N_; }
   Index nx() const { return nx_; }
-  Index nu(Index k) const { return nu_[std::size_t(k)]; }
+  /// Controls of interval k, k in [0, N).
+  Index nu(Index k) const {
+    PROXIMA_CHECK(k >= 0 && k < N_, DimensionError, "MultipleShootingLayout::nu: interval " << k << " outside [0, " << N_ << ")");
+    return nu_[std::size_t(k)];
+  }
   Index num_variables() const { return n_; }
-  Index x_offset(Index k) const { return x_off_[std::size_t(k)]; }
-  Index u_offset(Index k) const { return u_off_[std::size_t(k)]; }
+  /// Offset of x_k in w, k in [0, N].
+  Index x_offset(Index k) const {
+    PROXIMA_CHECK(k >= 0 && k <= N_, DimensionError,
+                  "MultipleShootingLayout::x_offset: stage " << k << " outside [0, " << N_ << "]");
+    return x_off_[std::size_t(k)];
+  }
+  /// Offset of u_k in w, k in [0, N).
+  Index u_offset(Index k) const {
+    PROXIMA_CHECK(k >= 0 && k < N_, DimensionError,
+                  "MultipleShootingLayout::u_offset: interval " << k << " outside [0, " << N_ << ")");
+    return u_off_[std::size_t(k)];
+  }
 
   /// Stage of every variable: x_k, u_k -> k; x_N -> N.
   std::vector<Index> variable_stages() const {
     std::vector<Index> st(static_cast<std::size_t>(n_));
     for (Index k = 0; k <= N_; ++k) {
-      const Index len = nx_ + (k < N_ ? nu(k) : 0);
-      for (Index i = 0; i < len; ++i) st[std::size_t(x_offset(k) + i)] = k;
+      const Index len = nx_ + (k < N_ ? nu_[std::size_t(k)] : 0);
+      for (Index i = 0; i < len; ++i) st[std::size_t(x_off_[std::size_t(k)] + i)] = k;
     }
     return st;
   }
@@ -249,26 +266,30 @@ class MultipleShootingLayout {
   /// The control blocks u_0, ..., u_{N-1} (intervals with nu[k] = 0 have none), for Nlp::control_blocks().
   std::vector<VariableBlock> control_blocks() const {
     std::vector<VariableBlock> b;
-    for (Index k = 0; k < N_; ++k)
-      if (nu(k) > 0) b.push_back(VariableBlock{u_offset(k), nu(k)});
+    for (std::size_t k = 0; k < std::size_t(N_); ++k)
+      if (nu_[k] > 0) b.push_back(VariableBlock{u_off_[k], nu_[k]});
     return b;
   }
 
-  /// Appends the Jacobian pattern of the defect of interval k, occupying rows [row0, row0 + nx).
+  /// Appends the Jacobian pattern of the defect of interval k in [0, N), occupying rows [row0, row0 + nx).
   DefectOffsets add_defect_pattern(SparsityPattern& jac, Index row0, Index k) const {
     PROXIMA_CHECK(k >= 0 && k < N_, DimensionError,
                   "add_defect_pattern: interval " << k << " outside [0, " << N_ << ")");
+    const std::size_t kk = std::size_t(k);
     DefectOffsets d;
-    d.dx = jac.add_block(row0, x_offset(k), nx_, nx_);
-    d.du = jac.add_block(row0, u_offset(k), nx_, nu(k));
-    d.dnext = jac.add_diagonal(row0, x_offset(k + 1), nx_);
+    d.dx = jac.add_block(row0, x_off_[kk], nx_, nx_);
+    d.du = jac.add_block(row0, u_off_[kk], nx_, nu_[kk]);
+    d.dnext = jac.add_diagonal(row0, x_off_[kk + 1], nx_);
     return d;
   }
 
-  /// Appends the lower triangle of the dense (x_k, u_k) Hessian block of stage k (x_N alone for k = N).
+  /// Appends the lower triangle of the dense (x_k, u_k) Hessian block of stage k in [0, N] (x_N alone
+  /// for k = N).
   Index add_stage_hessian_pattern(SparsityPattern& hess, Index k) const {
-    const Index len = nx_ + (k < N_ ? nu(k) : 0);
-    return hess.add_lower_block(x_offset(k), len);
+    PROXIMA_CHECK(k >= 0 && k <= N_, DimensionError,
+                  "add_stage_hessian_pattern: stage " << k << " outside [0, " << N_ << "]");
+    const Index len = nx_ + (k < N_ ? nu_[std::size_t(k)] : 0);
+    return hess.add_lower_block(x_off_[std::size_t(k)], len);
   }
 
  private:
