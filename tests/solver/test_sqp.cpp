@@ -606,6 +606,25 @@ TEST(SqpStatistics, TimesAndCountsAreConsistent) {
   EXPECT_GE(r.stats.time_total, r.stats.time_evaluations + r.stats.time_linear_algebra);
   EXPECT_GE(r.stats.time_linear_algebra, r.stats.time_factorization);
   EXPECT_GT(r.stats.time_factorization, 0.0);
+  // solves through restoration (whose Hessian evaluations count as evaluations, not linear algebra),
+  // on both clocks
+  for (const bool cpu : {false, true}) {
+    SqpOptions opt;
+    opt.cpu_time_statistics = cpu;
+    DenseNlp circle(test::infeasible_circle()), hs27(test::hs027());
+    SqpSolver s_circle(circle, opt), s_hs27(hs27, opt);
+    const SqpResult rc = s_circle.solve();
+    const SqpResult r27 = s_hs27.solve(test::vec({2.4148347743688769, 2.5975529358847678, 0.46722818917094644}));
+    ASSERT_EQ(rc.status, SolveStatus::Infeasible);
+    ASSERT_EQ(r27.status, SolveStatus::Converged);
+    for (const SqpResult* rr : {&rc, &r27}) {
+      EXPECT_GT(rr->stats.restoration_iterations, 0);
+      EXPECT_GE(rr->stats.time_total, rr->stats.time_evaluations + rr->stats.time_linear_algebra);
+      EXPECT_GE(rr->stats.time_linear_algebra, rr->stats.time_factorization);
+      EXPECT_GT(rr->stats.time_evaluations, 0.0);
+      EXPECT_GE(rr->stats.factorizations, rr->stats.iterations);
+    }
+  }
 }
 
 }  // namespace

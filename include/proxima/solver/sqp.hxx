@@ -937,7 +937,6 @@ inline SolveStatus SqpSolver::restoration() {
     if (it > 0 && !eval_derivatives(x_)) return SolveStatus::NonFiniteValue;
     psi = psi_of(x_, s_, c_, g_, zeta, mu_r);
     // --- Gauss-Newton system ---
-    const double t = stat_clock();
     for (Index i = 0; i < n_; ++i) primal_diag_(i) = zeta * dr_(i) * dr_(i);
     for (int i : lower_) primal_diag_(i) += mu_r / std::pow(x_(i) - xl_(i), 2);
     for (int i : upper_) primal_diag_(i) += mu_r / std::pow(xu_(i) - x_(i), 2);
@@ -960,6 +959,7 @@ inline SolveStatus SqpSolver::restoration() {
       stats_.time_evaluations += (stat_clock() - te);
       if (!hok || !all_finite(h_vals_)) return SolveStatus::NonFiniteValue;
     }
+    const double t = stat_clock();  // linear algebra from here (the Hessian is in time_evaluations)
     kkt_->assemble(h_vals_.data(), 1.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
                    dual_diag_.data());
     // gradient of psi (without the J_c^T c term, carried by the q unknowns)
