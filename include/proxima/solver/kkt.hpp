@@ -185,11 +185,12 @@ class KktSystem {
   Eigen::MatrixXd to_dense() const;
 
  private:
+  /// One product J_g(row, a) J_g(row, b) of the condensed inequalities (16 bytes: read in every
+  /// assembly; the columns of a and b, needed at set-up only, are kept apart there).
   struct PairTerm {
     int k;       // value index
     int row;     // inequality row
     int ja, jb;  // value indices into J_g
-    Index ca, cb;
   };
   /// An eliminated block: variables [var0, var0 + p), neighbours nb_pos_[nb0 .. nb0 + q) (positions
   /// in the factorised matrix). Its columns of K are stored as the tall m x p column-major matrix
@@ -234,8 +235,8 @@ class KktSystem {
                Index dim, std::vector<int>& fpos, std::vector<int>& colptr, std::vector<int>& rowind,
                OrderingInfo& natural, OrderingInfo& amd, OrderingInfo& metis, Ordering& chosen) const;
 
-  void select_blocks(const SparsityPattern& hess, const std::vector<VariableBlock>& blocks,
-                     std::vector<int>& block_of);
+  void select_blocks(const SparsityPattern& hess, const std::vector<std::pair<Index, Index>>& pair_cols,
+                     const std::vector<VariableBlock>& blocks, std::vector<int>& block_of);
 
   /// x = K^{-1} b in the internal order (factorised matrix first, then the eliminated unknowns) with
   /// the current factors; b and x must not alias.
@@ -251,7 +252,8 @@ class KktSystem {
   /// are sorted and every diagonal entry is stored), then the eliminated blocks.
   void matvec(const Vec& x, Vec& y) const;
 
-  void collect_pairs(const SparsityPattern& jg);
+  /// pairs_ and, for each, its columns (ca, cb) of J_g (ca <= cb) in pair_cols.
+  void collect_pairs(const SparsityPattern& jg, std::vector<std::pair<Index, Index>>& pair_cols);
 
   /// Upper-triangular CSC (sorted, unique rows) of the entries (pos[a], pos[b]) for the unknown pairs
   /// of `edges` (unknowns with pos < 0 are skipped), plus every diagonal entry 0..dim-1.
@@ -268,6 +270,7 @@ class KktSystem {
   std::vector<int> hess_map_, jac_map_, diag_map_;
   std::vector<char> diag_first_;  // the diagonal term is the first to write its value
   std::vector<PairTerm> pairs_;
+  static_assert(sizeof(PairTerm) == 16, "PairTerm is read in every assembly: keep it small");
   Vec base_diag_, work_b_, work_x_, work_r_, work_d_;
   // control elimination
   std::vector<EBlock> eblocks_;

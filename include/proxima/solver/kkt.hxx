@@ -53,17 +53,18 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
                    [&](Index a, Index b) { return key[std::size_t(a)] < key[std::size_t(b)]; });
 
   // --- the entries of K as unknown pairs ------------------------------------------------------------
-  collect_pairs(jac_ineq);
+  std::vector<std::pair<Index, Index>> pair_cols;  // columns of each PairTerm's two J_g entries
+  collect_pairs(jac_ineq, pair_cols);
   std::vector<std::pair<Index, Index>> edges;
   edges.reserve(std::size_t(hess.nnz() + jac_eq.nnz()) + pairs_.size());
   for (Index k = 0; k < hess.nnz(); ++k) edges.emplace_back(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
   for (Index k = 0; k < jac_eq.nnz(); ++k)
     edges.emplace_back(n_ + jac_eq.rows[std::size_t(k)], jac_eq.cols[std::size_t(k)]);
-  for (const PairTerm& t : pairs_) edges.emplace_back(t.ca, t.cb);
+  for (const auto& pc : pair_cols) edges.push_back(pc);
 
   // --- blocks to eliminate and their neighbours ------------------------------------------------------
   std::vector<int> block_of(static_cast<std::size_t>(n_), -1);
-  select_blocks(hess, blocks, block_of);
+  select_blocks(hess, pair_cols, blocks, block_of);
   const Index B = Index(eblocks_.size());
   auto blk = [&](Index u) { return u < n_ ? block_of[std::size_t(u)] : -1; };
   std::vector<std::vector<Index>> nbrs(static_cast<std::size_t>(B));
@@ -171,7 +172,7 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     jac_map_[std::size_t(k)] = dest(n_ + jac_eq.rows[std::size_t(k)], jac_eq.cols[std::size_t(k)]);
   diag_map_.resize(std::size_t(dim_));
   for (Index u = 0; u < dim_; ++u) diag_map_[std::size_t(u)] = dest(u, u);
-  for (PairTerm& t : pairs_) t.k = dest(t.ca, t.cb);
+  for (std::size_t t = 0; t < pairs_.size(); ++t) pairs_[t].k = dest(pair_cols[t].first, pair_cols[t].second);
   info_.pair_terms = Index(pairs_.size());
   nb_pos_.resize(std::size_t(nbo));
   clique_map_.resize(std::size_t(cl));
@@ -289,8 +290,9 @@ inline void KktSystem::analyse(CholmodLdlt& ldlt, const std::vector<std::pair<In
   ldlt.analyze(dim, colptr, rowind);
 }
 
-inline void KktSystem::select_blocks(const SparsityPattern& hess, const std::vector<VariableBlock>& blocks,
-                                     std::vector<int>& block_of) {
+inline void KktSystem::select_blocks(const SparsityPattern& hess,
+                                     const std::vector<std::pair<Index, Index>>& pair_cols,
+                                     const std::vector<VariableBlock>& blocks, std::vector<int>& block_of) {
   const Index G = Index(blocks.size());
   std::vector<int> given(static_cast<std::size_t>(n_), -1);
   for (Index b = 0; b < G; ++b) {
@@ -315,7 +317,7 @@ inline void KktSystem::select_blocks(const SparsityPattern& hess, const std::vec
     }
   };
   for (Index k = 0; k < hess.nnz(); ++k) couple(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
-  for (const PairTerm& t : pairs_) couple(t.ca, t.cb);
+  for (const auto& pc : pair_cols) couple(pc.first, pc.second);
   // first come, first eliminated; a block coupled with an eliminated one stays in the sparse system
   std::vector<int> accepted(static_cast<std::size_t>(G), -1);
   for (Index b = 0; b < G; ++b) {
@@ -341,18 +343,22 @@ inline void KktSystem::select_blocks(const SparsityPattern& hess, const std::vec
   }
 }
 
-inline void KktSystem::collect_pairs(const SparsityPattern& jg) {
+inline void KktSystem::collect_pairs(const SparsityPattern& jg, std::vector<std::pair<Index, Index>>& pair_cols) {
   // nonzeros of each inequality row
   std::vector<std::vector<int>> row_entries(static_cast<std::size_t>(mi_));
   for (Index k = 0; k < jg.nnz(); ++k) row_entries[std::size_t(jg.rows[std::size_t(k)])].push_back(int(k));
   pairs_.clear();
+  pair_cols.clear();
   for (Index i = 0; i < mi_; ++i) {
     const auto& e = row_entries[std::size_t(i)];
     for (int a : e)
       for (int b : e) {
         const Index ca = jg.cols[std::size_t(a)], cb = jg.cols[std::size_t(b)];
         // one orientation per unordered pair of distinct columns; every (a, b) on a shared column
-        if (ca < cb || ca == cb) pairs_.push_back(PairTerm{-1, int(i), a, b, ca, cb});
+        if (ca < cb || ca == cb) {
+          pairs_.push_back(PairTerm{-1, int(i), a, b});
+          pair_cols.emplace_back(ca, cb);
+        }
       }
   }
 }
@@ -481,6 +487,10 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
     }
     const ConstBlockMap W(f + e.p, e.q, e.p, Eigen::OuterStride<>(e.m));  // V_b^T
     auto S = schur_.topLeftCorner(e.q, e.q);
+    // the full q x q product although only its lower triangle is scattered: Eigen's lower-triangle
+    // product (triangularView<Lower>() = W W^T) was measured and rejected (q = 18, p = 24, -march=native:
+    // 329 vs 338 us for 500 blocks in isolation, but BM_KktCondensedFactorize/500/0 median CPU time
+    // 2.41 vs 2.34 ms over 40 interleaved repetitions: its diagonal blocks go through a temporary)
     S.noalias() = W * W.transpose();
     for (Index j = 0; j < e.p; ++j) f[j * e.m + j] = 1.0 / f[j * e.m + j];  // for the solves
     const int* cm = clique_map_.data() + e.clique0;
