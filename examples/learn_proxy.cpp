@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <string>
 
 #include "proxima/density/io.hpp"
@@ -189,19 +190,21 @@ int learn(const Model& model, const Args& a) {
   return 0;
 }
 
-/// A validator: an integer >= lo, with a message saying so.
-CLI::Validator integer_at_least(long long lo) {
+/// A validator: an integer >= lo (and <= hi if given), with a message saying so.
+CLI::Validator integer_at_least(long long lo, long long hi = std::numeric_limits<long long>::max()) {
+  const bool bounded = hi != std::numeric_limits<long long>::max();
+  const std::string range = bounded ? "in " + std::to_string(lo) + ".." + std::to_string(hi) : ">= " + std::to_string(lo);
   return CLI::Validator(
-      [lo](std::string& s) -> std::string {
+      [lo, hi, range](std::string& s) -> std::string {
         try {
           std::size_t used = 0;
           const long long v = std::stoll(s, &used);
-          if (used == s.size() && v >= lo) return "";
+          if (used == s.size() && v >= lo && v <= hi) return "";
         } catch (...) {
         }
-        return "expected an integer >= " + std::to_string(lo) + ", got '" + s + "'";
+        return "expected an integer " + range + ", got '" + s + "'";
       },
-      "INT>=" + std::to_string(lo));
+      bounded ? "INT in " + std::to_string(lo) + ".." + std::to_string(hi) : "INT>=" + std::to_string(lo));
 }
 
 /// A validator: a finite number >= 0 (or > 0 when strict).
@@ -233,7 +236,7 @@ int main(int argc, char** argv) {
   app.add_option("--seed", a.seed, "seed of the sampler, the KL draws and the EM fits")
       ->capture_default_str();
   app.add_option("--kmax", a.kmax, "largest number of Gaussians tried (1..75, <= samples)")
-      ->check(CLI::Range(1, kMaxScanComponents))
+      ->check(integer_at_least(1, kMaxScanComponents))
       ->capture_default_str();
   app.add_option("--select", a.select, "scan (K = 1..kmax) or bisection")
       ->check(CLI::IsMember({"scan", "bisection"}))

@@ -165,6 +165,9 @@ struct Converter {
       }
     };
     visit(urdf.root);
+    for (const auto& l : urdf.links)
+      PROXIMA_CHECK(body_of_link.count(l.name), ValueError,
+                    "link '" << l.name << "' of '" << urdf.file << "' is not connected to the root '" << urdf.root << "'");
     for (const auto& spec : opt.frames) {
       proxima::FrameDescription f = parse_frame(spec);
       PROXIMA_CHECK(body_of_link.count(f.parent_link), ValueError,
@@ -177,8 +180,6 @@ struct Converter {
     }
     for (const std::string* ee : {&opt.rf, &opt.lf, &opt.rh, &opt.lh})
       PROXIMA_CHECK(body_of_link.count(*ee), ValueError, "end-effector frame '" << *ee << "' is neither a link nor a --frame");
-    PROXIMA_CHECK(body_of_link.size() >= urdf.links.size(), ValueError,
-                  "some links of '" << urdf.file << "' are not connected to the root '" << urdf.root << "'");
     // Reference posture.
     auto rj = srdf.posture.find("root_joint");
     if (rj != srdf.posture.end()) {
@@ -196,9 +197,10 @@ struct Converter {
         PROXIMA_CHECK(it->second.size() == 1, ValueError, "SRDF joint '" << j->name << "' has several values");
         v = it->second[0];
       }
-      PROXIMA_CHECK(v >= j->lower - 1e-12 && v <= j->upper + 1e-12, ValueError,
-                    "reference posture: joint '" << j->name << "' = " << v << " is outside its limits [" << j->lower
-                                                 << ", " << j->upper << "]");
+      const auto lim = j->effective_limits();
+      PROXIMA_CHECK(v >= lim[0] - 1e-12 && v <= lim[1] + 1e-12, ValueError,
+                    "reference posture: joint '" << j->name << "' = " << v << " is outside its limits [" << lim[0]
+                                                 << ", " << lim[1] << "]");
       reference_joints.push_back(v);
     }
   }
@@ -252,7 +254,11 @@ struct Converter {
         pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
         c = fit_bounding_capsule(pts);
       } else {
-        c = fit_surface_capsule(sample_surface(body_points[b], body_faces[b], 0.003));
+        const auto samples = sample_surface(body_points[b], body_faces[b], 0.003);
+        PROXIMA_CHECK(!samples.empty(), ValueError,
+                      "body '" << body_link[b] << "': its collision geometry has no surface (zero-area triangles "
+                                  "only); no capsule can be fitted to it (--capsule-fit bounding fits one to the vertices)");
+        c = fit_surface_capsule(samples);
       }
       // Round to 0.1 mm; the radius is rounded up and grown by the rounding of the end points (a
       // bounding capsule stays bounding).
@@ -313,7 +319,7 @@ struct Converter {
       proxima::Rng rng(opt.seed);
       std::vector<double> qa(order.size());
       for (long s = 0; s < opt.never_samples; ++s) {
-        for (std::size_t j = 0; j < order.size(); ++j) qa[j] = rng.uniform(order[j]->lower, order[j]->upper);
+        for (std::size_t j = 0; j < order.size(); ++j) qa[j] = rng.uniform(order[j]->effective_limits()[0], order[j]->effective_limits()[1]);
         const auto M = placements(qa);
         for (std::size_t k = 0; k < kept.size(); ++k)
           if (!seen[k] && overlap(M, kept[k])) seen[k] = 1;

@@ -31,7 +31,10 @@ if(TARGET learn_proxy)
                        PASS_REGULAR_EXPRESSION "--samples: expected an integer >= 1, got '0'")
   add_test(NAME learning.learn_proxy_rejects_zero_kmax COMMAND learn_proxy --robot hrp2 --kmax 0 --out unused)
   set_tests_properties(learning.learn_proxy_rejects_zero_kmax PROPERTIES
-                       PASS_REGULAR_EXPRESSION "--kmax: expected an integer >= 1, got '0'")
+                       PASS_REGULAR_EXPRESSION "--kmax: expected an integer in 1..75, got '0'")
+  add_test(NAME learning.learn_proxy_rejects_kmax_above_75 COMMAND learn_proxy --robot hrp2 --kmax 76 --out unused)
+  set_tests_properties(learning.learn_proxy_rejects_kmax_above_75 PROPERTIES
+                       PASS_REGULAR_EXPRESSION "--kmax: expected an integer in 1..75, got '76'")
   add_test(NAME learning.learn_proxy_rejects_kmax_above_samples
            COMMAND learn_proxy --robot hrp2 --samples 5 --kmax 6 --out unused)
   set_tests_properties(learning.learn_proxy_rejects_kmax_above_samples PROPERTIES

@@ -40,14 +40,8 @@ TEST(FastExp, WithinThreeUlpOfLibmOverTheRange) {
   EXPECT_EQ(detail::exp_reduced(0.0), 1.0);
 }
 
-TEST(FastExp, ClampedVersionsAgreeWithTheScalarOne) {
+TEST(FastExp, ClampedInPlaceAgreesWithTheScalarOne) {
   Rng rng(2);
-  double x[8], y[8];
-  for (int t = 0; t < 1000; ++t) {
-    for (double& v : x) v = -1000.0 + 1700.0 * rng.uniform();
-    detail::exp8_clamped(x, y);
-    for (int j = 0; j < 8; ++j) EXPECT_EQ(y[j], detail::exp_reduced(std::max(x[j], -600.0)));
-  }
   std::vector<double> p(101), shift(101);
   for (std::size_t k = 0; k < p.size(); ++k) {
     p[k] = -900.0 + 1500.0 * rng.uniform();

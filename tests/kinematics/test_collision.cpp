@@ -54,6 +54,8 @@ template <class R>
 class SelfCollision : public ::testing::Test {};
 TYPED_TEST_SUITE(SelfCollision, test::Robots, test::RobotNames);
 
+// For HRP-2 this holds partly by construction: urdf2hpp drops the pairs that overlap in the reference
+// posture (docs/kinematics.md); the test then checks that the generator's and the runtime FK agree.
 TYPED_TEST(SelfCollision, HalfSittingIsFree) {
   const auto& model = TypeParam::model();
   TreeData<double, typename TypeParam::Structure> data(model);

@@ -129,7 +129,9 @@ TEST(ConfigSampler, ReorderedLazyCheckIsTheKinematicsPredicateHrp2) {
 }
 
 TEST(ConfigSampler, AcceptanceRatesOfTheTwoRobots) {
-  // Documented in docs/kinematics.md: ~12 % of uniform TALOS configurations and ~64 % of HRP-2's are free.
+  // A regression pin, not an independent value: the rates measured once and documented in
+  // docs/kinematics.md (~12 % of uniform TALOS configurations and ~64 % of HRP-2's are free). A change
+  // of capsules, pairs or limits that moves them must update the docs.
   const auto t = run(robots::talos(), 3000, 2, 64);
   const auto h = run(robots::hrp2(), 3000, 2, 64);
   EXPECT_NEAR(t.acceptance_rate(), 0.12, 0.02);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <type_traits>
 
 namespace proxima {
 namespace detail {
@@ -55,16 +56,34 @@ inline double exp_reduced(double x) {
 /// assist (~20 ns) on x86. The clamped terms weigh < 1e-106 of the sums the kernels accept.
 constexpr double kExpClamp = -600.0;
 
-/// y[j] = exp(max(x[j], kExpClamp)) for j < 8 (x <= 709 and not NaN). The clamp is a loop of its own:
-/// fused with the exponential, g++ 12 does not vectorise it for baseline x86-64 (SSE2).
-inline void exp8_clamped(const double* x, double* y) {
-  double c[8];
-  for (int j = 0; j < 8; ++j) c[j] = std::max(x[j], kExpClamp);
-  for (int j = 0; j < 8; ++j) y[j] = exp_reduced(c[j]);
+/// Smallest sum of exponentials the unshifted evaluation accepts: sqrt of the smallest normal number,
+/// so that the terms lost to underflow weigh less than 1e-154 (double) or 1e-19 (float) of the sum.
+template <class S>
+double unshifted_floor() {
+  if constexpr (std::is_same<S, float>::value) {
+    return 1.0842021724855044e-19;  // sqrt(FLT_MIN)
+  } else {
+    return 1.4916681462400413e-154;  // sqrt(DBL_MIN)
+  }
+}
+
+/// Lower clamp of the exponents: exp(-600) = 2.7e-261 (double), exp(-70) = 4e-31 (float). Far below
+/// the normal range's end, so that neither the exponential nor its products with the a_k and the
+/// Hessian terms are subnormal numbers, each of which costs a microcode assist on x86 (measured: with
+/// a clamp at -700, such assists cost 10-20 ns per evaluation at some points).
+/// A clamped term changes the sum by less than 2.7e-261, i.e. < 1e-106 relative to a sum accepted
+/// above unshifted_floor (fast path) or >= 1 (shifted path); float: < 4e-12.
+template <class S>
+double exp_clamp() {
+  if constexpr (std::is_same<S, float>::value) {
+    return -70.0;
+  } else {
+    return kExpClamp;
+  }
 }
 
 /// p[k] = exp(max(p[k] + shift[k], kExpClamp)) for k < n, in place (the arguments <= 709, not NaN).
-/// Two simple loops, both vectorised.
+/// Two simple loops, both vectorised (fused, g++ 12 does not vectorise the clamp for baseline SSE2).
 inline void exp_clamped_in_place(double* p, const double* shift, long n) {
   for (long k = 0; k < n; ++k) p[k] = std::max(p[k] + shift[k], kExpClamp);
   for (long k = 0; k < n; ++k) p[k] = exp_reduced(p[k]);

@@ -125,33 +125,33 @@ class GmmModel {
     S sum(0);
     for (std::size_t k = 0; k < K; ++k) {
       PROXIMA_CHECK(
-          isfinite(value(weights[k])) && weights[k] > S(0), ValueError,
-          "GmmModel: weights[" << k << "] = " << value(weights[k]) << ", expected a finite number > 0");
+          isfinite(scalar_value(weights[k])) && weights[k] > S(0), ValueError,
+          "GmmModel: weights[" << k << "] = " << scalar_value(weights[k]) << ", expected a finite number > 0");
       sum += weights[k];
     }
-    PROXIMA_CHECK(abs(value(sum) - 1.0) <= 1e-6, ValueError,
-                  "GmmModel: the weights sum to " << value(sum) << ", expected 1 (within 1e-6)");
+    PROXIMA_CHECK(abs(scalar_value(sum) - 1.0) <= 1e-6, ValueError,
+                  "GmmModel: the weights sum to " << scalar_value(sum) << ", expected 1 (within 1e-6)");
     components_.resize(K);
     for (std::size_t k = 0; k < K; ++k) {
       for (int i = 0; i < D; ++i)
-        PROXIMA_CHECK(isfinite(value(means[k](i))), ValueError,
-                      "GmmModel: means[" << k << "][" << i << "] = " << value(means[k](i))
+        PROXIMA_CHECK(isfinite(scalar_value(means[k](i))), ValueError,
+                      "GmmModel: means[" << k << "][" << i << "] = " << scalar_value(means[k](i))
                                          << ", expected a finite number");
       const Mat& C = covariances[k];
       double scale = 0.0;
       for (int i = 0; i < D; ++i)
         for (int j = 0; j < D; ++j) {
-          PROXIMA_CHECK(isfinite(value(C(i, j))), ValueError,
-                        "GmmModel: covariances[" << k << "][" << i << "][" << j << "] = " << value(C(i, j))
+          PROXIMA_CHECK(isfinite(scalar_value(C(i, j))), ValueError,
+                        "GmmModel: covariances[" << k << "][" << i << "][" << j << "] = " << scalar_value(C(i, j))
                                                  << ", expected a finite number");
-          scale = max(scale, abs(value(C(i, j))));
+          scale = max(scale, abs(scalar_value(C(i, j))));
         }
       for (int i = 0; i < D; ++i)
         for (int j = i + 1; j < D; ++j)
-          PROXIMA_CHECK(abs(value(C(i, j)) - value(C(j, i))) <= 1e-9 * scale, ValueError,
+          PROXIMA_CHECK(abs(scalar_value(C(i, j)) - scalar_value(C(j, i))) <= 1e-9 * scale, ValueError,
                         "GmmModel: covariances[" << k << "] is not symmetric: entry (" << i << ", " << j
-                                                 << ") = " << value(C(i, j)) << ", entry (" << j << ", " << i
-                                                 << ") = " << value(C(j, i)));
+                                                 << ") = " << scalar_value(C(i, j)) << ", entry (" << j << ", " << i
+                                                 << ") = " << scalar_value(C(j, i)));
       Component& c = components_[k];
       c.weight = weights[k];
       c.mean = means[k];
@@ -224,15 +224,6 @@ class GmmModel {
   template <class, int>
   friend class GmmModel;
 
-  template <class T>
-  static double value(const T& x) {
-    if constexpr (std::is_arithmetic<T>::value) {
-      return double(x);
-    } else {
-      return double(x.value());
-    }
-  }
-
   static bool set_derived(Component& c) {
     using std::log;
     Eigen::LLT<Mat> llt(c.covariance);
@@ -244,7 +235,7 @@ class GmmModel {
       log_det += log(c.chol(i, i));
     }
     using std::isfinite;
-    if (!isfinite(value(log_det))) return false;
+    if (!isfinite(scalar_value(log_det))) return false;
     c.log_det_covariance = S(2) * log_det;
     const Mat Linv = c.chol.template triangularView<Eigen::Lower>().solve(Mat::Identity());
     c.precision = Linv.transpose() * Linv;
@@ -326,32 +317,6 @@ PROXIMA_GMM_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmDat
                                        const char* where) {
   if (data.num_components != model.num_components() || data.chunks.size() != model.chunks().size())
     throw_gmm_data_mismatch(where, data.num_components, model.num_components());
-}
-
-/// Smallest sum of exponentials the unshifted evaluation accepts: sqrt of the smallest normal number,
-/// so that the terms lost to underflow weigh less than 1e-154 (double) or 1e-19 (float) of the sum.
-template <class S>
-double unshifted_floor() {
-  if constexpr (std::is_same<S, float>::value) {
-    return 1.0842021724855044e-19;  // sqrt(FLT_MIN)
-  } else {
-    return 1.4916681462400413e-154;  // sqrt(DBL_MIN)
-  }
-}
-
-/// Lower clamp of the exponents: exp(-600) = 2.7e-261 (double), exp(-70) = 4e-31 (float). Far below
-/// the normal range's end, so that neither the exponential nor its products with the a_k and the
-/// Hessian terms are subnormal numbers, each of which costs a microcode assist on x86 (measured: with
-/// a clamp at -700, such assists cost 10-20 ns per evaluation at some points).
-/// A clamped term changes the sum by less than 2.7e-261, i.e. < 1e-106 relative to a sum accepted
-/// above unshifted_floor (fast path) or >= 1 (shifted path); float: < 4e-12.
-template <class S>
-double exp_clamp() {
-  if constexpr (std::is_same<S, float>::value) {
-    return -70.0;
-  } else {
-    return kExpClamp;
-  }
 }
 
 /// e = mask * exp(max(l, exp_clamp)) over a chunk, by Eigen's vectorised exp. (The polynomial exp of

@@ -211,7 +211,7 @@ S kde_evaluate_double(const KdeModel<S, D>& model, KdeData<S, D>& data, const Ei
   double sum = gradient ? kde_blocked_sum<D, true>(P, model.padding_mask(), xv, c, 0.0, g)
                         : kde_blocked_sum<D, false>(P, model.padding_mask(), xv, c, 0.0, g);
   double shift = 0.0;
-  if (!(sum >= 1.4916681462400413e-154)) {
+  if (!(sum >= unshifted_floor<double>())) {
     // Far query: shift by the nearest sample.
     auto& d2 = data.buffer;
     const auto& Q = model.points();
@@ -245,7 +245,7 @@ S kde_evaluate(const KdeModel<S, D>& model, KdeData<S, D>& data, const Eigen::Ma
   const S c = model.inv_two_h2();
   // exp(-(d2 - dmin) / (2 h^2)) in (0, 1], the nearest sample giving 1; arguments clamped (-600 for
   // double, -70 for float; see fast_exp.hpp) so that no operation is on subnormal numbers.
-  const S clamp = S(std::is_same<S, float>::value ? -70.0 : kExpClamp);
+  const S clamp = S(exp_clamp<S>());
   if (!gradient) {
     const S sum = ((dmin - d2) * c).max(clamp).exp().sum();
     return model.log_normalizer() - dmin * c + log(sum);

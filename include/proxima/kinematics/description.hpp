@@ -48,6 +48,12 @@ struct JointDescription {
   std::array<double, 3> rpy{};      ///< <origin rpy>
   std::array<double, 3> axis{{1.0, 0.0, 0.0}};  ///< <axis xyz> (URDF default: 1 0 0)
   double lower = 0.0, upper = 0.0, effort = 0.0, velocity = 0.0;  ///< <limit>
+
+  /// The limits the model uses: <limit> for revolute joints, [-pi, pi] for continuous ones.
+  std::array<double, 2> effective_limits() const {
+    if (kind == JointKind::Continuous) return {{-3.14159265358979323846, 3.14159265358979323846}};
+    return {{lower, upper}};
+  }
 };
 
 /// A collision capsule attached to the body whose URDF link is `body_link`, in that body's frame.
@@ -191,11 +197,7 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
     p.origin_R = O.R.template cast<S>();
     p.origin_p = O.p.template cast<S>();
     p.axis = axis.template cast<S>();
-    double lo = jd.lower, hi = jd.upper;
-    if (jd.kind == JointKind::Continuous) {
-      lo = -3.14159265358979323846;
-      hi = 3.14159265358979323846;
-    }
+    const auto [lo, hi] = jd.effective_limits();
     PROXIMA_CHECK(std::isfinite(lo) && std::isfinite(hi) && lo <= hi, ValueError,
                   who << ": joint '" << jd.name << "' has limits [" << lo << ", " << hi << "]");
     p.lower = S(lo);

@@ -155,15 +155,13 @@ class SelfCollisionChecker {
 
 namespace detail {
 
-/// Candidate i's joints into q (base left at the identity): q_a,j = lower_j + u_j (upper_j - lower_j).
+/// Candidate i into q: random_configuration from stream i of the seed (base at the identity,
+/// q_a,j = lower_j + u_j (upper_j - lower_j)).
 template <class Model>
 void draw_candidate(const Model& model, std::uint64_t seed, std::uint64_t i,
                     typename Model::ConfigVector& q) {
-  using S = typename Model::Scalar;
   Rng rng(seed, i);
-  for (int j = 0; j < Model::nj; ++j)
-    q(7 + j) = model.joints[std::size_t(j)].lower +
-               S(rng.uniform()) * (model.joints[std::size_t(j)].upper - model.joints[std::size_t(j)].lower);
+  q = random_configuration(model, rng);
 }
 
 /// A pair order that rejects early: greedily the pair overlapping in the most pilot configurations not
