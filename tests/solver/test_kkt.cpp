@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Dense>
 
@@ -496,6 +497,17 @@ TEST(KktCondensed, RefinementRemovesThePrimalShift) {
   const Mat K = p.dense(0.0, opt.static_reg_dual);
   EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
   EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12);  // K itself holds no shift
+  // the statistics are those of the last solve, also when it returns early
+  Vec y(p.n + p.m);
+  EXPECT_EQ(kkt.solve(Vec::Zero(p.n + p.m), y), 0.0);
+  EXPECT_EQ(kkt.last_refinement_steps(), 0);
+  EXPECT_EQ(kkt.last_unrefined_residual(), 0.0);
+  ASSERT_GT(kkt.solve(b, x), -1.0);
+  ASSERT_GT(kkt.last_refinement_steps(), 0);
+  b(0) = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(kkt.solve(b, y), std::numeric_limits<double>::infinity());
+  EXPECT_EQ(kkt.last_refinement_steps(), 0);
+  EXPECT_EQ(kkt.last_unrefined_residual(), std::numeric_limits<double>::infinity());
 }
 
 TEST(KktCondensed, BlocksCoupledWithAnEliminatedBlockStayInTheSparseSystem) {

@@ -718,6 +718,9 @@ inline void KktSystem::matvec(const Vec& x, Vec& y) const {
 }
 
 inline double KktSystem::solve(const VecCRef& rhs, VecRef sol) {
+  // this solve's statistics, also when it returns early (failure: +inf residuals, rhs = 0: zero)
+  refinement_steps_ = 0;
+  first_residual_ = last_refinement_residual_ = std::numeric_limits<double>::infinity();
   const double bnorm = rhs.lpNorm<Eigen::Infinity>();
   if (!factorized_ || !std::isfinite(bnorm)) {
     sol.setConstant(std::numeric_limits<double>::quiet_NaN());
@@ -725,6 +728,7 @@ inline double KktSystem::solve(const VecCRef& rhs, VecRef sol) {
   }
   if (bnorm == 0) {
     sol.setZero();
+    first_residual_ = last_refinement_residual_ = 0;
     return 0;
   }
   for (Index u = 0; u < dim_; ++u) work_b_(final_pos_[std::size_t(u)]) = rhs(u);
@@ -735,7 +739,6 @@ inline double KktSystem::solve(const VecCRef& rhs, VecRef sol) {
   residual(work_b_, work_x_, work_r_);
   double rnorm = finite_norm(work_r_);
   first_residual_ = rnorm / bnorm;
-  refinement_steps_ = 0;
   for (int it = 0; it < opt_.max_refinement_steps && rnorm > opt_.refinement_tol * bnorm; ++it) {
     if (!internal_solve(work_r_.data(), work_d_.data())) break;
     work_d_ += work_x_;  // candidate
