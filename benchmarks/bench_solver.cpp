@@ -250,7 +250,8 @@ void BM_KktFactorize(benchmark::State& st) {
 }
 BENCHMARK(BM_KktFactorize)->Args({500, 0})->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond);
 
-// The acceptance figure: numeric factorisation + solve (with iterative refinement to 1e-14).
+// The acceptance figure: numeric factorisation + solve (with iterative refinement to the default
+// KktOptions::refinement_tol, ||b - K x||_inf <= 1e-11 ||b||_inf).
 void BM_KktFactorizeSolve(benchmark::State& st) {
   KktFixture f(int(st.range(0)), ordering_of(st.range(1)));
   double res = 0;

@@ -59,8 +59,11 @@ TEST(IpoptAdapter, SparseMultipleShootingNonConvexAndInfeasibleProblems) {
   ASSERT_EQ(rp.status, SolveStatus::Converged);
   EXPECT_NEAR(rp.objective, ipp.objective, 1e-7 * std::max(1.0, std::fabs(ipp.objective)));
   EXPECT_LT((rp.w - ipp.w).lpNorm<Eigen::Infinity>(), 1e-5);
+  // both solvers report the infeasible problem infeasible
   test::DenseNlp inf(test::infeasible_circle());
   EXPECT_EQ(solver::solve_with_ipopt(inf).status, SolveStatus::Infeasible);
+  solver::SqpSolver sqpi(inf);
+  EXPECT_EQ(sqpi.solve().status, SolveStatus::Infeasible);
 }
 
 }  // namespace
