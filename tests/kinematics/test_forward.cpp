@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 
+#include "proxima/kinematics/collision.hpp"
 #include "proxima/kinematics/com.hpp"
 #include "proxima/kinematics/configuration.hpp"
 #include "robots_fixture.hpp"
@@ -180,6 +181,20 @@ TYPED_TEST(Forward, NonFiniteOrZeroQuaternionConfigurationThrowsNamingTheEntry) 
   q = model.reference;
   q.template segment<4>(3) *= 3.0;
   EXPECT_NO_THROW(forward_kinematics(model, data, q));
+}
+
+TYPED_TEST(Forward, DataOfAnotherModelIsRefused) {
+  // a data sized for one model, used with an edited copy of it (more frames, more capsules)
+  const auto& model = TypeParam::model();
+  TreeData<double, typename TypeParam::Structure> data(model);
+  forward_kinematics(model, data, model.reference);
+  auto more = model;
+  more.frames.push_back(more.frames.front());
+  more.capsules.push_back(more.capsules.front());
+  EXPECT_THROW(update_frame_placements(more, data), DimensionError);
+  EXPECT_THROW(update_capsules(more, data), DimensionError);
+  EXPECT_NO_THROW(update_frame_placements(model, data));
+  EXPECT_NO_THROW(update_capsules(model, data));
 }
 
 TYPED_TEST(Forward, FrameIndexOutOfRangeThrows) {

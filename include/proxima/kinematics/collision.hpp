@@ -16,6 +16,9 @@ namespace proxima {
 /// World end points of every capsule. Requires forward_kinematics.
 template <class S, class St>
 void update_capsules(const TreeModel<S, St>& model, TreeData<S, St>& data) {
+  PROXIMA_CHECK(data.capsule_a.size() == model.capsules.size(), DimensionError,
+                "update_capsules: the data was built for " << data.capsule_a.size() << " capsules, the model '"
+                                                           << model.name << "' has " << model.capsules.size());
   for (std::size_t k = 0; k < model.capsules.size(); ++k) {
     const Capsule<S>& c = model.capsules[k];
     data.capsule_a[k] = data.p[c.body];

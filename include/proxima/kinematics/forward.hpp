@@ -85,36 +85,42 @@ void forward_kinematics(const TreeModel<S, St>& model, TreeData<S, St>& data, co
                            std::make_index_sequence<St::num_chains>{});
 }
 
+namespace detail {
+/// out = oM_f = oM_body(f) * bodyM_f, written in place.
+template <class S, class St>
+inline void place_frame(const TreeData<S, St>& data, const Frame<S>& fr, SE3<S>& out) {
+  out.R.noalias() = data.R[fr.body] * fr.placement.R;
+  out.p = data.p[fr.body];
+  out.p.noalias() += data.R[fr.body] * fr.placement.p;
+}
+}  // namespace detail
+
 /// Placement of frame f in the world. Requires forward_kinematics.
 template <class S, class St>
 SE3<S> frame_placement(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f) {
   PROXIMA_CHECK(f >= 0 && f < int(model.frames.size()), ValueError,
                 "frame index " << f << " out of range [0, " << model.frames.size() << ") of '" << model.name
                                << "'");
-  const Frame<S>& fr = model.frames[f];
-  return SE3<S>(data.R[fr.body] * fr.placement.R, data.p[fr.body] + data.R[fr.body] * fr.placement.p);
+  SE3<S> M;
+  detail::place_frame(data, model.frames[std::size_t(f)], M);
+  return M;
 }
 
 /// data.frame_placement[f] for every frame. Requires forward_kinematics.
 template <class S, class St>
 void update_frame_placements(const TreeModel<S, St>& model, TreeData<S, St>& data) {
-  for (std::size_t f = 0; f < model.frames.size(); ++f) {
-    const Frame<S>& fr = model.frames[f];
-    data.frame_placement[f].R.noalias() = data.R[fr.body] * fr.placement.R;
-    data.frame_placement[f].p = data.p[fr.body];
-    data.frame_placement[f].p.noalias() += data.R[fr.body] * fr.placement.p;
-  }
+  PROXIMA_CHECK(data.frame_placement.size() == model.frames.size(), DimensionError,
+                "update_frame_placements: the data was built for " << data.frame_placement.size()
+                                                                  << " frames, the model '" << model.name << "' has "
+                                                                  << model.frames.size());
+  for (std::size_t f = 0; f < model.frames.size(); ++f) detail::place_frame(data, model.frames[f], data.frame_placement[f]);
 }
 
 /// data.end_effector_placement[i] for RF, LF, RH, LH. Requires forward_kinematics.
 template <class S, class St>
 void end_effector_placements(const TreeModel<S, St>& model, TreeData<S, St>& data) {
-  for (int i = 0; i < 4; ++i) {
-    const Frame<S>& fr = model.frames[model.end_effector_frames[i]];
-    data.end_effector_placement[i].R.noalias() = data.R[fr.body] * fr.placement.R;
-    data.end_effector_placement[i].p = data.p[fr.body];
-    data.end_effector_placement[i].p.noalias() += data.R[fr.body] * fr.placement.p;
-  }
+  for (int i = 0; i < 4; ++i)
+    detail::place_frame(data, model.frames[std::size_t(model.end_effector_frames[i])], data.end_effector_placement[i]);
 }
 
 }  // namespace proxima
