@@ -177,15 +177,6 @@ class CholmodLdlt {
     return in;
   }
 
-  /// Smallest |D_j| of the last factorisation.
-  double min_abs_pivot() const {
-    const int* Lp = static_cast<const int*>(factor_->p);
-    const double* Lx = static_cast<const double*>(factor_->x);
-    double m = std::numeric_limits<double>::infinity();
-    for (Index j = 0; j < n_; ++j) m = std::fmin(m, std::fabs(Lx[Lp[j]]));
-    return m;
-  }
-
   /// x = K^{-1} b with the last factorisation (b and x of size n; they may alias): forward
   /// substitution with the unit lower triangular L, division by D, back substitution with L^T, applied
   /// to CHOLMOD's simplicial factor in place (cholmod_solve2 reallocates its workspace on every call in

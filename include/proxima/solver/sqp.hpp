@@ -305,7 +305,7 @@ class SqpSolver {
   Vec& tmp_c_dummy() { return soc_dyc_dummy_; }
 
   /// Moves to the accepted trial point (xt_, st_ and their values) and steps the multipliers.
-  void accept_trial(bool soc);
+  void accept_trial();
 
   void safeguard_bound_multipliers();
 
@@ -374,7 +374,7 @@ class SqpSolver {
   double alpha_max_ = 0, alpha_pr_ = 0, alpha_du_ = 0, step_norm_ = 0;
   double delta_w_last_ = 0, delta_w_cur_ = 0, delta_w_resto_ = 0;
   int perturbed_count_ = 0;
-  bool f_type_ = false, accepted_f_type_ = false, eval_failures_only_ = false, tiny_step_ = false, in_restoration_ = false;
+  bool f_type_ = false, accepted_f_type_ = false, eval_failures_only_ = false, tiny_step_ = false;
   int ls_count_ = 0;
   std::vector<std::pair<double, double>> filter_;
   std::size_t filter_capacity_ = 0;  ///< entries reserved for filter_ (at most kMaxFilterEntries)

@@ -101,7 +101,6 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* ws) {
   perturbed_count_ = 0;
   tiny_step_ = false;
   filter_.clear();
-  in_restoration_ = false;
 
   // primal point pushed into the (relaxed) bounds
   x_ = w0;
@@ -205,7 +204,7 @@ inline bool SqpSolver::iterate() {
     const SolveStatus rs = restoration();
     if (rs != SolveStatus::Converged) return finish(rs);
   } else {
-    accept_trial(ls == LineSearchOutcome::AcceptedSoc);
+    accept_trial();
     if (!eval_derivatives(x_) || !eval_hessian(x_)) return finish(SolveStatus::NonFiniteValue);
   }
   ++iter_;
@@ -569,9 +568,7 @@ inline void SqpSolver::compute_errors() {
   rs_ = -yg_ - v_;
   dual_ = std::max(rx_.lpNorm<Eigen::Infinity>(), mi_ ? rs_.lpNorm<Eigen::Infinity>() : 0.0);
   primal_ = std::max(me_ ? c_.lpNorm<Eigen::Infinity>() : 0.0, mi_ ? (g_ - s_).lpNorm<Eigen::Infinity>() : 0.0);
-  primal_user_ = 0;
-  for (Index r = 0; r < me_; ++r) primal_user_ = std::max(primal_user_, std::fabs(c_(r)) / row_scale_c_(r));
-  for (Index j = 0; j < mi_; ++j) primal_user_ = std::max(primal_user_, std::fabs(g_(j) - s_(j)) / row_scale_g_(j));
+  compute_primal_user();
   double sum_mult = yc_.lpNorm<1>() + yg_.lpNorm<1>();
   double sum_z = v_.lpNorm<1>();
   for (int i : lower_) sum_z += std::fabs(zl_(i));
@@ -872,10 +869,9 @@ inline bool SqpSolver::second_order_correction(double alpha, double slope) {
   return false;
 }
 
-inline void SqpSolver::accept_trial(bool soc) {
+inline void SqpSolver::accept_trial() {
   if (!accepted_f_type_)  // not an Armijo (f-type) step: the filter grows
     filter_add((1 - opt_.gamma_theta) * theta_, phi_ - opt_.gamma_phi * theta_);
-  (void)soc;
   const double a = alpha_pr_;
   x_.swap(xt_);
   s_.swap(st_);
@@ -922,7 +918,6 @@ inline double SqpSolver::psi_of(const Vec& x, const Vec& s, const Vec& c, const 
 }
 
 inline SolveStatus SqpSolver::restoration() {
-  in_restoration_ = true;
   delta_w_resto_ = 0;
   filter_add(theta_, phi_);  // the current point may not be returned to
   const double theta_r = theta_;
