@@ -332,7 +332,8 @@ class SqpSolver {
 
   void compute_primal_user();
 
-  /// Resets the multipliers after restoration (bound multipliers centred, y_c by least squares).
+  /// Resets the multipliers after restoration (bound multipliers centred, y_c by least squares) and
+  /// restarts the filter if it rejects the point returned (every exit of restoration() comes here).
   SolveStatus leave_restoration();
 
   // ---------------------------------------------------------------------------------------------------
