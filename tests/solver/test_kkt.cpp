@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <Eigen/Dense>
 
@@ -20,15 +21,41 @@ using solver::SparsityPattern;
 using solver::Vec;
 using test::Mat;
 
-/// A random KKT instance: patterns, values and the same matrix built densely, independently of kkt.hpp.
-struct RandomKkt {
-  Eigen::Index n, m, mi;
+/// The data of a KKT instance (patterns and values), and the same matrix built densely from them,
+/// independently of kkt.hpp.
+struct KktInstance {
+  Eigen::Index n = 0, m = 0, mi = 0;
   SparsityPattern H, Jc, Jg;
   Vec h, jc, jg, w, dx, dy;
   std::vector<Eigen::Index> stages;
 
-  RandomKkt(Eigen::Index n_, Eigen::Index m_, Eigen::Index mi_, Rng& rng, bool convex, bool duplicates)
-      : n(n_), m(m_), mi(mi_), H(n_, n_), Jc(m_, n_), Jg(mi_, n_) {
+  Mat dense(double delta_w, double delta_c) const {
+    Mat Hd = solver::dense_from_pattern(H, h, true);
+    Mat Jcd = solver::dense_from_pattern(Jc, jc, false);
+    Mat Jgd = solver::dense_from_pattern(Jg, jg, false);
+    Mat K = Mat::Zero(n + m, n + m);
+    K.topLeftCorner(n, n) = Hd + Jgd.transpose() * w.asDiagonal() * Jgd;
+    K.topLeftCorner(n, n).diagonal() += dx + Vec::Constant(n, delta_w);
+    K.topRightCorner(n, m) = Jcd.transpose();
+    K.bottomLeftCorner(m, n) = Jcd;
+    K.bottomRightCorner(m, m).diagonal() = dy - Vec::Constant(m, delta_c);
+    return K;
+  }
+
+  void assemble(KktSystem& kkt) const {
+    kkt.assemble(h.data(), 1.0, jc.data(), jg.data(), w.data(), dx.data(), dy.data());
+  }
+};
+
+/// A random KKT instance.
+struct RandomKkt : KktInstance {
+  RandomKkt(Eigen::Index n_, Eigen::Index m_, Eigen::Index mi_, Rng& rng, bool convex, bool duplicates) {
+    n = n_;
+    m = m_;
+    mi = mi_;
+    H = SparsityPattern(n_, n_);
+    Jc = SparsityPattern(m_, n_);
+    Jg = SparsityPattern(mi_, n_);
     for (Eigen::Index i = 0; i < n; ++i) H.add(i, i);
     for (Eigen::Index k = 0; k < 2 * n; ++k) {
       Eigen::Index a = Eigen::Index(rng.index(std::uint64_t(n))), b = Eigen::Index(rng.index(std::uint64_t(n)));
@@ -59,22 +86,6 @@ struct RandomKkt {
     for (Eigen::Index i = 0; i < n; ++i) stages[std::size_t(i)] = i / 5;
   }
 
-  Mat dense(double delta_w, double delta_c) const {
-    Mat Hd = solver::dense_from_pattern(H, h, true);
-    Mat Jcd = solver::dense_from_pattern(Jc, jc, false);
-    Mat Jgd = solver::dense_from_pattern(Jg, jg, false);
-    Mat K = Mat::Zero(n + m, n + m);
-    K.topLeftCorner(n, n) = Hd + Jgd.transpose() * w.asDiagonal() * Jgd;
-    K.topLeftCorner(n, n).diagonal() += dx + Vec::Constant(n, delta_w);
-    K.topRightCorner(n, m) = Jcd.transpose();
-    K.bottomLeftCorner(m, n) = Jcd;
-    K.bottomRightCorner(m, m).diagonal() = dy - Vec::Constant(m, delta_c);
-    return K;
-  }
-
-  void assemble(KktSystem& kkt) const {
-    kkt.assemble(h.data(), 1.0, jc.data(), jg.data(), w.data(), dx.data(), dy.data());
-  }
 };
 
 TEST(Kkt, AssemblyMatchesDenseConstructionAndSolveIsAccurate) {
@@ -208,11 +219,7 @@ TEST(Kkt, StageOrderingIsBandedForMultipleShooting) {
 
 /// The KKT of an Nlp at a random point (random multipliers, interior-point weights and bound diagonal),
 /// and the same matrix built densely from the patterns, independently of kkt.hpp.
-struct NlpKkt {
-  Eigen::Index n, m, mi;
-  SparsityPattern H, Jc, Jg;
-  Vec h, jc, jg, w, dx, dy;
-  std::vector<Eigen::Index> stages;
+struct NlpKkt : KktInstance {
   std::vector<solver::VariableBlock> blocks;
 
   NlpKkt(solver::Nlp& nlp, Rng& rng) {
@@ -220,9 +227,10 @@ struct NlpKkt {
     n = d.n;
     m = d.m_eq;
     mi = d.m_ineq;
-    nlp.hessian_pattern(H);
-    nlp.jacobian_eq_pattern(Jc);
-    nlp.jacobian_ineq_pattern(Jg);
+    solver::NlpPatterns pat = solver::read_patterns(nlp, d, "NlpKkt");
+    H = std::move(pat.hessian);
+    Jc = std::move(pat.jacobian_eq);
+    Jg = std::move(pat.jacobian_ineq);
     stages = nlp.variable_stages();
     blocks = nlp.control_blocks();
     Vec x(n), ye(m), yi(mi);
@@ -242,22 +250,6 @@ struct NlpKkt {
     dy = Vec::Zero(m);
   }
 
-  Mat dense(double delta_w, double delta_c) const {
-    Mat Hd = solver::dense_from_pattern(H, h, true);
-    Mat Jcd = solver::dense_from_pattern(Jc, jc, false);
-    Mat Jgd = solver::dense_from_pattern(Jg, jg, false);
-    Mat K = Mat::Zero(n + m, n + m);
-    K.topLeftCorner(n, n) = Hd + Jgd.transpose() * w.asDiagonal() * Jgd;
-    K.topLeftCorner(n, n).diagonal() += dx + Vec::Constant(n, delta_w);
-    K.topRightCorner(n, m) = Jcd.transpose();
-    K.bottomLeftCorner(m, n) = Jcd;
-    K.bottomRightCorner(m, m).diagonal() = dy - Vec::Constant(m, delta_c);
-    return K;
-  }
-
-  void assemble(KktSystem& kkt) const {
-    kkt.assemble(h.data(), 1.0, jc.data(), jg.data(), w.data(), dx.data(), dy.data());
-  }
 
   KktSystem make(bool eliminate, Ordering o = Ordering::Best, bool fallback = true) const {
     KktOptions opt;

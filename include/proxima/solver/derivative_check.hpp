@@ -54,13 +54,8 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
                 "check_derivatives: sizes w " << w.size() << ", y_eq " << y_eq.size() << ", y_ineq "
                                               << y_ineq.size() << "; expected " << d.n << ", " << d.m_eq
                                               << ", " << d.m_ineq);
-  SparsityPattern hp, jcp, jgp;
-  nlp.hessian_pattern(hp);
-  nlp.jacobian_eq_pattern(jcp);
-  nlp.jacobian_ineq_pattern(jgp);
-  hp.check("check_derivatives: Nlp::hessian_pattern", d.n, d.n, true);
-  jcp.check("check_derivatives: Nlp::jacobian_eq_pattern", d.m_eq, d.n, false);
-  jgp.check("check_derivatives: Nlp::jacobian_ineq_pattern", d.m_ineq, d.n, false);
+  const NlpPatterns pat = read_patterns(nlp, d, "check_derivatives");
+  const SparsityPattern &hp = pat.hessian, &jcp = pat.jacobian_eq, &jgp = pat.jacobian_ineq;
   auto ok = [](bool r, const char* callback) {
     PROXIMA_CHECK(r, ValueError, "check_derivatives: Nlp::" << callback << " returned false");
   };

@@ -77,12 +77,10 @@ class IpoptTnlp : public Ipopt::TNLP {
     n_ = d.n;
     me_ = d.m_eq;
     mi_ = d.m_ineq;
-    nlp.hessian_pattern(hp_);
-    nlp.jacobian_eq_pattern(jcp_);
-    nlp.jacobian_ineq_pattern(jgp_);
-    hp_.check("IpoptTnlp: Nlp::hessian_pattern", n_, n_, true);
-    jcp_.check("IpoptTnlp: Nlp::jacobian_eq_pattern", me_, n_, false);
-    jgp_.check("IpoptTnlp: Nlp::jacobian_ineq_pattern", mi_, n_, false);
+    NlpPatterns pat = read_patterns(nlp, d, "IpoptTnlp");
+    hp_ = std::move(pat.hessian);
+    jcp_ = std::move(pat.jacobian_eq);
+    jgp_ = std::move(pat.jacobian_ineq);
     ye_.resize(me_);
     yi_.resize(mi_);
   }

@@ -33,6 +33,7 @@
 #pragma once
 
 #include <limits>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -192,6 +193,25 @@ class Nlp {
   virtual bool hessian(const VecCRef& w, double sigma, const VecCRef& y_eq, const VecCRef& y_ineq,
                        VecRef values) = 0;
 };
+
+/// The three patterns of an Nlp, as every user of one (the SQP solver, the IPOPT adapter, the derivative
+/// check) reads them first.
+struct NlpPatterns {
+  SparsityPattern hessian, jacobian_eq, jacobian_ineq;
+};
+
+/// Reads the patterns of nlp and checks them against d = nlp.dims() (SparsityPattern::check; the
+/// errors begin with "<who>: Nlp::<pattern>").
+inline NlpPatterns read_patterns(const Nlp& nlp, const NlpDims& d, const std::string& who) {
+  NlpPatterns p;
+  nlp.hessian_pattern(p.hessian);
+  nlp.jacobian_eq_pattern(p.jacobian_eq);
+  nlp.jacobian_ineq_pattern(p.jacobian_ineq);
+  p.hessian.check((who + ": Nlp::hessian_pattern").c_str(), d.n, d.n, true);
+  p.jacobian_eq.check((who + ": Nlp::jacobian_eq_pattern").c_str(), d.m_eq, d.n, false);
+  p.jacobian_ineq.check((who + ": Nlp::jacobian_ineq_pattern").c_str(), d.m_ineq, d.n, false);
+  return p;
+}
 
 /// Offsets and stages of the multiple-shooting variable vector w = (x_0, u_0, x_1, u_1, ..., u_{N-1}, x_N)
 /// with nx states per node and nu[k] controls on interval k. The defect of interval k,

@@ -16,12 +16,10 @@ inline SqpSolver::SqpSolver(Nlp& nlp, const SqpOptions& options) : nlp_(nlp), op
   n_ = d.n;
   me_ = d.m_eq;
   mi_ = d.m_ineq;
-  nlp.hessian_pattern(hess_p_);
-  nlp.jacobian_eq_pattern(jc_p_);
-  nlp.jacobian_ineq_pattern(jg_p_);
-  hess_p_.check("SqpSolver: Nlp::hessian_pattern", n_, n_, true);
-  jc_p_.check("SqpSolver: Nlp::jacobian_eq_pattern", me_, n_, false);
-  jg_p_.check("SqpSolver: Nlp::jacobian_ineq_pattern", mi_, n_, false);
+  NlpPatterns pat = read_patterns(nlp, d, "SqpSolver");
+  hess_p_ = std::move(pat.hessian);
+  jc_p_ = std::move(pat.jacobian_eq);
+  jg_p_ = std::move(pat.jacobian_ineq);
   const std::vector<Index> stages = nlp.variable_stages();
   PROXIMA_CHECK(stages.empty() || Index(stages.size()) == n_, DimensionError,
                 "SqpSolver: Nlp::variable_stages has " << stages.size() << " entries, expected 0 or n = " << n_);
