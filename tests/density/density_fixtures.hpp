@@ -1,17 +1,33 @@
-// Shared helpers of the density tests: random mixtures, and an independent log-density computed in
-// long double from the weights, means and covariances (not from the model's derived quantities).
+// Shared helpers of the density tests: random mixtures, an independent log-density computed in long
+// double from the weights, means and covariances (not from the model's derived quantities), and a
+// check of error messages.
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
+#include <string>
 #include <vector>
 
+#include <gtest/gtest.h>
+
+#include "proxima/core/exception.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/density/gmm.hpp"
 
 namespace proxima {
 namespace test {
+
+/// make() must throw a proxima::Error whose message contains `part`.
+template <class F>
+void expect_message(F&& make, const std::string& part) {
+  try {
+    make();
+    ADD_FAILURE() << "no exception, expected one containing: " << part;
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+  }
+}
 
 /// K components with means spread over `spread`, covariances A A^T + 0.1 s^2 I with A of scale s, and
 /// random weights summing to 1.

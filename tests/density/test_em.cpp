@@ -189,14 +189,7 @@ TEST(Em, CovarianceFloorKeepsDegenerateDataFinite) {
 }
 
 TEST(Em, RejectsInvalidInput) {
-  auto expect_message = [](auto&& make, const std::string& part) {
-    try {
-      make();
-      ADD_FAILURE() << "no exception, expected one containing: " << part;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    }
-  };
+  using test::expect_message;
   EmOptions o;
   o.components = 3;
   const Eigen::Matrix3Xd empty(3, 0);

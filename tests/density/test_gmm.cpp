@@ -271,14 +271,7 @@ TEST(Gmm, MixtureMomentsAndDrawsAgree) {
 TEST(Gmm, ConstructorRejectsInvalidInput) {
   const std::vector<Vec3> mu = {Vec3::Zero(), Vec3::Ones()};
   const std::vector<Mat3> cov = {Mat3::Identity(), Mat3::Identity()};
-  auto expect_message = [](auto&& make, const std::string& part) {
-    try {
-      make();
-      ADD_FAILURE() << "no exception, expected one containing: " << part;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    }
-  };
+  using test::expect_message;
   expect_message([&] { GmmModel3d({}, {}, {}); }, "no components");
   expect_message(
       [&] {

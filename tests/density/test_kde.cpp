@@ -7,6 +7,7 @@
 
 #include "proxima/core/numdiff.hpp"
 #include "proxima/density/kde.hpp"
+#include "density_fixtures.hpp"
 
 namespace proxima {
 namespace {
@@ -162,14 +163,7 @@ TEST(Kde, FloatAgreesWithDouble) {
 }
 
 TEST(Kde, RejectsInvalidInput) {
-  auto expect_message = [](auto&& make, const std::string& part) {
-    try {
-      make();
-      ADD_FAILURE() << "no exception, expected one containing: " << part;
-    } catch (const Error& e) {
-      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
-    }
-  };
+  using test::expect_message;
   Eigen::Matrix3Xd empty(3, 0);
   expect_message([&] { KdeModel3d k(empty); }, "no samples");
   Eigen::Matrix3Xd nan = Eigen::Matrix3Xd::Random(3, 10);
