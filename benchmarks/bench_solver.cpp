@@ -417,7 +417,7 @@ void BM_SqpIteration(benchmark::State& st) {
   Vec w0(ocp.dims().n);
   ocp.initial_point(w0);
   solver.start(w0, nullptr);
-  double fact = 0, evals = 0, la = 0, total = 0;
+  double fact = 0, evals = 0, la = 0, total = 0, assembly = 0, solve = 0;
   int iters = 0, facts = 0;
   for (auto _ : st) {
     if (solver.finished()) {
@@ -433,6 +433,8 @@ void BM_SqpIteration(benchmark::State& st) {
     fact += s1.time_factorization - s0.time_factorization;
     evals += s1.time_evaluations - s0.time_evaluations;
     la += s1.time_linear_algebra - s0.time_linear_algebra;
+    assembly += s1.time_assembly - s0.time_assembly;
+    solve += s1.time_solve - s0.time_solve;
     facts += s1.factorizations - s0.factorizations;
     ++iters;
   }
@@ -441,6 +443,10 @@ void BM_SqpIteration(benchmark::State& st) {
   st.counters["rest_over_fact"] = (total - fact) / fact;
   st.counters["evaluations_ms"] = 1e3 * evals / iters;
   st.counters["linalg_other_ms"] = 1e3 * (la - fact) / iters;
+  st.counters["assembly_ms"] = 1e3 * assembly / iters;
+  st.counters["solve_ms"] = 1e3 * solve / iters;
+  // the iteration without the factorisation and the solve (the unit of BM_KktCondensedFactorizeSolve)
+  st.counters["rest_excl_solve_ms"] = 1e3 * (total - fact - solve) / iters;
   st.counters["factorizations"] = double(facts) / iters;
 }
 BENCHMARK(BM_SqpIteration)->Args({500, 0, 0})->Args({500, 1, 0})->Args({500, 0, 1})->Unit(benchmark::kMillisecond);

@@ -604,8 +604,12 @@ TEST(SqpStatistics, TimesAndCountsAreConsistent) {
   EXPECT_GE(r.stats.factorizations, r.stats.iterations);
   EXPECT_EQ(r.stats.hessian_evaluations, r.stats.iterations + 1);
   EXPECT_GE(r.stats.time_total, r.stats.time_evaluations + r.stats.time_linear_algebra);
-  EXPECT_GE(r.stats.time_linear_algebra, r.stats.time_factorization);
+  // the assembly, the factorisations and the solves are timed inside the linear-algebra intervals
+  EXPECT_GE(r.stats.time_linear_algebra + 1e-9,
+            r.stats.time_factorization + r.stats.time_assembly + r.stats.time_solve);
   EXPECT_GT(r.stats.time_factorization, 0.0);
+  EXPECT_GT(r.stats.time_assembly, 0.0);
+  EXPECT_GT(r.stats.time_solve, 0.0);
   // solves through restoration (whose Hessian evaluations count as evaluations, not linear algebra),
   // on both clocks
   for (const bool cpu : {false, true}) {
@@ -620,7 +624,8 @@ TEST(SqpStatistics, TimesAndCountsAreConsistent) {
     for (const SqpResult* rr : {&rc, &r27}) {
       EXPECT_GT(rr->stats.restoration_iterations, 0);
       EXPECT_GE(rr->stats.time_total, rr->stats.time_evaluations + rr->stats.time_linear_algebra);
-      EXPECT_GE(rr->stats.time_linear_algebra, rr->stats.time_factorization);
+      EXPECT_GE(rr->stats.time_linear_algebra + 1e-9,
+                rr->stats.time_factorization + rr->stats.time_assembly + rr->stats.time_solve);
       EXPECT_GT(rr->stats.time_evaluations, 0.0);
       EXPECT_GE(rr->stats.factorizations, rr->stats.iterations);
     }

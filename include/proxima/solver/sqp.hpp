@@ -149,6 +149,8 @@ struct SqpStatistics {
   double time_evaluations = 0;     ///< seconds in the NLP callbacks
   double time_linear_algebra = 0;  ///< seconds in KKT assembly, factorisation and solves
   double time_factorization = 0;   ///< seconds in the numeric factorisation alone
+  double time_assembly = 0;        ///< seconds in the KKT assembly (part of time_linear_algebra)
+  double time_solve = 0;           ///< seconds in the KKT solves with refinement (part of time_linear_algebra)
   double final_mu = 0;
   double final_delta_w = 0;
 };
@@ -209,6 +211,10 @@ class SqpSolver {
   static bool all_finite(const Vec& v);
   /// Seconds on the clock of the statistics: wall (steady) or this thread's CPU time.
   double stat_clock() const;
+  /// kkt_->assemble with J_c, J_g and dual_diag_, and kkt_->solve(rhs_, sol_), timed into
+  /// time_assembly and time_solve.
+  void assemble_kkt(const double* hess_values, double hess_scale, const double* ineq_weight, const double* primal_diag);
+  double solve_kkt();
 
   void check_options() const;
 

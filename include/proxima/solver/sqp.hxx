@@ -238,6 +238,20 @@ inline double SqpSolver::seconds_since(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+inline void SqpSolver::assemble_kkt(const double* hess_values, double hess_scale, const double* ineq_weight,
+                                    const double* primal_diag) {
+  const double t = stat_clock();
+  kkt_->assemble(hess_values, hess_scale, jc_vals_.data(), jg_vals_.data(), ineq_weight, primal_diag, dual_diag_.data());
+  stats_.time_assembly += stat_clock() - t;
+}
+
+inline double SqpSolver::solve_kkt() {
+  const double t = stat_clock();
+  const double res = kkt_->solve(rhs_, sol_);
+  stats_.time_solve += stat_clock() - t;
+  return res;
+}
+
 inline bool SqpSolver::all_finite(const Vec& v) {
   // x * 0 is 0 for finite x and NaN for inf and NaN; Eigen vectorises the sum (allFinite() does not)
   return (v.array() * 0.0).sum() == 0.0;
@@ -497,14 +511,14 @@ inline void SqpSolver::least_squares_multipliers() {
   dual_diag_.setZero();
   tmp_mi_.setOnes();
   const double t = stat_clock();
-  kkt_->assemble(nullptr, 0.0, jc_vals_.data(), jg_vals_.data(), tmp_mi_.data(), ones_.data(), dual_diag_.data());
+  assemble_kkt(nullptr, 0.0, tmp_mi_.data(), ones_.data());
   const double tf = stat_clock();
   bool ok = kkt_->factorize(0.0, 0.0);
   stats_.time_factorization += (stat_clock() - tf);
   ++stats_.factorizations;
   if (kkt_->used_full_factorization()) ++stats_.full_factorizations;
   double res = kInf;
-  if (ok && kkt_->inertia_is_correct()) res = kkt_->solve(rhs_, sol_);
+  if (ok && kkt_->inertia_is_correct()) res = solve_kkt();
   stats_.time_linear_algebra += (stat_clock() - t);
   if (res <= opt_.kkt_singular_residual && all_finite(sol_)) {
     yc_ = -sol_.tail(me_);
@@ -630,8 +644,7 @@ inline void SqpSolver::assemble_newton() {
   for (int i : upper_) primal_diag_(i) += zu_(i) / (xu_(i) - x_(i));
   for (Index j = 0; j < mi_; ++j) ineq_w_(j) = v_(j) / (s_(j) - sl_);
   dual_diag_.setZero();
-  kkt_->assemble(h_vals_.data(), 1.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
-                 dual_diag_.data());
+  assemble_kkt(h_vals_.data(), 1.0, ineq_w_.data(), primal_diag_.data());
   // barrier gradient residuals r_x^mu, r_s^mu
   rx_ = grad_lag_;  // computed by compute_errors() at this iterate
   for (int i : lower_) {
@@ -652,7 +665,7 @@ inline double SqpSolver::solve_with_residuals(const Vec& ceq, const Vec& cin, Ve
   jt_add(jg_p_, jg_vals_, tmp_mi2_, tmp_n_);
   rhs_.head(n_) = -tmp_n_;
   rhs_.tail(me_) = -ceq;
-  const double res = kkt_->solve(rhs_, sol_);
+  const double res = solve_kkt();
   stats_.refinement_steps += kkt_->last_refinement_steps();
   dx = sol_.head(n_);
   dyc = sol_.tail(me_);
@@ -953,8 +966,7 @@ inline SolveStatus SqpSolver::restoration() {
       if (!hok || !all_finite(h_vals_)) return SolveStatus::NonFiniteValue;
     }
     const double t = stat_clock();  // linear algebra from here (the Hessian is in time_evaluations)
-    kkt_->assemble(h_vals_.data(), 1.0, jc_vals_.data(), jg_vals_.data(), ineq_w_.data(), primal_diag_.data(),
-                   dual_diag_.data());
+    assemble_kkt(h_vals_.data(), 1.0, ineq_w_.data(), primal_diag_.data());
     // gradient of psi (without the J_c^T c term, carried by the q unknowns)
     for (Index i = 0; i < n_; ++i) tmp_n_(i) = zeta * dr_(i) * dr_(i) * (x_(i) - x_ref_(i));
     for (int i : lower_) tmp_n_(i) -= mu_r / (x_(i) - xl_(i));
@@ -971,7 +983,7 @@ inline SolveStatus SqpSolver::restoration() {
       ++stats_.factorizations;
       if (kkt_->used_full_factorization()) ++stats_.full_factorizations;
       if (fac && kkt_->inertia_is_correct()) {
-        res = kkt_->solve(rhs_, sol_);
+        res = solve_kkt();
         if (res <= opt_.kkt_singular_residual) break;
       }
       dw = dw == 0 ? std::max(opt_.delta_w_first, 1e-2 * delta_w_resto_) : opt_.kappa_w_plus * dw;
