@@ -482,6 +482,29 @@ TEST(SqpStatus, NanFromCallbackGivesStatus) {
   }
 }
 
+// A feasible point (theta = 0 exactly: no constraints) whose objective does not decrease along its own
+// descent direction: f is constant while the gradient says 1. alpha_min = gamma_phi theta / -slope is
+// then 0; the backtracking must still stop once alpha dx no longer moves x (alpha < eps / |dx|_rel),
+// not halve alpha down to 0 (about 1080 trial points per iteration) or loop at alpha = 0.
+TEST(SqpLineSearch, StopsAtAFeasiblePointWhereNoStepDecreasesTheObjective) {
+  test::DenseProblem p = test::make_base("flat objective, unit gradient", 1, 0, 0);
+  p.x0 = test::vec({0.5});
+  p.f = [](const Vec&) { return 0.0; };
+  p.grad = [](const Vec&) { return test::vec({1.0}); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) { return Mat(Mat::Constant(1, 1, s)); };
+  DenseNlp nlp(p);
+  SqpOptions opt;
+  opt.max_iterations = 5;
+  SqpSolver solver(nlp, opt);
+  const SqpResult r = solver.solve();
+  EXPECT_NE(r.status, SolveStatus::Converged);
+  ASSERT_GE(r.stats.iterations, 1);
+  // one full step, then halvings down to eps / |dx| (about 53), per iteration and per restoration try
+  EXPECT_LE(r.stats.objective_evaluations, 80 * (r.stats.iterations + r.stats.restoration_iterations + 1))
+      << to_string(r.status) << " after " << r.stats.iterations << " iterations";
+  EXPECT_TRUE(r.w.allFinite());
+}
+
 TEST(SqpStatus, IterationLimit) {
   DenseNlp nlp(test::hs001());
   SqpOptions opt;

@@ -802,11 +802,12 @@ inline bool SqpSolver::acceptable_step(double alpha, double slope, double theta_
 
 inline SqpSolver::LineSearchOutcome SqpSolver::line_search() {
   const double slope = phi_slope(dx_, ds_);
+  // relative step size max |d_i| / (1 + |x_i|) over x and s
+  double rel = 0;
+  for (Index i = 0; i < n_; ++i) rel = std::max(rel, std::fabs(dx_(i)) / (1 + std::fabs(x_(i))));
+  for (Index j = 0; j < mi_; ++j) rel = std::max(rel, std::fabs(ds_(j)) / (1 + std::fabs(s_(j))));
   // tiny step: accept the full step
   {
-    double rel = 0;
-    for (Index i = 0; i < n_; ++i) rel = std::max(rel, std::fabs(dx_(i)) / (1 + std::fabs(x_(i))));
-    for (Index j = 0; j < mi_; ++j) rel = std::max(rel, std::fabs(ds_(j)) / (1 + std::fabs(s_(j))));
     if (rel < 10 * std::numeric_limits<double>::epsilon() && primal_ <= opt_.tol_primal) {
       double ft, tt, pt;
       if (eval_trial(dx_, ds_, alpha_max_, ft, tt, pt)) {
@@ -826,6 +827,10 @@ inline SqpSolver::LineSearchOutcome SqpSolver::line_search() {
       alpha_min = std::min(alpha_min, opt_.delta_switch * std::pow(theta_, opt_.s_theta) / std::pow(-slope, opt_.s_phi));
   }
   alpha_min *= opt_.gamma_alpha;
+  // Below eps / rel a trial point no longer differs from the iterate (alpha |d_i| < eps (1 + |x_i|)):
+  // backtracking further cannot help. This floor matters where theta = 0 exactly (alpha_min is then 0:
+  // an objective that rounding keeps from decreasing would be halved down to alpha = 0).
+  alpha_min = std::max(alpha_min, std::numeric_limits<double>::epsilon() / rel);
   double alpha = alpha_max_;
   ls_count_ = 0;
   bool first = true;
