@@ -234,8 +234,18 @@ class SqpSolver {
   // ---------------------------------------------------------------------------------------------------
   // sparse products with the triplet Jacobians
   // ---------------------------------------------------------------------------------------------------
-  static void jt_add(const SparsityPattern& p, const Vec& vals, const Vec& y, Vec& out);
-  static void j_times(const SparsityPattern& p, const Vec& vals, const Vec& x, Vec& out);
+  /// A Jacobian pattern as runs of consecutive entries in one column, with 32-bit rows: what jt_add
+  /// and j_times read in every iteration (a third of the pattern's two Index vectors).
+  struct ColumnRuns {
+    std::vector<int> row;      ///< row of each entry, in the pattern's entry order
+    std::vector<int> run_col;  ///< column of each run
+    std::vector<int> run_end;  ///< one past the last entry of each run
+    explicit ColumnRuns(const SparsityPattern& p = SparsityPattern());
+  };
+  /// out += J^T y, entries summed run by run in entry order.
+  static void jt_add(const ColumnRuns& p, const Vec& vals, const Vec& y, Vec& out);
+  /// out = J x, accumulated in entry order.
+  static void j_times(const ColumnRuns& p, const Vec& vals, const Vec& x, Vec& out);
 
   // ---------------------------------------------------------------------------------------------------
   // initial point helpers
@@ -353,6 +363,7 @@ class SqpSolver {
   SqpOptions opt_;
   Index n_ = 0, me_ = 0, mi_ = 0;
   SparsityPattern hess_p_, jc_p_, jg_p_;
+  ColumnRuns jc_runs_, jg_runs_;
   Vec xl_user_, xu_user_, xl_, xu_;
   double sl_ = 0;
   std::vector<int> lower_, upper_;

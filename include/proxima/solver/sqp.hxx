@@ -20,6 +20,8 @@ inline SqpSolver::SqpSolver(Nlp& nlp, const SqpOptions& options) : nlp_(nlp), op
   hess_p_ = std::move(pat.hessian);
   jc_p_ = std::move(pat.jacobian_eq);
   jg_p_ = std::move(pat.jacobian_ineq);
+  jc_runs_ = ColumnRuns(jc_p_);
+  jg_runs_ = ColumnRuns(jg_p_);
   const std::vector<Index> stages = nlp.variable_stages();
   PROXIMA_CHECK(stages.empty() || Index(stages.size()) == n_, DimensionError,
                 "SqpSolver: Nlp::variable_stages has " << stages.size() << " entries, expected 0 or n = " << n_);
@@ -460,27 +462,49 @@ inline void SqpSolver::compute_scaling() {
   rows_g_scaled_ = (row_scale_g_.array() != 1.0).any();
 }
 
-inline void SqpSolver::jt_add(const SparsityPattern& p, const Vec& vals, const Vec& y, Vec& out) {
-  // runs of entries in the same column (dense blocks are laid out column by column) are summed in a
-  // register: no chain of read-modify-writes of out(c)
+inline SqpSolver::ColumnRuns::ColumnRuns(const SparsityPattern& p) {
   const Index nnz = p.nnz();
-  const Index* rows = p.rows.data();
-  const Index* cols = p.cols.data();
-  Index k = 0;
-  while (k < nnz) {
-    const Index c = cols[k];
-    double acc = 0;
-    do {
-      acc += vals(k) * y(rows[k]);
-      ++k;
-    } while (k < nnz && cols[k] == c);
-    out(c) += acc;
+  constexpr Index kMax = std::numeric_limits<int>::max();
+  PROXIMA_CHECK(nnz < kMax && p.nrows < kMax && p.ncols < kMax, DimensionError,
+                "SqpSolver: a Jacobian of " << p.nrows << " x " << p.ncols << " with " << nnz
+                                            << " entries exceeds 32-bit indices");
+  row.resize(std::size_t(nnz));
+  for (Index k = 0; k < nnz; ++k) {
+    row[std::size_t(k)] = int(p.rows[std::size_t(k)]);
+    if (k == 0 || p.cols[std::size_t(k)] != p.cols[std::size_t(k - 1)]) {
+      run_col.push_back(int(p.cols[std::size_t(k)]));
+      run_end.push_back(int(k));
+    }
+    run_end.back() = int(k + 1);
   }
 }
 
-inline void SqpSolver::j_times(const SparsityPattern& p, const Vec& vals, const Vec& x, Vec& out) {
+inline void SqpSolver::jt_add(const ColumnRuns& p, const Vec& vals, const Vec& y, Vec& out) {
+  // a run's entries (dense blocks are laid out column by column) are summed in a register: no chain of
+  // read-modify-writes of out(c)
+  const int* row = p.row.data();
+  const double* v = vals.data();
+  const double* yp = y.data();
+  int k = 0;
+  for (std::size_t r = 0; r < p.run_col.size(); ++r) {
+    const int end = p.run_end[r];
+    double acc = 0;
+    for (; k < end; ++k) acc += v[k] * yp[row[k]];
+    out(p.run_col[r]) += acc;
+  }
+}
+
+inline void SqpSolver::j_times(const ColumnRuns& p, const Vec& vals, const Vec& x, Vec& out) {
   out.setZero();
-  for (Index k = 0; k < p.nnz(); ++k) out(p.rows[std::size_t(k)]) += vals(k) * x(p.cols[std::size_t(k)]);
+  const int* row = p.row.data();
+  const double* v = vals.data();
+  double* o = out.data();
+  int k = 0;
+  for (std::size_t r = 0; r < p.run_col.size(); ++r) {
+    const int end = p.run_end[r];
+    const double xc = x(p.run_col[r]);
+    for (; k < end; ++k) o[row[k]] += v[k] * xc;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------------
@@ -505,7 +529,7 @@ inline void SqpSolver::least_squares_multipliers() {
   if (me_ + mi_ == 0) return;
   tmp_n_ = grad_ - zl_ + zu_;
   tmp_mi2_ = -v_;
-  jt_add(jg_p_, jg_vals_, tmp_mi2_, tmp_n_);  // a + J_g^T b, b = -v
+  jt_add(jg_runs_, jg_vals_, tmp_mi2_, tmp_n_);  // a + J_g^T b, b = -v
   rhs_.head(n_) = tmp_n_;
   rhs_.tail(me_).setZero();
   dual_diag_.setZero();
@@ -523,7 +547,7 @@ inline void SqpSolver::least_squares_multipliers() {
   if (res <= opt_.kkt_singular_residual && all_finite(sol_)) {
     yc_ = -sol_.tail(me_);
     tmp_n_ = sol_.head(n_);
-    j_times(jg_p_, jg_vals_, tmp_n_, yg_);
+    j_times(jg_runs_, jg_vals_, tmp_n_, yg_);
     yg_ = -v_ - yg_;
     const double ymax = std::max(me_ ? yc_.lpNorm<Eigen::Infinity>() : 0.0, mi_ ? yg_.lpNorm<Eigen::Infinity>() : 0.0);
     if (ymax <= opt_.constr_mult_init_max) return;
@@ -574,8 +598,8 @@ inline double SqpSolver::phi_slope(const Vec& dx, const Vec& ds) const {
 inline void SqpSolver::compute_errors() {
   // dual residual of the scaled problem
   grad_lag_ = grad_;  // grad f + J_c^T y_c + J_g^T y_g, reused by assemble_newton()
-  jt_add(jc_p_, jc_vals_, yc_, grad_lag_);
-  jt_add(jg_p_, jg_vals_, yg_, grad_lag_);
+  jt_add(jc_runs_, jc_vals_, yc_, grad_lag_);
+  jt_add(jg_runs_, jg_vals_, yg_, grad_lag_);
   rx_ = grad_lag_ - zl_ + zu_;
   rs_ = -yg_ - v_;
   dual_ = std::max(rx_.lpNorm<Eigen::Infinity>(), mi_ ? rs_.lpNorm<Eigen::Infinity>() : 0.0);
@@ -662,14 +686,14 @@ inline double SqpSolver::solve_with_residuals(const Vec& ceq, const Vec& cin, Ve
   // rhs1 = -r_x - J_g^T (Sigma_s cin + r_s)
   for (Index j = 0; j < mi_; ++j) tmp_mi2_(j) = ineq_w_(j) * cin(j) + rs_(j);
   tmp_n_ = rx_;
-  jt_add(jg_p_, jg_vals_, tmp_mi2_, tmp_n_);
+  jt_add(jg_runs_, jg_vals_, tmp_mi2_, tmp_n_);
   rhs_.head(n_) = -tmp_n_;
   rhs_.tail(me_) = -ceq;
   const double res = solve_kkt();
   stats_.refinement_steps += kkt_->last_refinement_steps();
   dx = sol_.head(n_);
   dyc = sol_.tail(me_);
-  j_times(jg_p_, jg_vals_, dx, ds);
+  j_times(jg_runs_, jg_vals_, dx, ds);
   ds += cin;
   for (Index j = 0; j < mi_; ++j) dyg(j) = ineq_w_(j) * ds(j) + rs_(j);
   return res;
@@ -976,7 +1000,7 @@ inline SolveStatus SqpSolver::restoration() {
     for (Index i = 0; i < n_; ++i) tmp_n_(i) = zeta * dr_(i) * dr_(i) * (x_(i) - x_ref_(i));
     for (int i : lower_) tmp_n_(i) -= mu_r / (x_(i) - xl_(i));
     for (int i : upper_) tmp_n_(i) += mu_r / (xu_(i) - x_(i));
-    jt_add(jg_p_, jg_vals_, tmp_mi2_, tmp_n_);
+    jt_add(jg_runs_, jg_vals_, tmp_mi2_, tmp_n_);
     rhs_.head(n_) = -tmp_n_;
     rhs_.tail(me_) = -c_;
     // convexify (inertia (n, m_eq) <=> the model's Hessian is positive definite)
@@ -1000,7 +1024,7 @@ inline SolveStatus SqpSolver::restoration() {
     stats_.time_linear_algebra += (stat_clock() - t);
     if (!(res <= opt_.kkt_singular_residual) || !all_finite(sol_)) return SolveStatus::NumericalFailure;
     dx_ = sol_.head(n_);
-    j_times(jg_p_, jg_vals_, dx_, ds_);
+    j_times(jg_runs_, jg_vals_, dx_, ds_);
     for (Index j = 0; j < mi_; ++j) {
       const double sig = mu_r / std::pow(s_(j) - sl_, 2);
       const double b = mu_r / (s_(j) - sl_);
@@ -1008,9 +1032,9 @@ inline SolveStatus SqpSolver::restoration() {
     }
     // slope of psi along (dx, ds)
     tmp_n_.setZero();
-    jt_add(jc_p_, jc_vals_, c_, tmp_n_);
+    jt_add(jc_runs_, jc_vals_, c_, tmp_n_);
     tmp_mi_ = g_ - s_;
-    jt_add(jg_p_, jg_vals_, tmp_mi_, tmp_n_);
+    jt_add(jg_runs_, jg_vals_, tmp_mi_, tmp_n_);
     double slope = tmp_n_.dot(dx_) - tmp_mi_.dot(ds_);
     for (Index i = 0; i < n_; ++i) slope += zeta * dr_(i) * dr_(i) * (x_(i) - x_ref_(i)) * dx_(i);
     for (int i : lower_) slope -= mu_r / (x_(i) - xl_(i)) * dx_(i);
@@ -1097,9 +1121,9 @@ inline SolveStatus SqpSolver::restoration() {
 
 inline double SqpSolver::infeasibility_gradient() {
   tmp_n_.setZero();
-  jt_add(jc_p_, jc_vals_, c_, tmp_n_);
+  jt_add(jc_runs_, jc_vals_, c_, tmp_n_);
   tmp_mi_ = g_ - s_;
-  jt_add(jg_p_, jg_vals_, tmp_mi_, tmp_n_);
+  jt_add(jg_runs_, jg_vals_, tmp_mi_, tmp_n_);
   for (int i : lower_)
     if (x_(i) - xl_(i) <= 1e-6 * std::max(1.0, std::fabs(xl_(i))) && tmp_n_(i) > 0) tmp_n_(i) = 0;
   for (int i : upper_)
