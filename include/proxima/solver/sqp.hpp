@@ -235,7 +235,7 @@ class SqpSolver {
   // sparse products with the triplet Jacobians
   // ---------------------------------------------------------------------------------------------------
   /// A Jacobian pattern as runs of consecutive entries in one column, with 32-bit rows: what jt_add
-  /// and j_times read in every iteration (a third of the pattern's two Index vectors).
+  /// and j_times read in every iteration (about a quarter of the bytes of the pattern's two Index vectors).
   struct ColumnRuns {
     std::vector<int> row;      ///< row of each entry, in the pattern's entry order
     std::vector<int> run_col;  ///< column of each run
