@@ -193,24 +193,33 @@ class KktSystem {
     int ja, jb;  // value indices into J_g
   };
   /// An eliminated block: variables [var0, var0 + p), neighbours nb_pos_[nb0 .. nb0 + q) (positions
-  /// in the factorised matrix). Its columns of K are stored as the tall m x p column-major matrix
-  /// [K_b; C_b^T] (m = p + q, K_b's lower triangle) at vals_[kf], and their partial Cholesky factor
-  /// [L_b; V_b^T] at fac_[ff] (with 1 / diag(L_b) on the diagonal once factorised); its unknowns are
-  /// at internal positions [x0, x0 + p).
+  /// in the factorised matrix). Its columns of K are stored as the lower trapezoid of the tall m x p
+  /// matrix [K_b; C_b^T] (m = p + q), packed by columns (column j holds rows j..m-1: packed_size(m, p)
+  /// values), at vals_[kf], and their partial Cholesky factor [L_b; V_b^T] in the same layout at
+  /// fac_[ff] (with 1 / diag(L_b) on the diagonal once factorised); its unknowns are at internal
+  /// positions [x0, x0 + p).
   struct EBlock {
     Index var0, p, q, m, nb0, kf, ff, x0, clique0;
   };
   using BlockMap = Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
+  /// Values of the packed lower trapezoid of an m x p matrix.
+  static constexpr Index packed_size(Index m, Index p) { return p * m - p * (p - 1) / 2; }
+  /// Offset of column j of a packed trapezoid, minus j: entry (i, j), i >= j, is at packed_col(m, j) + i.
+  static constexpr Index packed_col(Index m, Index j) { return j * m - j * (j + 1) / 2; }
+  /// Column j of the packed trapezoid at F, indexed by row (rows >= j only).
+  static const double* column(const double* F, Index m, Index j) { return F + packed_col(m, j); }
   using ConstBlockMap = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>;
 
   /// Left-looking Cholesky of the first p columns of the tall m x p matrix F (in place): F = [L; W]
   /// with L L^T the top p x p block and W = (bottom q x p block) L^{-T}. False if a pivot is not > 0.
   static bool partial_cholesky(BlockMap F);
+  /// to[0..n) = from[0..n) (the columns of a block between its packed and unpacked layouts).
+  static void copy_column(const double* from, double* to, Index n);
   static double short_dot(const double* a, const double* b, Index n);
-  /// s[b] = sum_{i >= r0} F(i, b) z_i for the four columns b = 0..3 of the m-row matrix at c.
-  static void dot4(const double* c, Index m, Index r0, const double* z, double* s);
-  /// z = [L^{-1} z_u; z_N - W L^{-1} z_u] for F = [L; W] (m x p, leading dimension m, the diagonal
-  /// of L stored as its reciprocals): one forward pass.
+  /// s[b] = sum_{r0 <= i < m} c[b][i] z_i for four row-indexed columns c[0..3].
+  static void dot4(const double* const* c, Index r0, Index m, const double* z, double* s);
+  /// z = [L^{-1} z_u; z_N - W L^{-1} z_u] for F = [L; W] (m x p packed trapezoid, the diagonal of L
+  /// stored as its reciprocals): one forward pass.
   static void block_forward(const double* F, Index m, Index p, double* z);
   /// z_u = L^{-T} (z_u - W^T z_N) for F = [L; W]: one backward pass (z_N unchanged).
   static void block_backward(const double* F, Index m, Index p, double* z);
@@ -276,9 +285,10 @@ class KktSystem {
   std::vector<EBlock> eblocks_;
   std::vector<int> nb_pos_;      // neighbours' positions in the factorised matrix, block after block
   std::vector<int> clique_map_;  // CHOLMOD value index of each lower entry of each block's V^T V
-  Vec vals_;                     // [K restricted to the kept unknowns (CSC of S's pattern) | [K_b; C_b^T] per block]
-  Vec fac_;                      // [L_b; V_b^T] per block
+  Vec vals_;                     // [K restricted to the kept unknowns (CSC of S's pattern) | packed [K_b; C_b^T] per block]
+  Vec fac_;                      // packed [L_b; V_b^T] per block
   Eigen::MatrixXd schur_;        // q_max x q_max scratch for V_b^T V_b
+  Eigen::MatrixXd block_;        // m_max x p_max scratch: a block unpacked for its dense Cholesky
   mutable Vec tmp_z_, tmp_y_;    // m_max scratch (also used by the const matvec)
   // the fallback: CHOLMOD's factor of all of K
   std::unique_ptr<CholmodLdlt> full_ldlt_;

@@ -117,9 +117,9 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     e.q = Index(nbrs[std::size_t(b)].size());
     e.m = e.p + e.q;
     e.kf = nv;
-    nv += e.m * e.p;
+    nv += packed_size(e.m, e.p);
     e.ff = nf;
-    nf += e.m * e.p;
+    nf += packed_size(e.m, e.p);
     e.x0 = xo;
     xo += e.p;
     e.nb0 = nbo;
@@ -156,14 +156,14 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
       const EBlock& e = eblocks_[std::size_t(ba)];
       Index i = ua - e.var0, j = ub - e.var0;
       if (i < j) std::swap(i, j);  // lower triangle
-      return int(e.kf + j * e.m + i);
+      return int(e.kf + packed_col(e.m, j) + i);
     }
     const int b = ba >= 0 ? ba : bb;
     const Index ue = ba >= 0 ? ua : ub, uk = ba >= 0 ? ub : ua;
     const EBlock& e = eblocks_[std::size_t(b)];
     const std::vector<Index>& nb = nbrs[std::size_t(b)];
     const Index j = Index(std::lower_bound(nb.begin(), nb.end(), uk) - nb.begin());
-    return int(e.kf + (ue - e.var0) * e.m + e.p + j);  // row p + j of column ue: C_b^T
+    return int(e.kf + packed_col(e.m, ue - e.var0) + e.p + j);  // row p + j of column ue: C_b^T
   };
   hess_map_.resize(std::size_t(hess.nnz()));
   for (Index k = 0; k < hess.nnz(); ++k) hess_map_[std::size_t(k)] = dest(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
@@ -210,6 +210,12 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     vals_.setZero(nv);
     fac_.setZero(nf);
     schur_.setZero(qmax, qmax);
+    Index mm = 0, pm = 0;
+    for (const EBlock& e : eblocks_) {
+      mm = std::max(mm, e.m);
+      pm = std::max(pm, e.p);
+    }
+    block_.setZero(mm, pm);
     Index mmax = 0;
     for (const EBlock& e : eblocks_) mmax = std::max(mmax, e.m);
     tmp_z_.setZero(mmax);
@@ -470,11 +476,14 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
       if (final_pos_[std::size_t(u)] < dim_r_) a[diag_map_[std::size_t(u)]] += eps_p;
   for (std::size_t b = 0; b < eblocks_.size(); ++b) {
     const EBlock& e = eblocks_[b];
-    double* f = fac_.data() + e.ff;
-    std::memcpy(f, vals_.data() + e.kf, sizeof(double) * std::size_t(e.m * e.p));
+    // unpacked into the m x p scratch (its upper triangle is never read), factorised there, packed back
+    double* f = block_.data();
+    const Index ld = block_.rows();
+    const double* kb = vals_.data() + e.kf;
+    for (Index j = 0; j < e.p; ++j) copy_column(kb + packed_col(e.m, j) + j, f + j * ld + j, e.m - j);
     if (eps_p != 0)
-      for (Index j = 0; j < e.p; ++j) f[j * e.m + j] += eps_p;
-    if (!partial_cholesky(BlockMap(f, e.m, e.p, Eigen::OuterStride<>(e.m)))) {
+      for (Index j = 0; j < e.p; ++j) f[j * ld + j] += eps_p;
+    if (!partial_cholesky(BlockMap(f, e.m, e.p, Eigen::OuterStride<>(ld)))) {
       failed_block_ = Index(b);
       if (full_ldlt_) {  // inertia of K not determined by S: factorise K itself
         using_full_ = true;
@@ -485,14 +494,18 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
       factorized_ = false;
       return false;
     }
-    const ConstBlockMap W(f + e.p, e.q, e.p, Eigen::OuterStride<>(e.m));  // V_b^T
+    const ConstBlockMap W(f + e.p, e.q, e.p, Eigen::OuterStride<>(ld));  // V_b^T
     auto S = schur_.topLeftCorner(e.q, e.q);
     // the full q x q product although only its lower triangle is scattered: Eigen's lower-triangle
     // product (triangularView<Lower>() = W W^T) was measured and rejected (q = 18, p = 24, -march=native:
     // 329 vs 338 us for 500 blocks in isolation, but BM_KktCondensedFactorize/500/0 median CPU time
     // 2.41 vs 2.34 ms over 40 interleaved repetitions: its diagonal blocks go through a temporary)
     S.noalias() = W * W.transpose();
-    for (Index j = 0; j < e.p; ++j) f[j * e.m + j] = 1.0 / f[j * e.m + j];  // for the solves
+    double* fb = fac_.data() + e.ff;
+    for (Index j = 0; j < e.p; ++j) {
+      f[j * ld + j] = 1.0 / f[j * ld + j];  // for the solves
+      copy_column(f + j * ld + j, fb + packed_col(e.m, j) + j, e.m - j);
+    }
     const int* cm = clique_map_.data() + e.clique0;
     for (Index j = 0; j < e.q; ++j)
       for (Index i = j; i < e.q; ++i) a[*cm++] -= S(i, j);
@@ -508,6 +521,14 @@ inline bool KktSystem::factorize_full() {
   if (opt_.static_reg_primal != 0)
     for (Index u = 0; u < n_; ++u) a[full_diag_[std::size_t(u)]] += opt_.static_reg_primal;
   return full_ldlt_->factorize();
+}
+
+inline void KktSystem::copy_column(const double* from, double* to, Index n) {
+  // inline and vectorised: a call to memcpy per column of a block cost more than the copy
+  using V8 = Eigen::Matrix<double, 8, 1>;
+  Index i = 0;
+  for (; i + 8 <= n; i += 8) Eigen::Map<V8>(to + i) = Eigen::Map<const V8>(from + i);
+  for (; i < n; ++i) to[i] = from[i];
 }
 
 inline bool KktSystem::partial_cholesky(BlockMap F) {
@@ -536,11 +557,11 @@ inline double KktSystem::short_dot(const double* a, const double* b, Index n) {
   return s;
 }
 
-inline void KktSystem::dot4(const double* c, Index m, Index r0, const double* z, double* s) {
-  // s[b] = sum_{i >= r0} c[b m + i] z[i], b = 0..3, sharing the loads of z
+inline void KktSystem::dot4(const double* const* c, Index r0, Index m, const double* z, double* s) {
+  // s[b] = sum_{r0 <= i < m} c[b][i] z[i], b = 0..3, sharing the loads of z
   using V8 = Eigen::Matrix<double, 8, 1>;
   using M8 = Eigen::Map<const V8>;
-  const double *c0 = c + r0, *c1 = c + m + r0, *c2 = c + 2 * m + r0, *c3 = c + 3 * m + r0;
+  const double *c0 = c[0] + r0, *c1 = c[1] + r0, *c2 = c[2] + r0, *c3 = c[3] + r0;
   const double* zz = z + r0;
   const Index n = m - r0;
   V8 a0 = V8::Zero(), a1 = V8::Zero(), a2 = V8::Zero(), a3 = V8::Zero();
@@ -569,7 +590,8 @@ inline void KktSystem::block_forward(const double* F, Index m, Index p, double* 
   // columns four at a time: the 4 x 4 triangle, then one pass over the rows below it
   Index j = 0;
   for (; j + 4 <= p; j += 4) {
-    const double *c0 = F + j * m, *c1 = c0 + m, *c2 = c1 + m, *c3 = c2 + m;
+    const double *c0 = column(F, m, j), *c1 = column(F, m, j + 1), *c2 = column(F, m, j + 2),
+                 *c3 = column(F, m, j + 3);
     const double z0 = z[j] * c0[j];  // the diagonal holds 1 / L_jj
     const double z1 = (z[j + 1] - z0 * c0[j + 1]) * c1[j + 1];
     const double z2 = (z[j + 2] - z0 * c0[j + 2] - z1 * c1[j + 2]) * c2[j + 2];
@@ -581,7 +603,7 @@ inline void KktSystem::block_forward(const double* F, Index m, Index p, double* 
     for (Index i = j + 4; i < m; ++i) z[i] -= (z0 * c0[i] + z1 * c1[i]) + (z2 * c2[i] + z3 * c3[i]);
   }
   for (; j < p; ++j) {
-    const double* c = F + j * m;
+    const double* c = column(F, m, j);
     const double zj = z[j] * c[j];
     z[j] = zj;
     for (Index i = j + 1; i < m; ++i) z[i] -= zj * c[i];
@@ -593,13 +615,14 @@ inline void KktSystem::block_backward(const double* F, Index m, Index p, double*
   // triangle in one pass, then the triangle
   const Index r = p % 4;
   for (Index j = p - 1; j >= p - r; --j) {
-    const double* c = F + j * m;
+    const double* c = column(F, m, j);
     z[j] = (z[j] - short_dot(c + j + 1, z + j + 1, m - j - 1)) * c[j];
   }
   for (Index j = p - r - 4; j >= 0; j -= 4) {
-    const double *c0 = F + j * m, *c1 = c0 + m, *c2 = c1 + m, *c3 = c2 + m;
+    const double* c[4] = {column(F, m, j), column(F, m, j + 1), column(F, m, j + 2), column(F, m, j + 3)};
+    const double *c0 = c[0], *c1 = c[1], *c2 = c[2], *c3 = c[3];
     double s[4];
-    dot4(c0, m, j + 4, z, s);
+    dot4(c, j + 4, m, z, s);
     const double z3 = (z[j + 3] - s[3]) * c3[j + 3];
     const double z2 = (z[j + 2] - s[2] - c2[j + 3] * z3) * c2[j + 2];
     const double z1 = (z[j + 1] - s[1] - c1[j + 2] * z2 - c1[j + 3] * z3) * c1[j + 1];
@@ -615,7 +638,8 @@ inline void KktSystem::block_multiply(const double* F, Index m, Index p, const d
   std::fill(y, y + m, 0.0);
   Index j = 0;
   for (; j + 4 <= p; j += 4) {
-    const double *c0 = F + j * m, *c1 = c0 + m, *c2 = c1 + m, *c3 = c2 + m;
+    const double* c[4] = {column(F, m, j), column(F, m, j + 1), column(F, m, j + 2), column(F, m, j + 3)};
+    const double *c0 = c[0], *c1 = c[1], *c2 = c[2], *c3 = c[3];
     const double z0 = z[j], z1 = z[j + 1], z2 = z[j + 2], z3 = z[j + 3];
     // the symmetric 4 x 4 diagonal block (lower triangle stored)
     y[j] += c0[j] * z0 + c0[j + 1] * z1 + c0[j + 2] * z2 + c0[j + 3] * z3;
@@ -624,7 +648,7 @@ inline void KktSystem::block_multiply(const double* F, Index m, Index p, const d
     y[j + 3] += c0[j + 3] * z0 + c1[j + 3] * z1 + c2[j + 3] * z2 + c3[j + 3] * z3;
     // the rows below: y_i += K_i,J z_J (one pass) and y_J += K_J,i z_i (four dots)
     double s[4];
-    dot4(c0, m, j + 4, z, s);
+    dot4(c, j + 4, m, z, s);
     y[j] += s[0];
     y[j + 1] += s[1];
     y[j + 2] += s[2];
@@ -632,7 +656,7 @@ inline void KktSystem::block_multiply(const double* F, Index m, Index p, const d
     for (Index i = j + 4; i < m; ++i) y[i] += (z0 * c0[i] + z1 * c1[i]) + (z2 * c2[i] + z3 * c3[i]);
   }
   for (; j < p; ++j) {
-    const double* c = F + j * m;
+    const double* c = column(F, m, j);
     const double zj = z[j];
     y[j] += c[j] * zj + short_dot(c + j + 1, z + j + 1, m - j - 1);
     for (Index i = j + 1; i < m; ++i) y[i] += zj * c[i];
@@ -780,14 +804,14 @@ inline Eigen::MatrixXd KktSystem::to_dense() const {
   for (const EBlock& e : eblocks_) {
     for (Index j = 0; j < e.p; ++j)
       for (Index i = j; i < e.p; ++i) {
-        const double kij = vals_(e.kf + j * e.m + i);
+        const double kij = vals_(e.kf + packed_col(e.m, j) + i);
         K(e.var0 + i, e.var0 + j) = kij;
         K(e.var0 + j, e.var0 + i) = kij;
       }
     for (Index j = 0; j < e.q; ++j) {
       const int u = unknown[std::size_t(nb_pos_[std::size_t(e.nb0 + j)])];
       for (Index i = 0; i < e.p; ++i) {
-        const double c = vals_(e.kf + i * e.m + e.p + j);
+        const double c = vals_(e.kf + packed_col(e.m, i) + e.p + j);
         K(e.var0 + i, u) = c;
         K(u, e.var0 + i) = c;
       }
