@@ -210,14 +210,12 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     vals_.setZero(nv);
     fac_.setZero(nf);
     schur_.setZero(qmax, qmax);
-    Index mm = 0, pm = 0;
+    Index mmax = 0, pmax = 0;
     for (const EBlock& e : eblocks_) {
-      mm = std::max(mm, e.m);
-      pm = std::max(pm, e.p);
+      mmax = std::max(mmax, e.m);
+      pmax = std::max(pmax, e.p);
     }
-    block_.setZero(mm, pm);
-    Index mmax = 0;
-    for (const EBlock& e : eblocks_) mmax = std::max(mmax, e.m);
+    block_.setZero(mmax, pmax);
     tmp_z_.setZero(mmax);
     tmp_y_.setZero(mmax);
   }
