@@ -112,14 +112,9 @@ bool em_prepare(EmWorkspace<S, D>& w) {
   using std::log;
   for (Index k = 0; k < w.K; ++k) {
     const std::size_t kk = std::size_t(k);
-    Eigen::LLT<Mat> llt(w.covariances[kk]);
-    if (llt.info() != Eigen::Success) return false;
-    const Mat L = llt.matrixL();
-    S log_det(0);
-    for (int i = 0; i < D; ++i) {
-      if (!(L(i, i) > S(0))) return false;
-      log_det += S(2) * log(L(i, i));
-    }
+    Mat L;
+    S log_det;
+    if (!cholesky_log_det(w.covariances[kk], L, log_det)) return false;
     w.inv_chol[kk] = L.template triangularView<Eigen::Lower>().solve(Mat::Identity());
     w.offsets[kk] = w.inv_chol[kk] * w.means[kk];
     w.log_coefficient[kk] = log(w.weights[kk]) - S(0.5) * S(D) * log_two_pi<S>() - S(0.5) * log_det;

@@ -80,6 +80,24 @@ S log_two_pi() {
   return S(1.8378770664093454835606594728112);
 }
 
+/// The lower Cholesky factor L of C and log det C = 2 sum_i log L_ii. False if C is not positive
+/// definite or the log-determinant is not finite. (GmmModel's components and the EM's workspace.)
+template <class Mat, class S>
+bool cholesky_log_det(const Mat& C, Mat& L, S& log_det) {
+  using std::isfinite;
+  using std::log;
+  Eigen::LLT<Mat> llt(C);
+  if (llt.info() != Eigen::Success) return false;
+  L = llt.matrixL();
+  S half(0);
+  for (Index i = 0; i < L.rows(); ++i) {
+    if (!(L(i, i) > S(0))) return false;
+    half += log(L(i, i));
+  }
+  log_det = S(2) * half;
+  return isfinite(scalar_value(log_det));
+}
+
 /// Structure-of-arrays storage of 8 components: row i of `mean` holds coordinate i of the 8 means.
 template <class S, int D>
 struct GmmChunk {
@@ -226,17 +244,7 @@ class GmmModel {
 
   static bool set_derived(Component& c) {
     using std::log;
-    Eigen::LLT<Mat> llt(c.covariance);
-    if (llt.info() != Eigen::Success) return false;
-    c.chol = llt.matrixL();
-    S log_det(0);
-    for (int i = 0; i < D; ++i) {
-      if (!(c.chol(i, i) > S(0))) return false;
-      log_det += log(c.chol(i, i));
-    }
-    using std::isfinite;
-    if (!isfinite(scalar_value(log_det))) return false;
-    c.log_det_covariance = S(2) * log_det;
+    if (!detail::cholesky_log_det(c.covariance, c.chol, c.log_det_covariance)) return false;
     const Mat Linv = c.chol.template triangularView<Eigen::Lower>().solve(Mat::Identity());
     c.precision = Linv.transpose() * Linv;
     c.precision = (S(0.5) * (c.precision + c.precision.transpose())).eval();
