@@ -11,30 +11,16 @@
 #include "proxima/centroidal/dynamics.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/core/random.hpp"
+#include "support/centroidal_random.hpp"
 
 namespace proxima {
 namespace {
 
 using Model = CentroidalModeld;
 
-Model random_model(Rng& rng, int n) {
-  Model::Points P(3, n);
-  for (int k = 0; k < n; ++k) P.col(k) << rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0, 0.5);
-  return Model(rng.uniform(30, 100), P);
-}
-
-Model::State random_state(Rng& rng) {
-  Model::State x;
-  for (int i = 0; i < 9; ++i) x(i) = rng.uniform(-1, 1);
-  x(2) += 0.9;
-  return x;
-}
-
-Model::Control random_control(Rng& rng, const Model& m) {
-  Model::Control u(m.nu());
-  for (int i = 0; i < u.size(); ++i) u(i) = rng.uniform(-40, 40) + (i % 3 == 2 ? 100.0 : 0.0);
-  return u;
-}
+Model random_model(Rng& rng, int n) { return test::random_centroidal_model(rng, n, 0.5); }
+Model::State random_state(Rng& rng) { return test::random_centroidal_state(rng); }
+Model::Control random_control(Rng& rng, const Model& m) { return test::random_centroidal_control(rng, m); }
 
 TEST(CentroidalDynamics, ValueMatchesTheDefinitionPointByPoint) {
   Rng rng(1);

@@ -14,6 +14,7 @@
 #include "proxima/centroidal/rk4.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/core/random.hpp"
+#include "support/centroidal_random.hpp"
 
 namespace proxima {
 namespace {
@@ -34,14 +35,19 @@ struct Logistic {
     explicit Data(const Logistic&) : fu(2, 1) {}
     StateJacobian fx;
     ControlJacobian fu;
+    double y = 0, g = 0;  // y and y (1 - y) at the last calc
   };
   Index nu() const { return 1; }
-  void calc(Data&, const State& x, const Control& u, State& xdot) const {
-    xdot << u(0) * x(0) * (1 - x(0)), x(0);
+  void calc(Data& d, const State& x, const Control& u, State& xdot) const {
+    d.y = x(0);
+    d.g = x(0) * (1 - x(0));
+    xdot << u(0) * d.g, x(0);
   }
-  void calc_diff(Data& d, const State& x, const Control& u) const {
-    d.fx << u(0) * (1 - 2 * x(0)), 0, 1, 0;
-    d.fu << x(0) * (1 - x(0)), 0;
+  // reads only what calc stored (DenseTangent calls it right after calc at the same point): the
+  // finite-difference checks below fail if that order is ever broken
+  void calc_diff(Data& d, const State&, const Control& u) const {
+    d.fx << u(0) * (1 - 2 * d.y), 0, 1, 0;
+    d.fu << d.g, 0;
   }
   static State exact(const State& x0, double u, double t) {
     const double c = 1 / x0(0) - 1;
@@ -50,24 +56,9 @@ struct Logistic {
   }
 };
 
-Model random_model(Rng& rng, int n) {
-  Model::Points P(3, n);
-  for (int k = 0; k < n; ++k) P.col(k) << rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0, 0.3);
-  return Model(rng.uniform(30, 100), P);
-}
-
-Model::State random_state(Rng& rng) {
-  Model::State x;
-  for (int i = 0; i < 9; ++i) x(i) = rng.uniform(-1, 1);
-  x(2) += 0.9;
-  return x;
-}
-
-Model::Control random_control(Rng& rng, const Model& m) {
-  Model::Control u(m.nu());
-  for (int i = 0; i < u.size(); ++i) u(i) = rng.uniform(-40, 40) + (i % 3 == 2 ? 100.0 : 0.0);
-  return u;
-}
+Model random_model(Rng& rng, int n) { return test::random_centroidal_model(rng, n, 0.3); }
+Model::State random_state(Rng& rng) { return test::random_centroidal_state(rng); }
+Model::Control random_control(Rng& rng, const Model& m) { return test::random_centroidal_control(rng, m); }
 
 // Finite-difference Jacobian of (x, u) -> xnext, against the analytic sensitivities of `Policy`.
 template <class Policy>

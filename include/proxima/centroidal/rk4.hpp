@@ -15,7 +15,8 @@
 //      Scalar, nx, State, Control, StateJacobian, ControlJacobian, Data (constructible from the model),
 //      Index nu() const, calc(Data&, const State&, const Control&, State& xdot) const,
 //      calc_diff(Data&, const State&, const Control&) const      (fills data.fx, data.fu)
-//    can use it.
+//    can use it. The policy calls calc_diff right after calc at the same (x, u) on the same Data, so a
+//    calc_diff may reuse what calc stored there instead of evaluating f again.
 //  * StructuredTangent<Dyn>: the same matrices, but the products are the dynamics' own structured
 //    ones, reading what calc() stored at the stage state:
 //      assign_fx(const Data&, StateJacobian& out)                out = f_x
@@ -117,6 +118,18 @@ template <class Dyn>
 struct own_policy<Dyn, std::void_t<typename Dyn::TangentPolicy>> {
   using type = typename Dyn::TangentPolicy;
 };
+
+/// The arguments of rk4_step and rk4_step_diff; `who` names the caller in the message.
+template <class Dyn>
+void check_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps,
+                const char* who) {
+  using S = typename Dyn::Scalar;
+  PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
+                who << ": u has size " << u.size() << ", expected model.nu() = " << model.nu());
+  PROXIMA_CHECK(substeps >= 1, ValueError, who << ": substeps: expected >= 1, got " << substeps);
+  PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
+                who << ": dt = " << dt << ", expected a finite step > 0");
+}
 }  // namespace rk4_detail
 
 /// The policy rk4_step_diff uses for Dyn unless told otherwise: Dyn::TangentPolicy if declared, else
@@ -155,11 +168,7 @@ template <class Dyn, class Policy>
 void rk4_step(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::State& x,
               const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
-  PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
-                "rk4_step: u has size " << u.size() << ", expected model.nu() = " << model.nu());
-  PROXIMA_CHECK(substeps >= 1, ValueError, "rk4_step: substeps: expected >= 1, got " << substeps);
-  PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
-                "rk4_step: dt = " << dt << ", expected a finite step > 0");
+  rk4_detail::check_step(model, u, dt, substeps, "rk4_step");
   const S h = dt / S(substeps);
   const S a[4] = {S(0), h / S(2), h / S(2), h};
   const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};
@@ -184,11 +193,7 @@ template <class Dyn, class Policy>
 void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::State& x,
                    const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
-  PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
-                "rk4_step_diff: u has size " << u.size() << ", expected model.nu() = " << model.nu());
-  PROXIMA_CHECK(substeps >= 1, ValueError, "rk4_step_diff: substeps: expected >= 1, got " << substeps);
-  PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
-                "rk4_step_diff: dt = " << dt << ", expected a finite step > 0");
+  rk4_detail::check_step(model, u, dt, substeps, "rk4_step_diff");
   if (data.dxnext_du.cols() != model.nu()) data.resize(model);
   const S h = dt / S(substeps);
   const S a[4] = {S(0), h / S(2), h / S(2), h};              // a_i h
