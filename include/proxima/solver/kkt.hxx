@@ -370,24 +370,38 @@ inline void KktSystem::collect_pairs(const SparsityPattern& jg, std::vector<std:
 inline void KktSystem::build_upper_pattern(const std::vector<std::pair<Index, Index>>& edges,
                                            const std::vector<int>& pos, Index dim, std::vector<int>& colptr,
                                            std::vector<int>& rowind) {
-  std::vector<std::pair<int, int>> e;  // (col, row), row <= col
-  e.reserve(edges.size() + std::size_t(dim));
-  for (const auto& ed : edges) {
+  // bucketed by column (a counting sort: the set-up of a 500-stage KKT sorts over a million entries),
+  // then each column's rows sorted and deduplicated in place; the diagonal is always present
+  const std::size_t nd = std::size_t(dim);
+  auto upper = [&](const std::pair<Index, Index>& ed, int& row, int& col) {
     int a = pos[std::size_t(ed.first)], b = pos[std::size_t(ed.second)];
-    if (a < 0 || b < 0) continue;
+    if (a < 0 || b < 0) return false;
     if (a > b) std::swap(a, b);
-    e.emplace_back(b, a);
+    row = a;
+    col = b;
+    return true;
+  };
+  colptr.assign(nd + 1, 0);
+  int r = 0, c = 0;
+  for (const auto& ed : edges)
+    if (upper(ed, r, c)) ++colptr[std::size_t(c) + 1];
+  for (std::size_t u = 0; u < nd; ++u) ++colptr[u + 1];
+  for (std::size_t j = 0; j < nd; ++j) colptr[j + 1] += colptr[j];
+  rowind.resize(std::size_t(colptr[nd]));
+  std::vector<int> next(colptr.begin(), colptr.end() - 1);
+  for (const auto& ed : edges)
+    if (upper(ed, r, c)) rowind[std::size_t(next[std::size_t(c)]++)] = r;
+  for (std::size_t u = 0; u < nd; ++u) rowind[std::size_t(next[u]++)] = int(u);
+  std::size_t out = 0;
+  for (std::size_t j = 0; j < nd; ++j) {
+    const auto b = rowind.begin() + colptr[j], e = rowind.begin() + colptr[j + 1];
+    std::sort(b, e);
+    const auto last = std::unique(b, e);
+    colptr[j] = int(out);
+    for (auto it = b; it != last; ++it) rowind[out++] = *it;
   }
-  for (Index u = 0; u < dim; ++u) e.emplace_back(int(u), int(u));
-  std::sort(e.begin(), e.end());
-  e.erase(std::unique(e.begin(), e.end()), e.end());
-  colptr.assign(std::size_t(dim) + 1, 0);
-  rowind.resize(e.size());
-  for (std::size_t k = 0; k < e.size(); ++k) {
-    ++colptr[std::size_t(e[k].first) + 1];
-    rowind[k] = e[k].second;
-  }
-  for (Index j = 0; j < dim; ++j) colptr[std::size_t(j) + 1] += colptr[std::size_t(j)];
+  colptr[nd] = int(out);
+  rowind.resize(out);
 }
 
 // ---------------------------------------------------------------------------------------------------
