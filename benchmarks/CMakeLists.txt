@@ -11,6 +11,21 @@ foreach(_src ${_benches})
                                               PROXIMA_ROBOTS_DIR="${PROXIMA_ROBOTS_DIR}")
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
 endforeach()
+# solver_convergence: the SQP's and IPOPT's iteration histories on bench_solver's NLP, as CSV.
+add_executable(solver_convergence solver_convergence.cpp)
+target_link_libraries(solver_convergence PRIVATE proxima::proxima proxima_warnings proxima_native)
+target_include_directories(solver_convergence PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
+set_target_properties(solver_convergence PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+# docs/figures/solver_convergence.png from it, with Debian's python3 (matplotlib is installed for it only).
+# Optional, never part of the test suite: `cmake --build build --target solver_figures`.
+if(PROXIMA_SYSTEM_PYTHON)
+  add_custom_target(solver_figures
+    COMMAND solver_convergence > ${CMAKE_CURRENT_BINARY_DIR}/solver_convergence.csv
+    COMMAND ${PROXIMA_SYSTEM_PYTHON} ${PROJECT_SOURCE_DIR}/examples/plot/solver_figures.py
+            --csv ${CMAKE_CURRENT_BINARY_DIR}/solver_convergence.csv --out ${PROJECT_SOURCE_DIR}/docs/figures
+    DEPENDS solver_convergence
+    COMMENT "Solving the benchmark NLP with the SQP and IPOPT, drawing docs/figures/solver_convergence.png")
+endif()
 # Extra link dependencies of individual benchmarks (e.g. IPOPT) go in benchmarks/extra.cmake.
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake")
   include("${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake")

@@ -50,6 +50,22 @@ TEST(IpoptAdapter, SparseMultipleShootingNonConvexAndInfeasibleProblems) {
   ASSERT_EQ(r.status, SolveStatus::Converged);
   EXPECT_NEAR(r.objective, ip.objective, 1e-7 * std::max(1.0, std::fabs(ip.objective)));
   EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5);
+  // the iteration history: one entry per iterate, 0 to iterations, on the clock of time_total, ending
+  // at the returned optimum
+  ASSERT_EQ(ip.history.size(), std::size_t(ip.iterations) + 1);
+  for (std::size_t k = 0; k < ip.history.size(); ++k) {
+    EXPECT_EQ(ip.history[k].iter, int(k));
+    EXPECT_FALSE(ip.history[k].restoration);
+    EXPECT_GT(ip.history[k].mu, 0.0);
+    if (k > 0) {
+      EXPECT_GE(ip.history[k].time, ip.history[k - 1].time);
+    }
+  }
+  EXPECT_LE(ip.history.back().time, ip.time_total);
+  EXPECT_NEAR(ip.history.back().objective, ip.objective, 1e-12 * std::max(1.0, std::fabs(ip.objective)));
+  EXPECT_LE(ip.history.back().inf_pr, 1e-8);
+  EXPECT_LE(ip.history.back().inf_du, 1e-6);
+  EXPECT_GT(ip.history.front().inf_pr, 1e-3);  // x = 0 violates the initial-state constraint
   test::PendulumOcp pend(150, 15.0, 0.35);  // non-convex
   const Vec z = Vec::Zero(pend.dims().n);
   const solver::IpoptResult ipp = solver::solve_with_ipopt(pend, {}, z);

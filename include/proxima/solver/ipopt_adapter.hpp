@@ -43,6 +43,19 @@ struct IpoptOptions {
   std::vector<std::pair<std::string, int>> integer_options;
 };
 
+/// One line of IPOPT's iteration log, as its intermediate callback reports it. inf_pr and inf_du are
+/// IPOPT's own measures (of its internally scaled problem; in restoration, of the restoration problem).
+struct IpoptIteration {
+  int iter = 0;
+  double objective = 0;
+  double inf_pr = 0, inf_du = 0;
+  double mu = 0;
+  double step_norm = 0;  ///< ||d||_inf
+  double alpha_du = 0, alpha_pr = 0;
+  bool restoration = false;
+  double time = 0;  ///< seconds since solve_with_ipopt started IPOPT (the same clock as time_total)
+};
+
 struct IpoptResult {
   SolveStatus status = SolveStatus::InvalidProblem;
   int ipopt_status = 0;  ///< Ipopt::ApplicationReturnStatus
@@ -50,6 +63,7 @@ struct IpoptResult {
   double objective = 0;
   int iterations = 0;
   double time_total = 0;  ///< seconds
+  std::vector<IpoptIteration> history;  ///< iterations 0 (the starting point) to `iterations`
 };
 
 inline SolveStatus to_solve_status(Ipopt::ApplicationReturnStatus s) {
@@ -159,6 +173,25 @@ class IpoptTnlp : public Ipopt::TNLP {
     Eigen::Map<Vec> v(values, hp_.nnz());
     return nlp_.hessian(Eigen::Map<const Vec>(x, n), sigma, ye_, yi_, v);
   }
+  bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
+                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu, Ipopt::Number d_norm,
+                             Ipopt::Number, Ipopt::Number alpha_du, Ipopt::Number alpha_pr, Ipopt::Index,
+                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    IpoptIteration it;
+    it.iter = int(iter);
+    it.objective = obj_value;
+    it.inf_pr = inf_pr;
+    it.inf_du = inf_du;
+    it.mu = mu;
+    it.step_norm = d_norm;
+    it.alpha_du = alpha_du;
+    it.alpha_pr = alpha_pr;
+    it.restoration = mode == Ipopt::RestorationPhaseMode;
+    it.time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    out_.history.push_back(it);
+    return true;
+  }
+  void set_start(std::chrono::steady_clock::time_point t) { start_ = t; }
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* zl,
                          const Ipopt::Number* zu, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number* lambda,
                          Ipopt::Number f, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -177,6 +210,7 @@ class IpoptTnlp : public Ipopt::TNLP {
   Index n_ = 0, me_ = 0, mi_ = 0;
   SparsityPattern hp_, jcp_, jgp_;
   Vec ye_, yi_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
 };
 
 }  // namespace detail
@@ -191,7 +225,8 @@ inline IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& opt = IpoptOpt
   }
   PROXIMA_CHECK(start.size() == nlp.dims().n, DimensionError,
                 "solve_with_ipopt: w0 has size " << start.size() << ", expected n = " << nlp.dims().n);
-  Ipopt::SmartPtr<Ipopt::TNLP> tnlp = new detail::IpoptTnlp(nlp, start, res);
+  detail::IpoptTnlp* view = new detail::IpoptTnlp(nlp, start, res);
+  Ipopt::SmartPtr<Ipopt::TNLP> tnlp = view;
   Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
   app->Options()->SetNumericValue("tol", opt.tol);
   app->Options()->SetNumericValue("constr_viol_tol", opt.constr_viol_tol);
@@ -206,6 +241,7 @@ inline IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& opt = IpoptOpt
   for (const auto& o : opt.numeric_options) app->Options()->SetNumericValue(o.first, o.second);
   for (const auto& o : opt.integer_options) app->Options()->SetIntegerValue(o.first, o.second);
   const auto t0 = std::chrono::steady_clock::now();
+  view->set_start(t0);
   Ipopt::ApplicationReturnStatus st = app->Initialize();
   if (st == Ipopt::Solve_Succeeded) st = app->OptimizeTNLP(tnlp);
   res.time_total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
