@@ -11,3 +11,8 @@ endif()
 if(TARGET proxima::ipopt)
   proxima_add_test(test_ipopt_adapter test_ipopt_adapter.cpp LIBS proxima::ipopt)
 endif()
+# The example of docs/solver.md#api runs: its derivative check passes and it reaches HS71's published
+# optimum (its exit code says both).
+if(TARGET solve_hs71)
+  add_test(NAME examples.solve_hs71 COMMAND solve_hs71 --quiet)
+endif()
