@@ -33,9 +33,9 @@ else()
 endif()
 
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
+proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (docs/solver.md#api)
 
 # --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------
-proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (docs/solver.md#api)
 proxima_add_example(learn_proxy PORTABLE learn_proxy.cpp)
 proxima_add_example(fit_gmm PORTABLE learn_proxy/fit_gmm.cpp)  # one timed EM fit (benchmarks/compare_sklearn.py)
 # Figures of docs/learning.md (paper's Figs. 2-4): runs learn_proxy for both robots into the build tree,

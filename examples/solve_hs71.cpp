@@ -7,7 +7,7 @@
 //
 // It shows the three parts of every problem: an Nlp (dimensions, sparsity patterns fixed once, values
 // written by the callbacks in pattern order), a check of its derivatives against finite differences
-// (solver/derivative_check.hpp), and a solve with IPOPT's iteration log.
+// (solver/derivative_check.hpp), and a solve with the SQP's iteration log (IPOPT's columns).
 //
 //   build/examples/solve_hs71 [--quiet]
 #include <CLI/CLI.hpp>

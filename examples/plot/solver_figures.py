@@ -50,7 +50,7 @@ def main():
     args = ap.parse_args()
     runs = load(args.csv)
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-    floor = 1e-16  # zeros drawn at the bottom of the log axis
+    floor = 1e-16  # exact zeros drawn on the bottom edge of the log axis
     for name, recs in runs.items():
         style = STYLES.get(name, ":")
         marker = MARKERS.get(name, "+")
@@ -68,7 +68,7 @@ def main():
     axes[1].set_xlabel("wall-clock time, set-up included (s)")
     for ax in axes:
         ax.set_ylabel("infeasibility (each solver's own measure)")
-        ax.set_ylim(1e-14, 10)
+        ax.set_ylim(floor, 10)
         ax.grid(True, which="major", alpha=0.3)
     ticks = [0.05, 0.1, 0.2, 0.5, 1, 2, 5]
     axes[1].set_xticks(ticks)
@@ -76,8 +76,8 @@ def main():
     axes[1].minorticks_off()
     axes[0].legend(fontsize=7, loc="lower left")
     n = len(runs["proxima-sqp"]) - 1
-    fig.suptitle(f"Benchmark NLP of bench_solver: 500 stages, 16 509 variables, 4 518 equalities, "
-                 f"16 000 inequalities; SQP {n} iterations", fontsize=10)
+    n = len(runs["proxima-sqp"]) - 1
+    fig.suptitle(f"bench_solver's NLP (MsOcp, benchmarks/ms_ocp.hpp): SQP {n} iterations", fontsize=10)
     fig.tight_layout()
     os.makedirs(args.out, exist_ok=True)
     path = os.path.join(args.out, "solver_convergence.png")
