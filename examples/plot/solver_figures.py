@@ -76,7 +76,6 @@ def main():
     axes[1].minorticks_off()
     axes[0].legend(fontsize=7, loc="lower left")
     n = len(runs["proxima-sqp"]) - 1
-    n = len(runs["proxima-sqp"]) - 1
     fig.suptitle(f"bench_solver's NLP (MsOcp, benchmarks/ms_ocp.hpp): SQP {n} iterations", fontsize=10)
     fig.tight_layout()
     os.makedirs(args.out, exist_ok=True)
