@@ -10,13 +10,14 @@
 // Writes DIR/samples.csv, DIR/gmm_{rf,lf,rh,lh}.json, DIR/kl.csv, DIR/summary.json (docs/learning.md).
 // With the default arguments it regenerates data/<robot>/ exactly (tests/density: learning.regenerate_*).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <nlohmann/json.hpp>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "proxima/density/io.hpp"
@@ -56,7 +57,7 @@ int learn(const Model& model, const Args& a) {
   namespace fs = std::filesystem;
   const auto t_total = std::chrono::steady_clock::now();
   fs::create_directories(a.out);
-  const int threads = detail::resolve_threads(a.threads);
+  const int threads = resolve_threads(a.threads);
   auto say = [&](const char* fmt, auto... xs) {
     if (!a.quiet) {
       std::fprintf(stdout, fmt, xs...);
@@ -69,8 +70,22 @@ int learn(const Model& model, const Args& a) {
   so.samples = Index(a.samples);
   so.seed = a.seed;
   so.threads = threads;
-  so.progress = !a.quiet;
+  // A progress line on stderr, rewritten in place, once the run has lasted a second.
+  bool progress_shown = false;
+  if (!a.quiet)
+    so.progress = [&](const SamplerProgress& p) {
+      if (p.seconds < 1.0) return;
+      const double ev = double(p.evaluated), acc = double(p.accepted), el = p.seconds;
+      const double left = acc > 0 ? (double(p.samples) - acc) / (acc / el) : 0.0;
+      std::fprintf(stderr,
+                   "\r[sampler %s] %.0f / %lld accepted (%.1f %% of %.0f candidates), %.3g candidates/s, "
+                   "%.1f s left   ",
+                   model.name.c_str(), std::min(acc, double(p.samples)), static_cast<long long>(p.samples),
+                   ev > 0 ? 100.0 * acc / ev : 0.0, ev, ev / el, left > 0 ? left : 0.0);
+      progress_shown = true;
+    };
   const auto samples = sample_com(model, so);
+  if (progress_shown) std::fprintf(stderr, "\n");
   PROXIMA_CHECK(samples.status == SolveStatus::Converged, ValueError,
                 "learn_proxy: only " << samples.size() << " collision-free configurations in "
                                      << samples.candidates << " candidates; expected " << a.samples);
@@ -193,7 +208,8 @@ int learn(const Model& model, const Args& a) {
 /// A validator: an integer >= lo (and <= hi if given), with a message saying so.
 CLI::Validator integer_at_least(long long lo, long long hi = std::numeric_limits<long long>::max()) {
   const bool bounded = hi != std::numeric_limits<long long>::max();
-  const std::string range = bounded ? "in " + std::to_string(lo) + ".." + std::to_string(hi) : ">= " + std::to_string(lo);
+  const std::string range =
+      bounded ? "in " + std::to_string(lo) + ".." + std::to_string(hi) : ">= " + std::to_string(lo);
   return CLI::Validator(
       [lo, hi, range](std::string& s) -> std::string {
         try {

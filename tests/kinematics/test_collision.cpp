@@ -1,8 +1,10 @@
 // Capsule distances against an independent minimisation, and the robots' self-collision test.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "proxima/kinematics/collision.hpp"
 #include "proxima/kinematics/com.hpp"
@@ -25,7 +27,10 @@ double segment_distance_by_search(const Vec3d& p1, const Vec3d& q1, const Vec3d&
   auto f = [&](double s) { return point_segment(p1 + s * (q1 - p1), p2, q2); };
   for (int it = 0; it < 200; ++it) {
     const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
-    if (f(m1) < f(m2)) hi = m2; else lo = m1;
+    if (f(m1) < f(m2))
+      hi = m2;
+    else
+      lo = m1;
   }
   return std::min({f(0.5 * (lo + hi)), f(0.0), f(1.0)});
 }
@@ -36,9 +41,15 @@ TEST(Capsule, SegmentDistanceMatchesIndependentMinimisation) {
   for (int trial = 0; trial < 2000; ++trial) {
     Vec3d p1 = rv(), q1 = rv(), p2 = rv(), q2 = rv();
     if (trial % 5 == 1) q2 = p2 + 0.7 * (q1 - p1);  // parallel
-    if (trial % 5 == 2) q1 = p1;                     // a point and a segment
-    if (trial % 5 == 3) { q1 = p1; q2 = p2; }        // two points
-    if (trial % 5 == 4) { p2 = p1 + 0.3 * (q1 - p1); q2 = p1 + 1.4 * (q1 - p1); }  // collinear overlap
+    if (trial % 5 == 2) q1 = p1;                    // a point and a segment
+    if (trial % 5 == 3) {
+      q1 = p1;
+      q2 = p2;
+    }  // two points
+    if (trial % 5 == 4) {
+      p2 = p1 + 0.3 * (q1 - p1);
+      q2 = p1 + 1.4 * (q1 - p1);
+    }  // collinear overlap
     const double d = std::sqrt(segment_segment_distance_squared(p1, q1, p2, q2));
     EXPECT_NEAR(d, segment_distance_by_search(p1, q1, p2, q2), 1e-9) << "trial " << trial;
   }
@@ -78,6 +89,53 @@ TYPED_TEST(SelfCollision, NegativeMarginDeeperThanTheRadiiNeverCollides) {
   EXPECT_GT(colliding, 0);  // the configurations do collide with margin 0
 }
 
+TYPED_TEST(SelfCollision, PrimitivesMakeTheWholeTest) {
+  // place_capsule on its own = update_capsules; the pairs overlapping_pairs reports start at
+  // first_collision's; capsule_pair's thresholds are those of the capsules' radii.
+  const auto& model = TypeParam::model();
+  TreeData<double, typename TypeParam::Structure> data(model), one_by_one(model);
+  Rng rng(23);
+  std::vector<char> hits;
+  int colliding = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto q = random_configuration(model, rng);
+    forward_kinematics(model, data, q);
+    forward_kinematics(model, one_by_one, q);
+    update_capsules(model, data);
+    for (std::size_t k = model.capsules.size(); k-- > 0;) place_capsule(model, one_by_one, k);
+    EXPECT_EQ(one_by_one.capsule_a, data.capsule_a);
+    EXPECT_EQ(one_by_one.capsule_b, data.capsule_b);
+    EXPECT_EQ(one_by_one.capsule_center, data.capsule_center);
+    for (double margin : {0.0, 0.03, -0.01}) {
+      overlapping_pairs(model, data, hits, margin);
+      ASSERT_EQ(hits.size(), model.collision_pairs.size());
+      int first = -1;
+      for (std::size_t k = 0; k < hits.size() && first < 0; ++k)
+        if (hits[k]) first = int(k);
+      EXPECT_EQ(first, first_collision(model, data, margin)) << "trial " << trial << ", margin " << margin;
+      for (std::size_t k = 0; k < hits.size(); ++k) {
+        const auto& pr = model.collision_pairs[k];
+        const double d =
+            capsule_distance(data.capsule_a[pr[0]], data.capsule_b[pr[0]], model.capsules[pr[0]].radius,
+                             data.capsule_a[pr[1]], data.capsule_b[pr[1]], model.capsules[pr[1]].radius);
+        if (std::abs(d - margin) > 1e-12) {
+          EXPECT_EQ(hits[k] != 0, d < margin) << "pair " << k;
+        }
+      }
+    }
+    colliding += first_collision(model, data) >= 0;
+  }
+  EXPECT_GT(colliding, 0);
+  const CapsulePair<double> p = capsule_pair(model, 0, 0.01);
+  const auto& ci = model.capsules[std::size_t(p.i)];
+  const auto& cj = model.capsules[std::size_t(p.j)];
+  EXPECT_EQ(p.i, model.collision_pairs[0][0]);
+  EXPECT_EQ(p.j, model.collision_pairs[0][1]);
+  EXPECT_NEAR(p.contact2, std::pow(ci.radius + cj.radius + 0.01, 2), 1e-15);
+  EXPECT_NEAR(p.reach2, std::pow(ci.bounding_radius() + cj.bounding_radius() + 0.01, 2), 1e-15);
+  EXPECT_EQ(capsule_pair(model, 0, -10.0).contact2, 0.0);  // deeper than both radii: never closer
+}
+
 TYPED_TEST(SelfCollision, PairsSkipAdjacentBodiesAndAreValid) {
   const auto& model = TypeParam::model();
   ASSERT_FALSE(model.collision_pairs.empty());
@@ -94,7 +152,8 @@ TYPED_TEST(SelfCollision, PairsSkipAdjacentBodiesAndAreValid) {
   }
 }
 
-/// The bounding box of a link's collision geometry, from shared/robots/<robot>/derived/collision_aabb_link_frames.csv.
+/// The bounding box of a link's collision geometry, from
+/// shared/robots/<robot>/derived/collision_aabb_link_frames.csv.
 bool read_aabb(const std::string& file, const std::string& link, Vec3d& lo, Vec3d& hi) {
   std::ifstream in(file);
   std::string line;
@@ -159,17 +218,22 @@ void expect_hand_in_torso_collides(const Model& model, Data& data, const Fold& f
 TEST(SelfCollisionFold, TalosHandFoldedIntoTorsoCollides) {
   const auto& model = robots::talos();
   robots::TalosData<double> data(model);
-  expect_hand_in_torso_collides(model, data,
-                                Fold{"talos", "torso_2_link", "talos/derived/collision_aabb_link_frames.csv",
-                                     {"arm_left_1_joint", "arm_left_2_joint", "arm_left_3_joint", "arm_left_4_joint"},
-                                     {-1.5, 0.0, -0.75, -2.0}});
+  expect_hand_in_torso_collides(
+      model, data,
+      Fold{"talos",
+           "torso_2_link",
+           "talos/derived/collision_aabb_link_frames.csv",
+           {"arm_left_1_joint", "arm_left_2_joint", "arm_left_3_joint", "arm_left_4_joint"},
+           {-1.5, 0.0, -0.75, -2.0}});
 }
 
 TEST(SelfCollisionFold, Hrp2HandFoldedIntoTorsoCollides) {
   const auto& model = robots::hrp2();
   robots::Hrp2Data<double> data(model);
   expect_hand_in_torso_collides(model, data,
-                                Fold{"hrp2", "CHEST_LINK1", "hrp2/derived/collision_aabb_link_frames.csv",
+                                Fold{"hrp2",
+                                     "CHEST_LINK1",
+                                     "hrp2/derived/collision_aabb_link_frames.csv",
                                      {"LARM_JOINT0", "LARM_JOINT1", "LARM_JOINT2", "LARM_JOINT3"},
                                      {-1.0, 0.0, -1.5, -2.0}});
 }

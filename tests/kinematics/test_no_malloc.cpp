@@ -1,5 +1,7 @@
 // The kinematics hot paths allocate nothing once the Data is built.
+// clang-format off
 #include "support/no_malloc.hpp"  // first: replaces operator new, arms Eigen's check
+// clang-format on
 
 #include <gtest/gtest.h>
 
@@ -24,6 +26,8 @@ long allocations_of_kinematics(const Model& model, Data& data, const typename Mo
   com_in_end_effector_jacobians(model, data);
   update_frame_placements(model, data);
   update_capsules(model, data);
+  place_capsule(model, data, 0);
+  capsules_overlap(data, capsule_pair(model, 0, 0.01));
   first_collision(model, data);
   min_capsule_distance(model, data);
   return guard.allocations();

@@ -1,13 +1,14 @@
 // The configuration sampler: the same samples whatever the threads and the block size; the samples are
 // exactly the first N collision-free candidates of the streams (recomputed sequentially with the
 // kinematics module's own functions); the stored CoMs are those of the stored joints; the reordered,
-// lazy collision test is the kinematics predicate; the CSV; invalid options.
+// lazy collision test is the kinematics predicate; progress goes to the callback only; the CSV; invalid
+// options.
 #include <gtest/gtest.h>
 
 #include <limits>
-
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "proxima/kinematics/collision.hpp"
 #include "proxima/kinematics/com.hpp"
@@ -38,7 +39,7 @@ void expect_same_samples_whatever_the_threads(const Model& model) {
       const auto b = run(model, 1500, threads, block);
       ASSERT_EQ(b.size(), a.size());
       EXPECT_EQ(b.joints, a.joints) << threads << " threads, block " << block;
-      for (int e = 0; e < 4; ++e) EXPECT_EQ(b.com[std::size_t(e)], a.com[std::size_t(e)]);
+      for (int e = 0; e < kNumEndEffectors; ++e) EXPECT_EQ(b.com[std::size_t(e)], a.com[std::size_t(e)]);
       EXPECT_EQ(b.candidates, a.candidates);
       EXPECT_GE(b.evaluated, b.candidates);
     }
@@ -72,7 +73,7 @@ void expect_first_collision_free_candidates(const Model& model) {
     ASSERT_LT(n, N) << "more free candidates than samples before candidate " << i;
     EXPECT_EQ(s.joints.col(n), q.template tail<Model::nj>()) << "sample " << n;
     com_in_end_effectors(model, data, q);
-    for (int e = 0; e < 4; ++e)
+    for (int e = 0; e < kNumEndEffectors; ++e)
       EXPECT_EQ(s.com[std::size_t(e)].col(n), data.com_in_end_effector[std::size_t(e)]);
     ++n;
   }
@@ -82,7 +83,7 @@ void expect_first_collision_free_candidates(const Model& model) {
     EXPECT_LE(s.joints.row(j).maxCoeff(), model.joints[std::size_t(j)].upper);
   }
   EXPECT_NEAR(s.acceptance_rate(), double(N) / double(s.candidates), 1e-15);
-  for (int e = 0; e < 4; ++e)
+  for (int e = 0; e < kNumEndEffectors; ++e)
     EXPECT_EQ(s.frame_names[std::size_t(e)],
               model.frames[std::size_t(model.end_effector_frames[std::size_t(e)])].name);
 }
@@ -154,6 +155,48 @@ TEST(ConfigSampler, CapOnCandidatesGivesAPartialResult) {
   EXPECT_EQ(none.status, SolveStatus::IterationLimit);
 }
 
+TEST(ConfigSampler, ProgressGoesToTheCallbackAndNothingIsPrinted) {
+  const auto& model = robots::talos();
+  const auto plain = run(model, 3000, 2, 64);
+  SamplerOptions o;
+  o.samples = 3000;
+  o.seed = 3;
+  o.threads = 2;
+  o.progress_interval = 0;  // a call after every block
+  std::vector<SamplerProgress> calls;
+  o.progress = [&](const SamplerProgress& p) { calls.push_back(p); };  // never two calls at once
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  const auto s = sample_com(model, o);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(s.joints, plain.joints);  // the callback changes nothing
+  EXPECT_EQ(s.candidates, plain.candidates);
+  ASSERT_GE(calls.size(), std::size_t(s.candidates / 64));  // every block reported
+  for (std::size_t k = 0; k < calls.size(); ++k) {
+    EXPECT_EQ(calls[k].samples, 3000);
+    EXPECT_LE(calls[k].accepted, calls[k].evaluated);
+    EXPECT_GE(calls[k].seconds, 0.0);
+    if (k > 0) {
+      EXPECT_GT(calls[k].evaluated, calls[k - 1].evaluated);
+      EXPECT_GE(calls[k].accepted, calls[k - 1].accepted);
+      EXPECT_GE(calls[k].seconds, calls[k - 1].seconds);
+    }
+  }
+  EXPECT_GE(calls.back().accepted, 3000);
+  EXPECT_EQ(calls.back().evaluated, s.evaluated);
+  // The default interval: a run of a few milliseconds is not reported.
+  o.progress_interval = SamplerOptions().progress_interval;
+  calls.clear();
+  o.samples = 100;
+  sample_com(model, o);
+  EXPECT_TRUE(calls.empty());
+  // An exception in the callback reaches the caller.
+  o.progress_interval = 0;
+  o.progress = [](const SamplerProgress&) { throw IoError("progress sink closed"); };
+  EXPECT_THROW(sample_com(model, o), IoError);
+}
+
 TEST(ConfigSampler, CsvHasTheJointNamesThenTheTwelveCoordinates) {
   const auto& model = robots::hrp2();
   const auto s = run(model, 25, 1, 64);
@@ -172,10 +215,10 @@ TEST(ConfigSampler, CsvHasTheJointNamesThenTheTwelveCoordinates) {
     std::string cell;
     std::vector<double> v;
     while (std::getline(ls, cell, ',')) v.push_back(std::stod(cell));
-    ASSERT_EQ(v.size(), std::size_t(model.nj + 12));
+    ASSERT_EQ(v.size(), std::size_t(model.nj + 3 * kNumEndEffectors));
     for (int j = 0; j < model.nj; ++j)
       EXPECT_EQ(v[std::size_t(j)], s.joints(j, row));  // exact: shortest round trip
-    for (int e = 0; e < 4; ++e)
+    for (int e = 0; e < kNumEndEffectors; ++e)
       for (int k = 0; k < 3; ++k)
         EXPECT_EQ(v[std::size_t(model.nj + 3 * e + k)], s.com[std::size_t(e)](k, row));
     ++row;
@@ -197,6 +240,9 @@ TEST(ConfigSampler, RejectsInvalidOptions) {
   o.collision_margin = -1;
   EXPECT_THROW(sample_com(robots::hrp2(), o), ValueError);
   o.collision_margin = 0;
+  o.progress_interval = -1;
+  EXPECT_THROW(sample_com(robots::hrp2(), o), ValueError);
+  o.progress_interval = SamplerOptions().progress_interval;
   o.block = 0;
   EXPECT_THROW(sample_com(robots::hrp2(), o), ValueError);
   o.block = SamplerOptions().block;
@@ -206,7 +252,8 @@ TEST(ConfigSampler, RejectsInvalidOptions) {
     sample_com(model, o);
     ADD_FAILURE() << "no exception for an infinite limit";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("joint '" + model.joint_names[2] + "' has limits"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("joint '" + model.joint_names[2] + "' has limits"),
+              std::string::npos)
         << e.what();
   }
 }

@@ -39,9 +39,9 @@
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/core/status.hpp"
+#include "proxima/core/thread_pool.hpp"
 #include "proxima/density/fast_exp.hpp"
 #include "proxima/density/gmm.hpp"
-#include "proxima/density/parallel.hpp"
 
 namespace proxima {
 
@@ -393,7 +393,7 @@ EmResult<S, D> fit_gmm(const Eigen::MatrixBase<DX>& X, const EmOptions& options)
   std::vector<std::vector<Eigen::Matrix<S, D, 1>>> means(nr);
   std::vector<std::vector<Eigen::Matrix<S, D, D>>> covs(nr);
   std::vector<int> floored(nr, 0);
-  detail::parallel_for(R, options.threads, [&](Index r, int) {
+  parallel_for(R, options.threads, [&](Index r, int) {
     detail::EmWorkspace<S, D> w(X, options.components);
     runs[std::size_t(r)] = detail::em_run(w, options, std::uint64_t(r), histories[std::size_t(r)]);
     weights[std::size_t(r)] = w.weights;

@@ -34,10 +34,11 @@
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/random.hpp"
+#include "proxima/core/thread_pool.hpp"
 #include "proxima/density/em.hpp"
 #include "proxima/density/gmm.hpp"
 #include "proxima/density/kde.hpp"
-#include "proxima/density/parallel.hpp"
+#include "proxima/kinematics/fwd.hpp"
 
 namespace proxima {
 
@@ -65,11 +66,11 @@ KlReference<S, D> make_kl_reference(const KdeModel<S, D>& kde, Index M, std::uin
   Rng rng(seed);
   ref.draws = draw(kde, rng, M);
   ref.log_p.resize(M);
-  const int T = detail::resolve_threads(threads);
+  const int T = resolve_threads(threads);
   const KdeData<S, D> proto(kde);
   std::vector<KdeData<S, D>> datas(static_cast<std::size_t>(T), proto);
   constexpr Index block = 256;
-  detail::parallel_for((M + block - 1) / block, T, [&](Index b, int t) {
+  parallel_for((M + block - 1) / block, T, [&](Index b, int t) {
     const Index end = std::min(M, (b + 1) * block);
     for (Index m = b * block; m < end; ++m)
       ref.log_p(m) = log_pdf(kde, datas[std::size_t(t)], ref.draws.col(m));
@@ -191,10 +192,11 @@ inline std::uint64_t em_seed_for(std::uint64_t seed, int K) {
   return Rng(seed, (std::uint64_t(1) << 63) + 0x4B00u + std::uint64_t(K))();
 }
 
-/// The seed of the KL reference draws of end-effector e (0 <= e < 4): the first output of stream
-/// 2^63 + 0x4B4C + e of the seed.
+/// The seed of the KL reference draws of end-effector e (0 <= e < kNumEndEffectors): the first output of
+/// stream 2^63 + 0x4B4C + e of the seed.
 inline std::uint64_t kl_seed_for(std::uint64_t seed, int e) {
-  PROXIMA_CHECK(e >= 0 && e < 4, ValueError, "kl_seed_for: end-effector index " << e << ", expected 0..3");
+  PROXIMA_CHECK(e >= 0 && e < kNumEndEffectors, ValueError,
+                "kl_seed_for: end-effector index " << e << ", expected 0.." << kNumEndEffectors - 1);
   return Rng(seed, (std::uint64_t(1) << 63) + 0x4B4Cu + std::uint64_t(e))();
 }
 
@@ -220,7 +222,7 @@ KSelection<S, D> select_components(const Eigen::MatrixBase<DX>& X, const KlRefer
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return Ks[a] > Ks[b]; });
     EmOptions em = options.em;
     em.threads = Ks.size() == 1 ? options.threads : 1;  // one fit: its restarts in parallel
-    detail::parallel_for(Index(Ks.size()), options.threads, [&](Index j, int) {
+    parallel_for(Index(Ks.size()), options.threads, [&](Index j, int) {
       const std::size_t i = order[std::size_t(j)];
       EmOptions o = em;
       o.components = Ks[i];

@@ -42,12 +42,14 @@ void subtree_moments(const TreeModel<S, St>& model, TreeData<S, St>& data) {
     data.subtree_moment[b] = model.body_mass[b] * data.p[b];
     data.subtree_moment[b].noalias() += data.R[b] * model.body_first_moment[b];
   }
-  for (int b = nb - 1; b > 0; --b) data.subtree_moment[TreeModel<S, St>::parents[b]] += data.subtree_moment[b];
+  for (int b = nb - 1; b > 0; --b)
+    data.subtree_moment[TreeModel<S, St>::parents[b]] += data.subtree_moment[b];
 }
 
 /// Forward kinematics then the centre of mass.
 template <class S, class St, class D>
-const Vec3<S>& center_of_mass(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
+const Vec3<S>& center_of_mass(const TreeModel<S, St>& model, TreeData<S, St>& data,
+                              const Eigen::MatrixBase<D>& q) {
   forward_kinematics(model, data, q);
   return center_of_mass(model, data);
 }
@@ -57,7 +59,7 @@ const Vec3<S>& center_of_mass(const TreeModel<S, St>& model, TreeData<S, St>& da
 template <class S, class St>
 void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data) {
   end_effector_placements(model, data);
-  for (int i = 0; i < 4; ++i) {
+  for (int i = 0; i < kNumEndEffectors; ++i) {
     const SE3<S>& M = data.end_effector_placement[i];
     data.com_in_end_effector[i].noalias() = M.R.transpose() * (data.com - M.p);
   }
@@ -66,7 +68,8 @@ void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data) 
 /// Forward kinematics, centre of mass, and the CoM in the 4 end-effector frames: what the sampler
 /// evaluates for every configuration.
 template <class S, class St, class D>
-void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data, const Eigen::MatrixBase<D>& q) {
+void com_in_end_effectors(const TreeModel<S, St>& model, TreeData<S, St>& data,
+                          const Eigen::MatrixBase<D>& q) {
   forward_kinematics(model, data, q);
   center_of_mass(model, data);
   com_in_end_effectors(model, data);
@@ -140,7 +143,7 @@ void com_in_frame_jacobian(const TreeModel<S, St>& model, TreeData<S, St>& data,
 template <class S, class St>
 void com_in_end_effector_jacobians(const TreeModel<S, St>& model, TreeData<S, St>& data) {
   com_jacobian(model, data);
-  for (int i = 0; i < 4; ++i)
+  for (int i = 0; i < kNumEndEffectors; ++i)
     com_in_frame_jacobian(model, data, model.end_effector_frames[i], data.com_in_end_effector_jacobian[i]);
 }
 

@@ -32,10 +32,10 @@ namespace proxima {
 
 struct LinkDescription {
   std::string name;
-  double mass = 0.0;                  ///< kg (0 for a link without <inertial>)
-  std::array<double, 3> com_xyz{};    ///< <inertial><origin xyz>
-  std::array<double, 3> com_rpy{};    ///< <inertial><origin rpy> (does not move the CoM)
-  std::array<double, 6> inertia{};    ///< ixx ixy ixz iyy iyz izz (kept for completeness)
+  double mass = 0.0;                ///< kg (0 for a link without <inertial>)
+  std::array<double, 3> com_xyz{};  ///< <inertial><origin xyz>
+  std::array<double, 3> com_rpy{};  ///< <inertial><origin rpy> (does not move the CoM)
+  std::array<double, 6> inertia{};  ///< ixx ixy ixz iyy iyz izz (kept for completeness)
 };
 
 enum class JointKind { Revolute, Continuous, Fixed };
@@ -43,10 +43,10 @@ enum class JointKind { Revolute, Continuous, Fixed };
 struct JointDescription {
   std::string name;
   JointKind kind = JointKind::Fixed;
-  std::string parent, child;        ///< link names
-  std::array<double, 3> xyz{};      ///< <origin xyz>
-  std::array<double, 3> rpy{};      ///< <origin rpy>
-  std::array<double, 3> axis{{1.0, 0.0, 0.0}};  ///< <axis xyz> (URDF default: 1 0 0)
+  std::string parent, child;                                      ///< link names
+  std::array<double, 3> xyz{};                                    ///< <origin xyz>
+  std::array<double, 3> rpy{};                                    ///< <origin rpy>
+  std::array<double, 3> axis{{1.0, 0.0, 0.0}};                    ///< <axis xyz> (URDF default: 1 0 0)
   double lower = 0.0, upper = 0.0, effort = 0.0, velocity = 0.0;  ///< <limit>
 
   /// The limits the model uses: <limit> for revolute joints, [-pi, pi] for continuous ones.
@@ -79,11 +79,12 @@ struct RobotDescription {
   std::string root_link;  ///< the floating base
   std::vector<LinkDescription> links;
   std::vector<JointDescription> joints;
-  std::vector<std::string> joint_order;         ///< actuated joints, model order
-  std::vector<FrameDescription> added_frames;    ///< frames beside the URDF links
-  std::array<std::string, 4> end_effectors;     ///< frames (links or added frames) of RF, LF, RH, LH
+  std::vector<std::string> joint_order;        ///< actuated joints, model order
+  std::vector<FrameDescription> added_frames;  ///< frames beside the URDF links
+  std::array<std::string, kNumEndEffectors>
+      end_effectors;  ///< frames (links or added frames) of RF, LF, RH, LH
   std::array<double, 7> reference_base{{0, 0, 0, 0, 0, 0, 1}};  ///< x y z qx qy qz qw
-  std::vector<double> reference_joints;         ///< reference posture, model order
+  std::vector<double> reference_joints;                         ///< reference posture, model order
   std::vector<CapsuleDescription> capsules;
   std::vector<std::array<std::string, 2>> collision_pairs;  ///< body links of each tested capsule pair
 };
@@ -110,15 +111,18 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
                     << " actuated joints, the structure has " << nj);
   std::map<std::string, const LinkDescription*> links;
   for (const auto& l : d.links) {
-    PROXIMA_CHECK(links.emplace(l.name, &l).second, ValueError, who << ": link '" << l.name << "' defined twice");
+    PROXIMA_CHECK(links.emplace(l.name, &l).second, ValueError,
+                  who << ": link '" << l.name << "' defined twice");
     PROXIMA_CHECK(std::isfinite(l.mass) && l.mass >= 0.0, ValueError,
                   who << ": link '" << l.name << "' has mass " << l.mass << ", expected a finite value >= 0");
   }
-  PROXIMA_CHECK(links.count(d.root_link), ValueError, who << ": root link '" << d.root_link << "' is not a link");
+  PROXIMA_CHECK(links.count(d.root_link), ValueError,
+                who << ": root link '" << d.root_link << "' is not a link");
   std::map<std::string, const JointDescription*> parent_joint;  // child link -> joint
   for (const auto& j : d.joints) {
     PROXIMA_CHECK(links.count(j.parent) && links.count(j.child), ValueError,
-                  who << ": joint '" << j.name << "' connects unknown links '" << j.parent << "' -> '" << j.child << "'");
+                  who << ": joint '" << j.name << "' connects unknown links '" << j.parent << "' -> '"
+                      << j.child << "'");
     PROXIMA_CHECK(parent_joint.emplace(j.child, &j).second, ValueError,
                   who << ": link '" << j.child << "' has two parent joints");
   }
@@ -137,7 +141,8 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
   std::function<Where(const std::string&, int)> locate = [&](const std::string& link, int depth) -> Where {
     auto it = where.find(link);
     if (it != where.end()) return it->second;
-    PROXIMA_CHECK(depth < 10000, ValueError, who << ": the URDF tree has a cycle through link '" << link << "'");
+    PROXIMA_CHECK(depth < 10000, ValueError,
+                  who << ": the URDF tree has a cycle through link '" << link << "'");
     Where w{0, SE3<double>()};
     if (link == d.root_link) {
       w = Where{0, SE3<double>()};
@@ -169,8 +174,9 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
     if (a != actuated.end()) jdesc[a->second] = &jd;
   }
   for (int j = 0; j < nj; ++j) {
-    PROXIMA_CHECK(jdesc[j] != nullptr, ValueError, who << ": joint_order names '" << d.joint_order[j]
-                                                       << "', which is not a joint of the description");
+    PROXIMA_CHECK(
+        jdesc[j] != nullptr, ValueError,
+        who << ": joint_order names '" << d.joint_order[j] << "', which is not a joint of the description");
     const JointDescription& jd = *jdesc[j];
     PROXIMA_CHECK(jd.kind != JointKind::Fixed, ValueError,
                   who << ": joint '" << jd.name << "' is fixed but listed as actuated");
@@ -190,8 +196,9 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
     }
     if (!rotated[j]) {
       PROXIMA_CHECK((O.R - Mat3<double>::Identity()).cwiseAbs().maxCoeff() == 0.0, ValueError,
-                    who << ": joint '" << jd.name << "' has a rotated origin but its structure type is "
-                                                      "OriginTranslation (use OriginPlacement)");
+                    who << ": joint '" << jd.name
+                        << "' has a rotated origin but its structure type is "
+                           "OriginTranslation (use OriginPlacement)");
     }
     JointParams<S>& p = m.joints[j];
     p.origin_R = O.R.template cast<S>();
@@ -221,19 +228,23 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
   }
   for (int b = 0; b < Model::nb; ++b) {
     m.body_mass[b] = S(mass[b]);
-    m.body_com[b] = mass[b] > 0.0 ? Vec3<S>((moment[b] / mass[b]).template cast<S>()) : Vec3<S>(Vec3<S>::Zero());
+    m.body_com[b] =
+        mass[b] > 0.0 ? Vec3<S>((moment[b] / mass[b]).template cast<S>()) : Vec3<S>(Vec3<S>::Zero());
   }
   m.update_derived();
   PROXIMA_CHECK(m.mass > S(0), ValueError, who << ": the total mass is " << m.mass << ", expected > 0");
 
   for (const auto& fd : d.added_frames) {
-    PROXIMA_CHECK(links.count(fd.parent_link), ValueError,
-                  who << ": added frame '" << fd.name << "' hangs from unknown link '" << fd.parent_link << "'");
-    PROXIMA_CHECK(!links.count(fd.name), ValueError, who << ": added frame '" << fd.name << "' is also a link");
+    PROXIMA_CHECK(
+        links.count(fd.parent_link), ValueError,
+        who << ": added frame '" << fd.name << "' hangs from unknown link '" << fd.parent_link << "'");
+    PROXIMA_CHECK(!links.count(fd.name), ValueError,
+                  who << ": added frame '" << fd.name << "' is also a link");
     const Where w = locate(fd.parent_link, 0);
-    m.frames.push_back(Frame<S>{fd.name, w.body, (w.M * detail::origin_placement(fd.xyz, fd.rpy)).template cast<S>()});
+    m.frames.push_back(
+        Frame<S>{fd.name, w.body, (w.M * detail::origin_placement(fd.xyz, fd.rpy)).template cast<S>()});
   }
-  for (int i = 0; i < 4; ++i) m.end_effector_frames[i] = m.frame_index(d.end_effectors[i]);
+  for (int i = 0; i < kNumEndEffectors; ++i) m.end_effector_frames[i] = m.frame_index(d.end_effectors[i]);
 
   PROXIMA_CHECK(int(d.reference_joints.size()) == nj, ValueError,
                 who << ": reference_joints has " << d.reference_joints.size() << " values, expected " << nj);
@@ -255,8 +266,9 @@ TreeModel<S, Structure> build_tree_model(const RobotDescription& d) {
   for (const auto& pr : d.collision_pairs) {
     auto i = capsule_of_body_link.find(pr[0]);
     auto k = capsule_of_body_link.find(pr[1]);
-    PROXIMA_CHECK(i != capsule_of_body_link.end() && k != capsule_of_body_link.end(), ValueError,
-                  who << ": collision pair ('" << pr[0] << "', '" << pr[1] << "') names a body without capsule");
+    PROXIMA_CHECK(
+        i != capsule_of_body_link.end() && k != capsule_of_body_link.end(), ValueError,
+        who << ": collision pair ('" << pr[0] << "', '" << pr[1] << "') names a body without capsule");
     m.collision_pairs.push_back({i->second, k->second});
   }
   return m;

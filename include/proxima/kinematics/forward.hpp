@@ -59,8 +59,9 @@ inline void check_configuration_values(const Model& model, const Eigen::MatrixBa
     const double v = scalar_value(q(i));
     PROXIMA_CHECK(std::isfinite(v), ValueError,
                   where << ": q(" << i << ") = " << v << " ("
-                        << (i < 3 ? std::string("base position")
-                                  : i < 7 ? std::string("base quaternion") : model.joint_names[std::size_t(i - 7)])
+                        << (i < 3   ? std::string("base position")
+                            : i < 7 ? std::string("base quaternion")
+                                    : model.joint_names[std::size_t(i - 7)])
                         << "), expected a finite value");
   }
   PROXIMA_THROW(ValueError, where << ": the base quaternion q(3..6) = (" << scalar_value(q(3)) << ", "
@@ -98,9 +99,9 @@ inline void place_frame(const TreeData<S, St>& data, const Frame<S>& fr, SE3<S>&
 /// Placement of frame f in the world. Requires forward_kinematics.
 template <class S, class St>
 SE3<S> frame_placement(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f) {
-  PROXIMA_CHECK(f >= 0 && f < int(model.frames.size()), ValueError,
-                "frame index " << f << " out of range [0, " << model.frames.size() << ") of '" << model.name
-                               << "'");
+  PROXIMA_CHECK(
+      f >= 0 && f < int(model.frames.size()), ValueError,
+      "frame index " << f << " out of range [0, " << model.frames.size() << ") of '" << model.name << "'");
   SE3<S> M;
   detail::place_frame(data, model.frames[std::size_t(f)], M);
   return M;
@@ -110,17 +111,19 @@ SE3<S> frame_placement(const TreeModel<S, St>& model, const TreeData<S, St>& dat
 template <class S, class St>
 void update_frame_placements(const TreeModel<S, St>& model, TreeData<S, St>& data) {
   PROXIMA_CHECK(data.frame_placement.size() == model.frames.size(), DimensionError,
-                "update_frame_placements: the data was built for " << data.frame_placement.size()
-                                                                  << " frames, the model '" << model.name << "' has "
-                                                                  << model.frames.size());
-  for (std::size_t f = 0; f < model.frames.size(); ++f) detail::place_frame(data, model.frames[f], data.frame_placement[f]);
+                "update_frame_placements: the data was built for "
+                    << data.frame_placement.size() << " frames, the model '" << model.name << "' has "
+                    << model.frames.size());
+  for (std::size_t f = 0; f < model.frames.size(); ++f)
+    detail::place_frame(data, model.frames[f], data.frame_placement[f]);
 }
 
 /// data.end_effector_placement[i] for RF, LF, RH, LH. Requires forward_kinematics.
 template <class S, class St>
 void end_effector_placements(const TreeModel<S, St>& model, TreeData<S, St>& data) {
-  for (int i = 0; i < 4; ++i)
-    detail::place_frame(data, model.frames[std::size_t(model.end_effector_frames[i])], data.end_effector_placement[i]);
+  for (int i = 0; i < kNumEndEffectors; ++i)
+    detail::place_frame(data, model.frames[std::size_t(model.end_effector_frames[i])],
+                        data.end_effector_placement[i]);
 }
 
 }  // namespace proxima

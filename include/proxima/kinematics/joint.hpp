@@ -70,8 +70,8 @@ struct Revolute {
 
   /// Child placement (R, p) from the parent placement (Rp, pp), given c = cos q and s = sin q.
   template <class S>
-  PROXIMA_ALWAYS_INLINE static void placement(const JointParams<S>& j, const Mat3<S>& Rp, const Vec3<S>& pp, const S& c,
-                        const S& s, Mat3<S>& R, Vec3<S>& p) {
+  PROXIMA_ALWAYS_INLINE static void placement(const JointParams<S>& j, const Mat3<S>& Rp, const Vec3<S>& pp,
+                                              const S& c, const S& s, Mat3<S>& R, Vec3<S>& p) {
     p.noalias() = pp + Rp * j.origin_p;
     if constexpr (Origin::has_rotation) {
       Mat3<S> Rb;
@@ -84,7 +84,8 @@ struct Revolute {
 
   /// R = Rb * Rot(axis, q).
   template <class S>
-  PROXIMA_ALWAYS_INLINE static void rotate(const JointParams<S>& j, const Mat3<S>& Rb, const S& c, const S& s, Mat3<S>& R) {
+  PROXIMA_ALWAYS_INLINE static void rotate(const JointParams<S>& j, const Mat3<S>& Rb, const S& c, const S& s,
+                                           Mat3<S>& R) {
     if constexpr (Axis::index >= 0) {
       constexpr int a = Axis::index;
       constexpr int i1 = (a + 1) % 3;  // Rot_a(q) e_i1 = c e_i1 + s e_i2, Rot_a(q) e_i2 = -s e_i1 + c e_i2
@@ -98,16 +99,6 @@ struct Revolute {
       Mat3<S> Rq = c * Mat3<S>::Identity() + s * skew(a);
       Rq.noalias() += (S(1) - c) * a * a.transpose();
       R.noalias() = Rb * Rq;
-    }
-  }
-
-  /// The axis expressed in the world frame, given the child rotation R.
-  template <class S>
-  static Vec3<S> world_axis(const JointParams<S>& j, const Mat3<S>& R) {
-    if constexpr (Axis::index >= 0) {
-      return R.col(Axis::index);
-    } else {
-      return R * j.axis;
     }
   }
 };

@@ -22,6 +22,7 @@
 #include "proxima/core/fwd.hpp"
 #include "proxima/kinematics/capsule.hpp"
 #include "proxima/kinematics/chain.hpp"
+#include "proxima/kinematics/fwd.hpp"
 #include "proxima/kinematics/joint.hpp"
 #include "proxima/kinematics/se3.hpp"
 
@@ -32,7 +33,7 @@ struct TreeStructure {
   using chains = std::tuple<Chains...>;
   static constexpr int num_chains = sizeof...(Chains);
   static constexpr int nj = (0 + ... + Chains::size);  ///< actuated joints
-  static constexpr int nb = nj + 1;                     ///< bodies, the floating base included
+  static constexpr int nb = nj + 1;                    ///< bodies, the floating base included
   static constexpr int nq = nj + 7;
   static constexpr int nv = nj + 6;
 
@@ -137,15 +138,15 @@ struct TreeModel {
   std::array<std::string, nj> joint_names;
   std::array<std::string, nb> body_names;  ///< the URDF link each body is (body 0: the root link)
   std::array<JointParams<S>, nj> joints;
-  std::array<S, nb> body_mass{};              ///< mass of each body, fixed children merged, kg
-  std::array<Vec3<S>, nb> body_com;           ///< CoM of each body in its frame, m
-  std::array<Vec3<S>, nb> body_first_moment;  ///< body_mass * body_com
-  std::array<S, nb> subtree_mass{};           ///< mass of each body and all its descendants
-  S mass = S(0);                              ///< total mass
-  std::vector<Frame<S>> frames;               ///< one per URDF link
-  std::array<int, 4> end_effector_frames{};   ///< frames of RF, LF, RH, LH (proxima::EndEffector order)
-  ConfigVector reference = ConfigVector::Zero();  ///< reference posture (SRDF half_sitting)
-  std::vector<Capsule<S>> capsules;               ///< collision capsules, in their body frames
+  std::array<S, nb> body_mass{};                            ///< mass of each body, fixed children merged, kg
+  std::array<Vec3<S>, nb> body_com;                         ///< CoM of each body in its frame, m
+  std::array<Vec3<S>, nb> body_first_moment;                ///< body_mass * body_com
+  std::array<S, nb> subtree_mass{};                         ///< mass of each body and all its descendants
+  S mass = S(0);                                            ///< total mass
+  std::vector<Frame<S>> frames;                             ///< one per URDF link
+  std::array<int, kNumEndEffectors> end_effector_frames{};  ///< frames of RF, LF, RH, LH (EndEffector order)
+  ConfigVector reference = ConfigVector::Zero();            ///< reference posture (SRDF half_sitting)
+  std::vector<Capsule<S>> capsules;                         ///< collision capsules, in their body frames
   std::vector<std::array<int, 2>> collision_pairs;  ///< capsule index pairs the self-collision test checks
 
   TreeModel() {
@@ -153,16 +154,6 @@ struct TreeModel {
     for (auto& c : body_first_moment) c.setZero();
   }
 
-  JointVector lower_limits() const {
-    JointVector l;
-    for (int j = 0; j < nj; ++j) l(j) = joints[j].lower;
-    return l;
-  }
-  JointVector upper_limits() const {
-    JointVector u;
-    for (int j = 0; j < nj; ++j) u(j) = joints[j].upper;
-    return u;
-  }
   /// Index of a joint by URDF name; throws ValueError if absent.
   int joint_index(const std::string& n) const {
     for (int j = 0; j < nj; ++j)
@@ -185,12 +176,6 @@ struct TreeModel {
       mass += body_mass[b];
     }
     for (int b = nb - 1; b > 0; --b) subtree_mass[parents[b]] += subtree_mass[b];
-  }
-  /// True if body `a` is `b` or one of its ancestors.
-  static bool supports(int a, int b) {
-    for (; b >= 0; b = parents[b])
-      if (b == a) return true;
-    return false;
   }
 
   template <class T>
@@ -220,7 +205,8 @@ struct TreeModel {
     m.end_effector_frames = end_effector_frames;
     m.reference = reference.template cast<T>();
     for (const auto& c : capsules)
-      m.capsules.push_back(Capsule<T>{c.name, c.body, c.a.template cast<T>(), c.b.template cast<T>(), T(c.radius)});
+      m.capsules.push_back(
+          Capsule<T>{c.name, c.body, c.a.template cast<T>(), c.b.template cast<T>(), T(c.radius)});
     m.collision_pairs = collision_pairs;
     m.update_derived();
     return m;
@@ -235,17 +221,17 @@ struct TreeData {
   static constexpr int nv = Structure::nv;
 
   std::array<S, nj> cos_q{}, sin_q{};
-  std::array<Mat3<S>, nb> R;        ///< body orientations in the world
-  std::array<Vec3<S>, nb> p;        ///< body origins in the world
+  std::array<Mat3<S>, nb> R;               ///< body orientations in the world
+  std::array<Vec3<S>, nb> p;               ///< body origins in the world
   std::array<Vec3<S>, nb> subtree_moment;  ///< sum over the subtree of m_b * (world CoM of b)
-  Vec3<S> com = Vec3<S>::Zero();    ///< whole-body CoM in the world
-  std::array<Vec3<S>, 4> com_in_end_effector;  ///< c_i = R_i^T (c - p_i) for RF, LF, RH, LH
-  std::array<SE3<S>, 4> end_effector_placement;  ///< oM_i of RF, LF, RH, LH
-  std::vector<SE3<S>> frame_placement;   ///< oM_f of every frame (update_frame_placements)
+  Vec3<S> com = Vec3<S>::Zero();           ///< whole-body CoM in the world
+  std::array<Vec3<S>, kNumEndEffectors> com_in_end_effector;    ///< c_i = R_i^T (c - p_i) for RF, LF, RH, LH
+  std::array<SE3<S>, kNumEndEffectors> end_effector_placement;  ///< oM_i of RF, LF, RH, LH
+  std::vector<SE3<S>> frame_placement;        ///< oM_f of every frame (update_frame_placements)
   std::vector<Vec3<S>> capsule_a, capsule_b;  ///< capsule end points in the world
   std::vector<Vec3<S>> capsule_center;        ///< mid points, for the bounding-sphere pre-test
   Eigen::Matrix<S, 3, nv> com_jacobian;       ///< dc/dv (com_jacobian())
-  std::array<Eigen::Matrix<S, 3, nj>, 4> com_in_end_effector_jacobian;  ///< dc_i/dq_a
+  std::array<Eigen::Matrix<S, 3, nj>, kNumEndEffectors> com_in_end_effector_jacobian;  ///< dc_i/dq_a
   Eigen::Matrix<S, 6, nv> frame_jacobian_tmp;  ///< work buffer of com_in_end_effector_jacobian()
 
   explicit TreeData(const TreeModel<S, Structure>& model)

@@ -1,5 +1,5 @@
 // proxima/sampling/com_cloud.hpp: the accepted configurations of a sampling run and the CoM clouds
-// they give in the 4 end-effector frames, with the provenance (robot, seed) and the counts.
+// they give in the end-effector frames, with the provenance (robot, seed) and the counts.
 //
 // For accepted sample n: joints.col(n) = q_a (the actuated joints, model order) and, for each
 // end-effector i in (RF, LF, RH, LH), com[i].col(n) = c_i(q) = R_i^T (c(q) - p_i), in metres.
@@ -26,10 +26,10 @@ template <class S>
 struct ComSamples {
   std::string robot;
   std::uint64_t seed = 0;
-  std::vector<std::string> joint_names;    ///< actuated joints, model order (URDF names)
-  std::array<std::string, 4> frame_names;  ///< URDF frame of RF, LF, RH, LH
-  MatX<S> joints;                          ///< nj x N, the accepted configurations q_a
-  std::array<Mat3X<S>, 4> com;             ///< per end-effector (EndEffector order), 3 x N
+  std::vector<std::string> joint_names;                   ///< actuated joints, model order (URDF names)
+  std::array<std::string, kNumEndEffectors> frame_names;  ///< URDF frame of RF, LF, RH, LH
+  MatX<S> joints;                                         ///< nj x N, the accepted configurations q_a
+  std::array<Mat3X<S>, kNumEndEffectors> com;             ///< per end-effector (EndEffector order), 3 x N
   Index candidates = 0;  ///< candidates up to and including the N-th accepted one (defines the rate)
   Index evaluated = 0;   ///< candidates the threads evaluated (>= candidates: the last blocks overrun)
   int threads = 1;
@@ -57,7 +57,7 @@ inline void append_double(std::string& out, double x) {
 template <class S>
 std::string samples_csv(const ComSamples<S>& s) {
   std::string out;
-  out.reserve(std::size_t(s.size()) * std::size_t(s.joints.rows() + 12) * 20 + 1024);
+  out.reserve(std::size_t(s.size()) * std::size_t(s.joints.rows() + 3 * kNumEndEffectors) * 20 + 1024);
   for (const auto& n : s.joint_names) {
     out += n;
     out += ',';
@@ -74,10 +74,10 @@ std::string samples_csv(const ComSamples<S>& s) {
       detail::append_double(out, double(s.joints(j, n)));
       out += ',';
     }
-    for (int e = 0; e < 4; ++e)
+    for (int e = 0; e < kNumEndEffectors; ++e)
       for (int i = 0; i < 3; ++i) {
         detail::append_double(out, double(s.com[std::size_t(e)](i, n)));
-        out += (e == 3 && i == 2) ? '\n' : ',';
+        out += (e == kNumEndEffectors - 1 && i == 2) ? '\n' : ',';
       }
   }
   return out;

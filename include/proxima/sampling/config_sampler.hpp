@@ -1,5 +1,5 @@
 // proxima/sampling/config_sampler.hpp: configurations drawn uniformly inside the joint limits, rejected
-// when self-colliding, and the CoM of each accepted one in the 4 end-effector frames.
+// when self-colliding, and the CoM of each accepted one in the end-effector frames.
 //
 // Candidate i (i = 0, 1, 2, ...) draws its actuated joints from its own stream Rng(seed, i):
 //   q_a,j = lower_j + u_j (upper_j - lower_j),  u_j uniform in [0, 1),  j in model order,
@@ -8,32 +8,32 @@
 // The result is the first N accepted candidates in increasing i, so it depends on (model, seed, N,
 // margin) only: not on the number of threads, the block size, or the order in which the pairs are tested.
 //
-// Speed (the same results, faster): threads take blocks of `block` consecutive candidates dynamically and
-// stop once the blocks completed in order hold N acceptances. Per candidate: draw, forward kinematics,
-// then the pairs in an order that rejects early (a pilot run on other streams finds, greedily, the
-// pairs that cover the most colliding configurations; then by frequency), with each capsule's world end
-// points computed only when a tested pair needs it. Only accepted candidates get the CoM and the 4
-// frames. A progress line (count, acceptance, rate, time left) goes to stderr when `progress` is set and
-// the run lasts more than a second.
+// Speed (the same results, faster): threads (core/thread_pool.hpp) take blocks of `block` consecutive
+// candidates dynamically and stop once the blocks completed in order hold N acceptances. Per candidate:
+// draw, forward kinematics, then the pairs in an order that rejects early (a pilot run on other streams
+// finds, greedily, the pairs that cover the most colliding configurations; then by frequency), with
+// each capsule placed only when a tested pair needs it (the primitives of kinematics/collision.hpp).
+// Only accepted candidates get the CoM and the end-effector frames.
+//
+// Progress: when options.progress is set, it is called about every progress_interval seconds with the
+// counts so far (SamplerProgress), from one of the sampling threads, never from two at once. The
+// library prints nothing; examples/learn_proxy.cpp prints a progress line from it.
 #pragma once
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <cstdint>
-#include <cstdio>
-#include <exception>
+#include <functional>
 #include <mutex>
 #include <string>
-#include <thread>
+#include <utility>
 #include <vector>
 
 #include "proxima/core/exception.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/core/status.hpp"
-#include "proxima/kinematics/capsule.hpp"
+#include "proxima/core/thread_pool.hpp"
 #include "proxima/kinematics/collision.hpp"
 #include "proxima/kinematics/com.hpp"
 #include "proxima/kinematics/configuration.hpp"
@@ -42,15 +42,25 @@
 
 namespace proxima {
 
+/// The counts of a sampling run so far, given to SamplerOptions::progress.
+struct SamplerProgress {
+  Index samples = 0;    ///< N, the accepted configurations wanted
+  Index accepted = 0;   ///< accepted in the blocks evaluated so far (the last blocks may overrun N)
+  Index evaluated = 0;  ///< candidates evaluated so far
+  double seconds = 0;   ///< since sample_com started
+};
+
 struct SamplerOptions {
   Index samples = 20000;  ///< N, accepted configurations wanted (>= 1)
   std::uint64_t seed = 1;
   int threads = 0;              ///< 0: the hardware's count
   Index max_candidates = 0;     ///< stop after this many candidates (0: 1000 N + 100000)
   double collision_margin = 0;  ///< reject pairs closer than this (m); 0: overlapping pairs
-  bool progress = false;        ///< progress line on stderr for runs longer than a second
   Index pilot = 1024;           ///< pilot candidates ordering the collision pairs (speed only)
   Index block = 64;             ///< candidates per work unit (speed only)
+  /// Called about every progress_interval seconds during the run (header comment); empty: never.
+  std::function<void(const SamplerProgress&)> progress;
+  double progress_interval = 0.25;  ///< seconds between two progress calls (>= 0)
 };
 
 /// The self-collision predicate of kinematics/collision.hpp (some pair of model.collision_pairs closer
@@ -67,7 +77,7 @@ class SelfCollisionChecker {
 
   /// The pairs in `order` (a permutation of the indices of model.collision_pairs).
   SelfCollisionChecker(const Model& model, std::vector<int> order, S margin)
-      : margin_(margin), order_(std::move(order)), stamp_(model.capsules.size(), 0u) {
+      : order_(std::move(order)), stamp_(model.capsules.size(), 0u) {
     std::vector<char> seen(model.collision_pairs.size(), 0);
     PROXIMA_CHECK(order_.size() == model.collision_pairs.size(), ValueError,
                   "SelfCollisionChecker: the order has " << order_.size() << " pairs, the model "
@@ -76,13 +86,7 @@ class SelfCollisionChecker {
       PROXIMA_CHECK(k >= 0 && std::size_t(k) < seen.size() && !seen[std::size_t(k)], ValueError,
                     "SelfCollisionChecker: the order is not a permutation of the pairs (entry " << k << ")");
       seen[std::size_t(k)] = 1;
-      // The thresholds of first_collision, computed once with the same arithmetic.
-      const int i = model.collision_pairs[std::size_t(k)][0], j = model.collision_pairs[std::size_t(k)][1];
-      const Capsule<S>& ci = model.capsules[std::size_t(i)];
-      const Capsule<S>& cj = model.capsules[std::size_t(j)];
-      const S reach = ci.bounding_radius() + cj.bounding_radius() + margin_;
-      const S rr = ci.radius + cj.radius + margin_;
-      pairs_.push_back(Pair{i, j, reach * reach, rr * rr});
+      pairs_.push_back(capsule_pair(model, std::size_t(k), margin));  // thresholds computed once
     }
   }
 
@@ -94,61 +98,29 @@ class SelfCollisionChecker {
       std::fill(stamp_.begin(), stamp_.end(), 0u);
       now_ = 1;
     }
-    for (const Pair& pr : pairs_) {
-      const std::size_t i = std::size_t(pr.i), j = std::size_t(pr.j);
-      place(model, data, i);
-      place(model, data, j);
-      if ((data.capsule_center[i] - data.capsule_center[j]).squaredNorm() > pr.reach2) continue;
-      if (segment_segment_distance_squared(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j],
-                                           data.capsule_b[j]) < pr.rr2)
-        return true;
+    for (const CapsulePair<S>& pair : pairs_) {
+      place(model, data, std::size_t(pair.i));
+      place(model, data, std::size_t(pair.j));
+      if (capsules_overlap(data, pair)) return true;
     }
     return false;
   }
 
-  /// Which pairs overlap (all of them tested), in model order. Requires update_capsules.
-  static void overlapping_pairs(const Model& model, const Data& data, S margin, std::vector<char>& out) {
-    out.assign(model.collision_pairs.size(), 0);
-    for (std::size_t k = 0; k < model.collision_pairs.size(); ++k) {
-      const int i = model.collision_pairs[k][0], j = model.collision_pairs[k][1];
-      const Capsule<S>& ci = model.capsules[std::size_t(i)];
-      const Capsule<S>& cj = model.capsules[std::size_t(j)];
-      const S reach = ci.bounding_radius() + cj.bounding_radius() + margin;
-      if ((data.capsule_center[std::size_t(i)] - data.capsule_center[std::size_t(j)]).squaredNorm() >
-          reach * reach)
-        continue;
-      const S rr = ci.radius + cj.radius + margin;
-      out[k] = segment_segment_distance_squared(
-                   data.capsule_a[std::size_t(i)], data.capsule_b[std::size_t(i)],
-                   data.capsule_a[std::size_t(j)], data.capsule_b[std::size_t(j)]) < rr * rr;
-    }
-  }
-
  private:
-  struct Pair {
-    int i, j;
-    S reach2, rr2;
-  };
   static std::vector<int> identity_order(const Model& model) {
     std::vector<int> o(model.collision_pairs.size());
     for (std::size_t k = 0; k < o.size(); ++k) o[k] = int(k);
     return o;
   }
-  // The same arithmetic as update_capsules, for capsule kk only.
-  void place(const Model& model, Data& data, std::size_t kk) {
-    if (stamp_[kk] == now_) return;
-    stamp_[kk] = now_;
-    const Capsule<S>& c = model.capsules[kk];
-    data.capsule_a[kk] = data.p[std::size_t(c.body)];
-    data.capsule_a[kk].noalias() += data.R[std::size_t(c.body)] * c.a;
-    data.capsule_b[kk] = data.p[std::size_t(c.body)];
-    data.capsule_b[kk].noalias() += data.R[std::size_t(c.body)] * c.b;
-    data.capsule_center[kk] = S(0.5) * (data.capsule_a[kk] + data.capsule_b[kk]);
+  // Capsule k, unless this candidate has placed it already.
+  void place(const Model& model, Data& data, std::size_t k) {
+    if (stamp_[k] == now_) return;
+    stamp_[k] = now_;
+    place_capsule(model, data, k);
   }
 
-  S margin_;
   std::vector<int> order_;
-  std::vector<Pair> pairs_;
+  std::vector<CapsulePair<S>> pairs_;
   std::vector<unsigned> stamp_;
   unsigned now_ = 0;
 };
@@ -180,7 +152,7 @@ std::vector<int> pilot_pair_order(const Model& model, std::uint64_t seed, Index 
     draw_candidate(model, seed, (std::uint64_t(1) << 62) + std::uint64_t(n), q);
     forward_kinematics(model, data, q);
     update_capsules(model, data);
-    SelfCollisionChecker<Model>::overlapping_pairs(model, data, S(margin), row);
+    overlapping_pairs(model, data, row, S(margin));
     bool any = false;
     for (std::size_t k = 0; k < P; ++k) {
       freq[k] += row[k];
@@ -219,18 +191,30 @@ struct SampleBlock {
   bool done = false;
   std::vector<std::uint64_t> index;  ///< accepted candidates
   std::vector<S> joints;             ///< nj per accepted candidate
-  std::vector<S> com;                ///< 12 per accepted candidate (RF, LF, RH, LH)
+  std::vector<S> com;                ///< 3 kNumEndEffectors per accepted candidate (RF, LF, RH, LH)
+};
+
+/// What one sampling thread works with, on cache lines of its own.
+template <class Model>
+struct alignas(64) SamplerWorkspace {
+  using S = typename Model::Scalar;
+  TreeData<S, typename Model::Structure> data;
+  SelfCollisionChecker<Model> checker;
+  typename Model::ConfigVector q;
+  SampleBlock<S> scratch;  ///< the current block's accepted samples (capacity kept across blocks)
+
+  SamplerWorkspace(const Model& model, const std::vector<int>& order, S margin)
+      : data(model), checker(model, order, margin), q(neutral_configuration(model)) {}
 };
 
 }  // namespace detail
 
-/// Samples N self-collision-free configurations and the CoM in the 4 end-effector frames (header
+/// Samples N self-collision-free configurations and the CoM in the end-effector frames (header
 /// comment). Throws ValueError for bad options; if max_candidates is reached first, returns the
 /// samples found with status IterationLimit.
 template <class Model>
 ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerOptions& options) {
   using S = typename Model::Scalar;
-  using Data = TreeData<S, typename Model::Structure>;
   constexpr int nj = Model::nj;
   PROXIMA_CHECK(options.samples >= 1, ValueError,
                 "sample_com: samples = " << options.samples << ", expected >= 1");
@@ -245,8 +229,12 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
   PROXIMA_CHECK(
       options.collision_margin >= 0 && std::isfinite(options.collision_margin), ValueError,
       "sample_com: collision_margin = " << options.collision_margin << ", expected a finite number >= 0");
+  PROXIMA_CHECK(options.progress_interval >= 0 && std::isfinite(options.progress_interval), ValueError,
+                "sample_com: progress_interval = " << options.progress_interval
+                                                   << ", expected a finite number >= 0 (seconds)");
   for (int j = 0; j < nj; ++j)
-    PROXIMA_CHECK(std::isfinite(model.joints[std::size_t(j)].lower) && std::isfinite(model.joints[std::size_t(j)].upper) &&
+    PROXIMA_CHECK(std::isfinite(model.joints[std::size_t(j)].lower) &&
+                      std::isfinite(model.joints[std::size_t(j)].upper) &&
                       model.joints[std::size_t(j)].lower <= model.joints[std::size_t(j)].upper,
                   ValueError,
                   "sample_com: joint '" << model.joint_names[std::size_t(j)] << "' has limits ["
@@ -258,106 +246,73 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
   const Index max_candidates = options.max_candidates > 0 ? options.max_candidates : 1000 * N + 100000;
   const Index B = options.block;
   const Index max_blocks = (max_candidates + B - 1) / B;
-  int threads =
-      options.threads > 0 ? options.threads : int(std::max(1u, std::thread::hardware_concurrency()));
+  const int threads = resolve_threads(options.threads);
 
   const std::vector<int> order =
       detail::pilot_pair_order(model, options.seed, options.pilot, options.collision_margin);
+  std::vector<detail::SamplerWorkspace<Model>> work;
+  work.reserve(std::size_t(threads));
+  for (int t = 0; t < threads; ++t) work.emplace_back(model, order, S(options.collision_margin));
 
+  // Shared, under the mutex: the completed blocks, the prefix of consecutive completed blocks and its
+  // acceptances, the counts over every completed block, the time of the last progress call.
   std::mutex mutex;
-  std::condition_variable finished;
   std::vector<detail::SampleBlock<S>> blocks;
-  Index prefix_blocks = 0, prefix_accepted = 0;
-  std::atomic<Index> next_block{0}, evaluated{0}, accepted_total{0};
-  std::atomic<bool> stop{false};
-  std::atomic<int> running{threads};
-  std::exception_ptr error;
+  Index prefix_blocks = 0, prefix_accepted = 0, evaluated = 0, accepted_total = 0;
+  auto last_report = t0;
 
-  auto worker = [&]() {
-    try {
-      Data data(model);
-      SelfCollisionChecker<Model> checker(model, order, S(options.collision_margin));
-      typename Model::ConfigVector q = neutral_configuration(model);
-      detail::SampleBlock<S> scratch;
-      for (;;) {
-        if (stop.load(std::memory_order_relaxed)) break;
-        const Index b = next_block.fetch_add(1);
-        if (b >= max_blocks) break;
-        // Accepted samples go to the thread's scratch block (capacity kept across blocks), then into
-        // an exactly sized block: 12 % of TALOS's candidates are accepted, reserving per block would
-        // touch 8 times the memory.
-        scratch.index.clear();
-        scratch.joints.clear();
-        scratch.com.clear();
-        const Index begin = b * B, end = std::min(max_candidates, begin + B);
-        for (Index i = begin; i < end; ++i) {
-          detail::draw_candidate(model, options.seed, std::uint64_t(i), q);
-          forward_kinematics(model, data, q);
-          if (checker.collides(model, data)) continue;
-          center_of_mass(model, data);
-          com_in_end_effectors(model, data);
-          scratch.index.push_back(std::uint64_t(i));
-          for (int j = 0; j < nj; ++j) scratch.joints.push_back(q(7 + j));
-          for (int e = 0; e < 4; ++e)
-            for (int k = 0; k < 3; ++k) scratch.com.push_back(data.com_in_end_effector[std::size_t(e)](k));
-        }
-        detail::SampleBlock<S> blk;
-        blk.index.assign(scratch.index.begin(), scratch.index.end());
-        blk.joints.assign(scratch.joints.begin(), scratch.joints.end());
-        blk.com.assign(scratch.com.begin(), scratch.com.end());
-        blk.done = true;
-        evaluated += end - begin;
-        accepted_total += Index(blk.index.size());
-        std::lock_guard<std::mutex> lock(mutex);
-        if (std::size_t(b) >= blocks.size()) blocks.resize(std::size_t(b) + 1);
-        blocks[std::size_t(b)] = std::move(blk);
-        while (std::size_t(prefix_blocks) < blocks.size() && blocks[std::size_t(prefix_blocks)].done) {
-          prefix_accepted += Index(blocks[std::size_t(prefix_blocks)].index.size());
-          ++prefix_blocks;
-        }
-        if (prefix_accepted >= N) stop = true;
-      }
-    } catch (...) {
-      std::lock_guard<std::mutex> lock(mutex);
-      if (!error) error = std::current_exception();
-      stop = true;
+  // Block b: candidates [b B, (b + 1) B); false (no more blocks) once the prefix holds N acceptances.
+  parallel_for_while(max_blocks, threads, [&](Index b, int t) {
+    detail::SamplerWorkspace<Model>& w = work[std::size_t(t)];
+    // Accepted samples go to the thread's scratch block (capacity kept across blocks), then into an
+    // exactly sized block: 12 % of TALOS's candidates are accepted, reserving per block would touch 8
+    // times the memory.
+    w.scratch.index.clear();
+    w.scratch.joints.clear();
+    w.scratch.com.clear();
+    const Index begin = b * B, end = std::min(max_candidates, begin + B);
+    for (Index i = begin; i < end; ++i) {
+      detail::draw_candidate(model, options.seed, std::uint64_t(i), w.q);
+      forward_kinematics(model, w.data, w.q);
+      if (w.checker.collides(model, w.data)) continue;
+      center_of_mass(model, w.data);
+      com_in_end_effectors(model, w.data);
+      w.scratch.index.push_back(std::uint64_t(i));
+      for (int j = 0; j < nj; ++j) w.scratch.joints.push_back(w.q(7 + j));
+      for (int e = 0; e < kNumEndEffectors; ++e)
+        for (int k = 0; k < 3; ++k) w.scratch.com.push_back(w.data.com_in_end_effector[std::size_t(e)](k));
     }
-    if (--running == 0) {
-      std::lock_guard<std::mutex> lock(mutex);
-      finished.notify_all();
+    detail::SampleBlock<S> blk;
+    blk.index.assign(w.scratch.index.begin(), w.scratch.index.end());
+    blk.joints.assign(w.scratch.joints.begin(), w.scratch.joints.end());
+    blk.com.assign(w.scratch.com.begin(), w.scratch.com.end());
+    blk.done = true;
+    std::lock_guard<std::mutex> lock(mutex);
+    evaluated += end - begin;
+    accepted_total += Index(blk.index.size());
+    if (std::size_t(b) >= blocks.size()) blocks.resize(std::size_t(b) + 1);
+    blocks[std::size_t(b)] = std::move(blk);
+    while (std::size_t(prefix_blocks) < blocks.size() && blocks[std::size_t(prefix_blocks)].done) {
+      prefix_accepted += Index(blocks[std::size_t(prefix_blocks)].index.size());
+      ++prefix_blocks;
     }
-  };
-
-  std::vector<std::thread> pool;
-  for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
-  {
-    bool printed = false;
-    std::unique_lock<std::mutex> lock(mutex);
-    while (running.load() > 0) {
-      finished.wait_for(lock, std::chrono::milliseconds(250));
-      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (options.progress && el >= 1.0 && running.load() > 0) {
-        const double ev = double(evaluated.load()), acc = double(accepted_total.load());
-        const double left = acc > 0 ? (double(N) - acc) / (acc / el) : 0.0;
-        std::fprintf(stderr,
-                     "\r[sampler %s] %.0f / %lld accepted (%.1f %% of %.0f candidates), %.3g candidates/s, "
-                     "%.1f s left   ",
-                     model.name.c_str(), std::min(acc, double(N)), static_cast<long long>(N),
-                     ev > 0 ? 100.0 * acc / ev : 0.0, ev, ev / el, left > 0 ? left : 0.0);
-        printed = true;
+    if (options.progress) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_report).count() >= options.progress_interval) {
+        last_report = now;
+        options.progress(
+            SamplerProgress{N, accepted_total, evaluated, std::chrono::duration<double>(now - t0).count()});
       }
     }
-    if (printed) std::fprintf(stderr, "\n");
-  }
-  for (auto& th : pool) th.join();
-  if (error) std::rethrow_exception(error);
+    return prefix_accepted < N;
+  });
 
   ComSamples<S> out;
   out.robot = model.name;
   out.seed = options.seed;
   out.threads = threads;
   for (const auto& n : model.joint_names) out.joint_names.push_back(n);
-  for (int e = 0; e < 4; ++e)
+  for (int e = 0; e < kNumEndEffectors; ++e)
     out.frame_names[std::size_t(e)] =
         model.frames[std::size_t(model.end_effector_frames[std::size_t(e)])].name;
   const Index count = std::min(prefix_accepted, N);
@@ -368,14 +323,15 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
     const auto& blk = blocks[std::size_t(b)];
     for (std::size_t a = 0; a < blk.index.size() && n < count; ++a, ++n) {
       for (int j = 0; j < nj; ++j) out.joints(j, n) = blk.joints[a * std::size_t(nj) + std::size_t(j)];
-      for (int e = 0; e < 4; ++e)
+      for (int e = 0; e < kNumEndEffectors; ++e)
         for (int k = 0; k < 3; ++k)
-          out.com[std::size_t(e)](k, n) = blk.com[a * 12 + std::size_t(e) * 3 + std::size_t(k)];
+          out.com[std::size_t(e)](k, n) =
+              blk.com[a * std::size_t(3 * kNumEndEffectors) + std::size_t(e) * 3 + std::size_t(k)];
       out.candidates = Index(blk.index[a]) + 1;
     }
   }
   if (count < N) out.candidates = std::min(max_candidates, prefix_blocks * B);
-  out.evaluated = evaluated.load();
+  out.evaluated = evaluated;
   out.status = count == N ? SolveStatus::Converged : SolveStatus::IterationLimit;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
