@@ -5,9 +5,12 @@
 // made are documented in each robot header and docs/kinematics.md. Each pair is tested first on the
 // bounding spheres of its capsules, then exactly (segment-segment distance).
 //
-// The primitives (capsule_pair, place_capsule, capsules_overlap) are what every test here is made of;
-// the sampler (sampling/config_sampler.hpp) calls them too, in its own pair order and placing only the
-// capsules a tested pair needs, so that its decisions are those of first_collision bit for bit.
+// One capsule placement (place_capsule) and one pair test (detail::capsules_overlap, with the thresholds
+// of detail::pair_reach2 and pair_contact2) make every test here: update_capsules and first_collision
+// are loops over them, and capsules_overlap(data, capsule_pair(model, k, margin)) is the pair test with
+// its thresholds computed once. The sampler (sampling/config_sampler.hpp) calls these too, in its own
+// pair order and placing only the capsules a tested pair needs, so that its decisions are those of
+// first_collision bit for bit.
 #pragma once
 
 #include <cstddef>
@@ -29,21 +32,48 @@ struct CapsulePair {
   S contact2 = S(0);  ///< (r_i + r_j + margin)^2; 0 when r_i + r_j + margin <= 0 (no distance is below it)
 };
 
+namespace detail {
+
+/// The two thresholds of the test of capsules i and j at a margin (the arithmetic of every test here).
+template <class S>
+S pair_reach2(const Capsule<S>& ci, const Capsule<S>& cj, S margin) {
+  const S reach = ci.bounding_radius() + cj.bounding_radius() + margin;
+  return reach * reach;
+}
+template <class S>
+S pair_contact2(const Capsule<S>& ci, const Capsule<S>& cj, S margin) {
+  const S rr = ci.radius + cj.radius + margin;
+  return rr > S(0) ? rr * rr : S(0);
+}
+
+/// The test of placed capsules i and j, each threshold asked for (reach2(), contact2()) only when the
+/// test gets to it: the centres farther apart than sqrt(reach2) cannot be closer; otherwise the
+/// segments decide. capsules_overlap passes stored thresholds, first_collision computes them.
+template <class S, class St, class Reach2, class Contact2>
+PROXIMA_ALWAYS_INLINE bool capsules_overlap(const TreeData<S, St>& data, std::size_t i, std::size_t j,
+                                            Reach2&& reach2, Contact2&& contact2) {
+  const S r2 = reach2();
+  if ((data.capsule_center[i] - data.capsule_center[j]).squaredNorm() > r2) return false;
+  return segment_segment_distance_squared(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j],
+                                          data.capsule_b[j]) < contact2();
+}
+
+}  // namespace detail
+
 /// The test of pair k of model.collision_pairs at `margin`.
 template <class S, class St>
 CapsulePair<S> capsule_pair(const TreeModel<S, St>& model, std::size_t k, S margin = S(0)) {
   const int i = model.collision_pairs[k][0], j = model.collision_pairs[k][1];
   const Capsule<S>& ci = model.capsules[std::size_t(i)];
   const Capsule<S>& cj = model.capsules[std::size_t(j)];
-  const S reach = ci.bounding_radius() + cj.bounding_radius() + margin;
-  const S rr = ci.radius + cj.radius + margin;
-  return CapsulePair<S>{i, j, reach * reach, rr > S(0) ? rr * rr : S(0)};
+  return CapsulePair<S>{i, j, detail::pair_reach2(ci, cj, margin), detail::pair_contact2(ci, cj, margin)};
 }
 
 /// World end points and mid point of capsule k (data.capsule_a, capsule_b, capsule_center).
 /// Requires forward_kinematics.
 template <class S, class St>
-void place_capsule(const TreeModel<S, St>& model, TreeData<S, St>& data, std::size_t k) {
+PROXIMA_ALWAYS_INLINE void place_capsule(const TreeModel<S, St>& model, TreeData<S, St>& data,
+                                         std::size_t k) {
   const Capsule<S>& c = model.capsules[k];
   const std::size_t b = std::size_t(c.body);
   data.capsule_a[k] = data.p[b];
@@ -56,11 +86,10 @@ void place_capsule(const TreeModel<S, St>& model, TreeData<S, St>& data, std::si
 /// True when the pair is closer than the margin of its test. Requires its two capsules placed
 /// (place_capsule or update_capsules).
 template <class S, class St>
-bool capsules_overlap(const TreeData<S, St>& data, const CapsulePair<S>& pair) {
-  const std::size_t i = std::size_t(pair.i), j = std::size_t(pair.j);
-  if ((data.capsule_center[i] - data.capsule_center[j]).squaredNorm() > pair.reach2) return false;
-  return segment_segment_distance_squared(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j],
-                                          data.capsule_b[j]) < pair.contact2;
+PROXIMA_ALWAYS_INLINE bool capsules_overlap(const TreeData<S, St>& data, const CapsulePair<S>& pair) {
+  return detail::capsules_overlap(
+      data, std::size_t(pair.i), std::size_t(pair.j), [&] { return pair.reach2; },
+      [&] { return pair.contact2; });
 }
 
 /// World end points of every capsule. Requires forward_kinematics.
@@ -74,11 +103,20 @@ void update_capsules(const TreeModel<S, St>& model, TreeData<S, St>& data) {
 }
 
 /// Index in model.collision_pairs of the first pair closer than `margin` (overlapping for margin = 0),
-/// or -1 when the configuration is free. Requires update_capsules.
+/// or -1 when the configuration is free. Requires update_capsules. Each pair's thresholds are computed
+/// as the test gets to them (most pairs stop at the bounding spheres).
 template <class S, class St>
 int first_collision(const TreeModel<S, St>& model, const TreeData<S, St>& data, S margin = S(0)) {
-  for (std::size_t k = 0; k < model.collision_pairs.size(); ++k)
-    if (capsules_overlap(data, capsule_pair(model, k, margin))) return int(k);
+  for (std::size_t k = 0; k < model.collision_pairs.size(); ++k) {
+    const std::size_t i = std::size_t(model.collision_pairs[k][0]),
+                      j = std::size_t(model.collision_pairs[k][1]);
+    const Capsule<S>& ci = model.capsules[i];
+    const Capsule<S>& cj = model.capsules[j];
+    if (detail::capsules_overlap(
+            data, i, j, [&] { return detail::pair_reach2(ci, cj, margin); },
+            [&] { return detail::pair_contact2(ci, cj, margin); }))
+      return int(k);
+  }
   return -1;
 }
 

@@ -26,6 +26,7 @@
 #include <cstdint>
 #include <functional>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -250,9 +251,8 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
 
   const std::vector<int> order =
       detail::pilot_pair_order(model, options.seed, options.pilot, options.collision_margin);
-  std::vector<detail::SamplerWorkspace<Model>> work;
-  work.reserve(std::size_t(threads));
-  for (int t = 0; t < threads; ++t) work.emplace_back(model, order, S(options.collision_margin));
+  // Each thread builds its workspace on its first block, so that its buffers come from its own heap.
+  std::vector<std::optional<detail::SamplerWorkspace<Model>>> work(static_cast<std::size_t>(threads));
 
   // Shared, under the mutex: the completed blocks, the prefix of consecutive completed blocks and its
   // acceptances, the counts over every completed block, the time of the last progress call.
@@ -263,7 +263,9 @@ ComSamples<typename Model::Scalar> sample_com(const Model& model, const SamplerO
 
   // Block b: candidates [b B, (b + 1) B); false (no more blocks) once the prefix holds N acceptances.
   parallel_for_while(max_blocks, threads, [&](Index b, int t) {
-    detail::SamplerWorkspace<Model>& w = work[std::size_t(t)];
+    auto& slot = work[std::size_t(t)];
+    if (!slot) slot.emplace(model, order, S(options.collision_margin));
+    detail::SamplerWorkspace<Model>& w = *slot;
     // Accepted samples go to the thread's scratch block (capacity kept across blocks), then into an
     // exactly sized block: 12 % of TALOS's candidates are accepted, reserving per block would touch 8
     // times the memory.
