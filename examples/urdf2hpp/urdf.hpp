@@ -20,10 +20,10 @@
 
 namespace urdf2hpp {
 
+using proxima::IoError;
 using proxima::JointDescription;
 using proxima::JointKind;
 using proxima::LinkDescription;
-using proxima::IoError;
 using proxima::ParseError;
 using Vec3 = Eigen::Vector3d;
 
@@ -153,7 +153,8 @@ inline Urdf read_urdf(const std::string& file) {
     } else if (type == "fixed") {
       jd.kind = JointKind::Fixed;
     } else {
-      PROXIMA_THROW(ParseError, w << ": joint type '" << type << "' is not supported (revolute, continuous, fixed)");
+      PROXIMA_THROW(ParseError,
+                    w << ": joint type '" << type << "' is not supported (revolute, continuous, fixed)");
     }
     if (j->FirstChildElement("mimic") && jd.kind != JointKind::Fixed) {
       PROXIMA_THROW(ParseError, w << ": mimic joints are not supported");
@@ -204,15 +205,17 @@ inline Srdf read_srdf(const std::string& file, const std::string& posture) {
     for (auto* j = g->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
       PROXIMA_CHECK(j->Attribute("name") && j->Attribute("value"), ParseError,
                     where_of(file, j, "group_state joint without name or value"));
-      s.posture[j->Attribute("name")] =
-          parse_numbers(j->Attribute("value"), 0, where_of(file, j, std::string("joint '") + j->Attribute("name") + "'"));
+      s.posture[j->Attribute("name")] = parse_numbers(
+          j->Attribute("value"), 0, where_of(file, j, std::string("joint '") + j->Attribute("name") + "'"));
     }
   }
   PROXIMA_CHECK(found, ParseError, "SRDF '" << file << "' has no group_state named '" << posture << "'");
-  for (auto* d = robot->FirstChildElement("disable_collisions"); d; d = d->NextSiblingElement("disable_collisions")) {
+  for (auto* d = robot->FirstChildElement("disable_collisions"); d;
+       d = d->NextSiblingElement("disable_collisions")) {
     PROXIMA_CHECK(d->Attribute("link1") && d->Attribute("link2"), ParseError,
                   where_of(file, d, "disable_collisions without link1/link2"));
-    s.disabled.push_back({d->Attribute("link1"), d->Attribute("link2"), d->Attribute("reason") ? d->Attribute("reason") : ""});
+    s.disabled.push_back(
+        {d->Attribute("link1"), d->Attribute("link2"), d->Attribute("reason") ? d->Attribute("reason") : ""});
   }
   return s;
 }
@@ -259,7 +262,8 @@ inline Mesh read_stl(const std::string& file) {
       }
     }
   }
-  PROXIMA_CHECK(!m.f.empty(), ParseError, "mesh '" << file << "' has no triangle (neither binary nor ASCII STL)");
+  PROXIMA_CHECK(!m.f.empty(), ParseError,
+                "mesh '" << file << "' has no triangle (neither binary nor ASCII STL)");
   return m;
 }
 
@@ -281,7 +285,8 @@ inline Mesh read_off(const std::string& file) {
     PROXIMA_CHECK(bool(in >> n) && n >= 3, ParseError, "mesh '" << file << "': face " << i << " unreadable");
     std::vector<int> idx(n);
     for (int& k : idx) {
-      PROXIMA_CHECK(bool(in >> k) && k >= 0 && k < nv, ParseError, "mesh '" << file << "': face " << i << " index");
+      PROXIMA_CHECK(bool(in >> k) && k >= 0 && k < nv, ParseError,
+                    "mesh '" << file << "': face " << i << " index");
     }
     for (int k = 1; k + 1 < n; ++k) m.f.push_back({idx[0], idx[k], idx[k + 1]});  // fan
   }
@@ -319,7 +324,8 @@ inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
         m.v.emplace_back((k & 1 ? 0.5 : -0.5) * g.size[0], (k & 2 ? 0.5 : -0.5) * g.size[1],
                          (k & 4 ? 0.5 : -0.5) * g.size[2]);
       // 6 faces, 2 triangles each (corner k has bit 0: x, bit 1: y, bit 2: z)
-      const int quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
+      const int quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
+                               {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
       for (const auto& q : quads) {
         m.f.push_back({q[0], q[1], q[2]});
         m.f.push_back({q[0], q[2], q[3]});
@@ -354,7 +360,8 @@ inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
         }
       for (int i = 0; i < nt; ++i)
         for (int k = 0; k < np; ++k) {
-          const int a = i * np + k, b = i * np + (k + 1) % np, c = (i + 1) * np + k, d = (i + 1) * np + (k + 1) % np;
+          const int a = i * np + k, b = i * np + (k + 1) % np, c = (i + 1) * np + k,
+                    d = (i + 1) * np + (k + 1) % np;
           m.f.push_back({a, c, d});
           m.f.push_back({a, d, b});
         }

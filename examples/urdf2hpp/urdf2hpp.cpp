@@ -41,9 +41,15 @@ double round_len(double x, bool up = false) {
   const double s = 1e4;
   return (up ? std::ceil(x * s - 1e-6) : std::round(x * s)) / s;
 }
-std::string arr3(const std::array<double, 3>& a) { return "{" + num(a[0]) + ", " + num(a[1]) + ", " + num(a[2]) + "}"; }
-std::string vec3(const Vec3& v) { return "{" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "}"; }
-std::string quoted(const std::string& s) { return "\"" + s + "\""; }
+std::string arr3(const std::array<double, 3>& a) {
+  return "{" + num(a[0]) + ", " + num(a[1]) + ", " + num(a[2]) + "}";
+}
+std::string vec3(const Vec3& v) {
+  return "{" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "}";
+}
+std::string quoted(const std::string& s) {
+  return "\"" + s + "\"";
+}
 
 struct Options {
   std::string data_root = ".";
@@ -78,7 +84,8 @@ double parse_angle(std::string t, const std::string& where) {
   } catch (const std::exception&) {
     used = 0;
   }
-  PROXIMA_CHECK(used == t.size() && !t.empty(), ValueError, where << ": cannot read '" << t << "' as a number");
+  PROXIMA_CHECK(used == t.size() && !t.empty(), ValueError,
+                where << ": cannot read '" << t << "' as a number");
   return sign * v;
 }
 
@@ -113,7 +120,7 @@ struct Converter {
   std::vector<std::string> body_link;
   std::vector<SE3<double>> origin;  // per actuated joint: origin in its parent body
   std::vector<Vec3> axis;
-  std::vector<std::vector<Vec3>> body_points;  // collision mesh vertices per body, body frame
+  std::vector<std::vector<Vec3>> body_points;               // collision mesh vertices per body, body frame
   std::vector<std::vector<std::array<int, 3>>> body_faces;  // their triangles
   std::vector<std::vector<std::string>> body_geometry_links;
   std::vector<int> capsule_body;
@@ -125,7 +132,9 @@ struct Converter {
   std::array<double, 7> reference_base{{0, 0, 0, 0, 0, 0, 1}};
   std::vector<proxima::FrameDescription> added;
 
-  std::string path(const std::string& p) const { return p.empty() || p[0] == '/' ? p : opt.data_root + "/" + p; }
+  std::string path(const std::string& p) const {
+    return p.empty() || p[0] == '/' ? p : opt.data_root + "/" + p;
+  }
 
   void load() {
     urdf = read_urdf(path(opt.urdf));
@@ -167,23 +176,27 @@ struct Converter {
     visit(urdf.root);
     for (const auto& l : urdf.links)
       PROXIMA_CHECK(body_of_link.count(l.name), ValueError,
-                    "link '" << l.name << "' of '" << urdf.file << "' is not connected to the root '" << urdf.root << "'");
+                    "link '" << l.name << "' of '" << urdf.file << "' is not connected to the root '"
+                             << urdf.root << "'");
     for (const auto& spec : opt.frames) {
       proxima::FrameDescription f = parse_frame(spec);
       PROXIMA_CHECK(body_of_link.count(f.parent_link), ValueError,
                     "--frame '" << spec << "': '" << f.parent_link << "' is not a link");
-      PROXIMA_CHECK(!body_of_link.count(f.name), ValueError, "--frame '" << spec << "': '" << f.name << "' is a link");
+      PROXIMA_CHECK(!body_of_link.count(f.name), ValueError,
+                    "--frame '" << spec << "': '" << f.name << "' is a link");
       body_of_link[f.name] = body_of_link.at(f.parent_link);
       link_in_body[f.name] = link_in_body.at(f.parent_link) * proxima::detail::origin_placement(f.xyz, f.rpy);
       f.note = "added by urdf2hpp --frame";
       added.push_back(f);
     }
     for (const std::string* ee : {&opt.rf, &opt.lf, &opt.rh, &opt.lh})
-      PROXIMA_CHECK(body_of_link.count(*ee), ValueError, "end-effector frame '" << *ee << "' is neither a link nor a --frame");
+      PROXIMA_CHECK(body_of_link.count(*ee), ValueError,
+                    "end-effector frame '" << *ee << "' is neither a link nor a --frame");
     // Reference posture.
     auto rj = srdf.posture.find("root_joint");
     if (rj != srdf.posture.end()) {
-      PROXIMA_CHECK(rj->second.size() == 7, ValueError, "SRDF root_joint has " << rj->second.size() << " values, expected 7");
+      PROXIMA_CHECK(rj->second.size() == 7, ValueError,
+                    "SRDF root_joint has " << rj->second.size() << " values, expected 7");
       std::copy(rj->second.begin(), rj->second.end(), reference_base.begin());
     } else {
       notes.push_back("The SRDF posture has no root_joint: the base is at the origin.");
@@ -194,13 +207,14 @@ struct Converter {
       if (it == srdf.posture.end()) {
         notes.push_back("Joint " + j->name + " is not in the SRDF posture '" + opt.posture + "': set to 0.");
       } else {
-        PROXIMA_CHECK(it->second.size() == 1, ValueError, "SRDF joint '" << j->name << "' has several values");
+        PROXIMA_CHECK(it->second.size() == 1, ValueError,
+                      "SRDF joint '" << j->name << "' has several values");
         v = it->second[0];
       }
       const auto lim = j->effective_limits();
       PROXIMA_CHECK(v >= lim[0] - 1e-12 && v <= lim[1] + 1e-12, ValueError,
-                    "reference posture: joint '" << j->name << "' = " << v << " is outside its limits [" << lim[0]
-                                                 << ", " << lim[1] << "]");
+                    "reference posture: joint '" << j->name << "' = " << v << " is outside its limits ["
+                                                 << lim[0] << ", " << lim[1] << "]");
       reference_joints.push_back(v);
     }
   }
@@ -224,7 +238,8 @@ struct Converter {
     std::map<std::string, std::string> packages;
     for (const auto& p : opt.packages) {
       const auto k = p.find('=');
-      PROXIMA_CHECK(k != std::string::npos, ValueError, "--package '" << p << "': expected <prefix>=<folder>");
+      PROXIMA_CHECK(k != std::string::npos, ValueError,
+                    "--package '" << p << "': expected <prefix>=<folder>");
       packages[p.substr(0, k)] = path(p.substr(k + 1));
     }
     body_points.assign(body_link.size(), {});
@@ -255,9 +270,12 @@ struct Converter {
         c = fit_bounding_capsule(pts);
       } else {
         const auto samples = sample_surface(body_points[b], body_faces[b], 0.003);
-        PROXIMA_CHECK(!samples.empty(), ValueError,
-                      "body '" << body_link[b] << "': its collision geometry has no surface (zero-area triangles "
-                                  "only); no capsule can be fitted to it (--capsule-fit bounding fits one to the vertices)");
+        PROXIMA_CHECK(
+            !samples.empty(), ValueError,
+            "body '"
+                << body_link[b]
+                << "': its collision geometry has no surface (zero-area triangles "
+                   "only); no capsule can be fitted to it (--capsule-fit bounding fits one to the vertices)");
         c = fit_surface_capsule(samples);
       }
       // Round to 0.1 mm; the radius is rounded up and grown by the rounding of the end points (a
@@ -308,8 +326,8 @@ struct Converter {
       const auto& ck = capsules[pr[1]];
       const auto& Mi = M[capsule_body[pr[0]]];
       const auto& Mk = M[capsule_body[pr[1]]];
-      return proxima::capsule_distance<double>(Mi.act(ci.a), Mi.act(ci.b), ci.radius, Mk.act(ck.a), Mk.act(ck.b),
-                                               ck.radius) < 0.0;
+      return proxima::capsule_distance<double>(Mi.act(ci.a), Mi.act(ci.b), ci.radius, Mk.act(ck.a),
+                                               Mk.act(ck.b), ck.radius) < 0.0;
     };
     const auto Mref = placements(reference_joints);
     std::vector<std::array<int, 2>> kept;
@@ -319,7 +337,8 @@ struct Converter {
       proxima::Rng rng(opt.seed);
       std::vector<double> qa(order.size());
       for (long s = 0; s < opt.never_samples; ++s) {
-        for (std::size_t j = 0; j < order.size(); ++j) qa[j] = rng.uniform(order[j]->effective_limits()[0], order[j]->effective_limits()[1]);
+        for (std::size_t j = 0; j < order.size(); ++j)
+          qa[j] = rng.uniform(order[j]->effective_limits()[0], order[j]->effective_limits()[1]);
         const auto M = placements(qa);
         for (std::size_t k = 0; k < kept.size(); ++k)
           if (!seen[k] && overlap(M, kept[k])) seen[k] = 1;
@@ -335,8 +354,9 @@ struct Converter {
   std::vector<Vec3> sole_vertices(const std::string& frame, double& zmin_out) const {
     const int b = body_of_link.at(frame);
     const SE3<double> Mi = link_in_body.at(frame).inverse();
-    PROXIMA_CHECK(!body_points[b].empty(), ValueError,
-                  "sole frame '" << frame << "': its body has no collision geometry to take the footprint from");
+    PROXIMA_CHECK(
+        !body_points[b].empty(), ValueError,
+        "sole frame '" << frame << "': its body has no collision geometry to take the footprint from");
     double zmin = 1e300;
     for (const auto& p : body_points[b]) zmin = std::min(zmin, Mi.act(p).z());
     double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
@@ -373,9 +393,12 @@ struct Converter {
   }
   static const char* kind(JointKind k) {
     switch (k) {
-      case JointKind::Revolute: return "JointKind::Revolute";
-      case JointKind::Continuous: return "JointKind::Continuous";
-      case JointKind::Fixed: return "JointKind::Fixed";
+      case JointKind::Revolute:
+        return "JointKind::Revolute";
+      case JointKind::Continuous:
+        return "JointKind::Continuous";
+      case JointKind::Fixed:
+        return "JointKind::Fixed";
     }
     return "?";
   }
@@ -393,12 +416,14 @@ struct Converter {
     const std::string fn = opt.name;
     double total_mass = 0;
     for (const auto& l : urdf.links) total_mass += l.mass;
-    os << "// proxima/robots/" << fn << ".hpp: the " << opt.name << " model, transcribed from " << opt.urdf << " and "
-       << opt.srdf << ".\n//\n";
-    os << "// GENERATED by urdf2hpp (examples/urdf2hpp); do not edit by hand. Regenerate from the repository root:\n";
-    os << "//   build/examples/urdf2hpp --data-root <robots> --out include/proxima/robots/" << fn << ".hpp\n//      "
-       << opt.command << "\n";
-    os << "// where <robots> is the robot data folder (../shared/robots here; CMake: PROXIMA_ROBOTS_DIR), or run\n"
+    os << "// proxima/robots/" << fn << ".hpp: the " << opt.name << " model, transcribed from " << opt.urdf
+       << " and " << opt.srdf << ".\n//\n";
+    os << "// GENERATED by urdf2hpp (examples/urdf2hpp); do not edit by hand. Regenerate from the repository "
+          "root:\n";
+    os << "//   build/examples/urdf2hpp --data-root <robots> --out include/proxima/robots/" << fn
+       << ".hpp\n//      " << opt.command << "\n";
+    os << "// where <robots> is the robot data folder (../shared/robots here; CMake: PROXIMA_ROBOTS_DIR), or "
+          "run\n"
           "// `cmake --build build --target regenerate_robots`.\n//\n";
     if (!opt.source.empty()) {
       std::istringstream is(opt.source);
@@ -406,29 +431,40 @@ struct Converter {
       while (std::getline(is, line, '|')) os << "// " << line << "\n";
       os << "//\n";
     }
- os << "// " << order.size() << " actuated joints, " << body_link.size() << " bodies, " << urdf.links.size() + added.size()
-       << " frames (one per URDF link" << (added.empty() ? "" : ", plus " + std::to_string(added.size()) + " added") << "), nq = " << order.size() + 7 << ", nv = " << order.size() + 6
-       << ", total mass " << num(total_mass) << " kg.\n";
-    os << "// Joint order: depth first from the root link, the children of a link by joint name (the order of\n"
+    os << "// " << order.size() << " actuated joints, " << body_link.size() << " bodies, "
+       << urdf.links.size() + added.size() << " frames (one per URDF link"
+       << (added.empty() ? "" : ", plus " + std::to_string(added.size()) + " added")
+       << "), nq = " << order.size() + 7 << ", nv = " << order.size() + 6 << ", total mass "
+       << num(total_mass) << " kg.\n";
+    os << "// Joint order: depth first from the root link, the children of a link by joint name (the order "
+          "of\n"
           "// Pinocchio's URDF parser, so configuration vectors can be exchanged with it).\n";
-    os << "// Fixed joints are folded: their child links are frames of the body they hang from, their masses are\n"
+    os << "// Fixed joints are folded: their child links are frames of the body they hang from, their masses "
+          "are\n"
           "// merged into it, and fixed joints before an actuated joint are composed into its origin.\n//\n";
     if (opt.capsule_fit == "bounding")
-      os << "// Collision capsules: one per body, the bounding capsule of the collision geometry of every URDF link\n"
-            "// of that body (meshes, boxes, cylinders, spheres), of least volume over the axes x, y, z and the\n"
-            "// principal axes of the points; rounded outwards to 0.1 mm (examples/urdf2hpp/capsule_fit.hpp).\n";
+      os << "// Collision capsules: one per body, the bounding capsule of the collision geometry of every "
+            "URDF link\n"
+            "// of that body (meshes, boxes, cylinders, spheres), of least volume over the axes x, y, z and "
+            "the\n"
+            "// principal axes of the points; rounded outwards to 0.1 mm "
+            "(examples/urdf2hpp/capsule_fit.hpp).\n";
     else
-      os << "// Collision capsules: one per body, fitted in the least-squares sense to the surface of the collision\n"
-            "// geometry of every URDF link of that body (meshes, boxes, cylinders, spheres; sampled uniformly by area,\n"
-            "// 3 mm spacing), best of the axes x, y, z and the principal axes; an approximation, not a bound; rounded\n"
+      os << "// Collision capsules: one per body, fitted in the least-squares sense to the surface of the "
+            "collision\n"
+            "// geometry of every URDF link of that body (meshes, boxes, cylinders, spheres; sampled "
+            "uniformly by area,\n"
+            "// 3 mm spacing), best of the axes x, y, z and the principal axes; an approximation, not a "
+            "bound; rounded\n"
             "// to 0.1 mm, radius up (examples/urdf2hpp/capsule_fit.hpp).\n";
     os << "// Self-collision pairs: " << pairs.size() << " tested out of "
        << capsules.size() * (capsules.size() - 1) / 2 << " capsule pairs; skipped: " << adjacent.size()
-       << " adjacent (parent and child), " << srdf_disabled.size() << " disabled by the SRDF for all their links, "
-       << at_reference.size() << " overlapping in the reference posture '" << opt.posture << "'";
+       << " adjacent (parent and child), " << srdf_disabled.size()
+       << " disabled by the SRDF for all their links, " << at_reference.size()
+       << " overlapping in the reference posture '" << opt.posture << "'";
     if (opt.never_samples > 0)
-      os << ", " << never.size() << " never overlapping in " << opt.never_samples << " random configurations (seed "
-         << opt.seed << ")";
+      os << ", " << never.size() << " never overlapping in " << opt.never_samples
+         << " random configurations (seed " << opt.seed << ")";
     os << ".\n";
     if (!at_reference.empty()) {
       os << "// Overlapping in the reference posture (not tested):";
@@ -437,9 +473,11 @@ struct Converter {
       os << "\n";
     }
     for (const auto& n : notes) os << "// Note: " << n << "\n";
-    os << "#pragma once\n\n#include \"proxima/kinematics/description.hpp\"\n#include \"proxima/robots/end_effectors.hpp\"\n\n";
+    os << "#pragma once\n\n#include \"proxima/kinematics/description.hpp\"\n#include "
+          "\"proxima/robots/end_effectors.hpp\"\n\n";
     os << "namespace proxima {\nnamespace robots {\n\n";
-    os << "/// The compile-time structure of " << opt.name << ": chains of joint types (see kinematics/tree.hpp).\n";
+    os << "/// The compile-time structure of " << opt.name
+       << ": chains of joint types (see kinematics/tree.hpp).\n";
     os << "struct " << S << "Structure\n    : TreeStructure<\n";
     // Chains: consecutive joints whose parent is the previous joint's body.
     std::size_t j = 0;
@@ -461,47 +499,53 @@ struct Converter {
     os << "    d.name = " << quoted(opt.name) << ";\n";
     os << "    d.source = " << quoted(opt.urdf + " + " + opt.srdf) << ";\n";
     os << "    d.root_link = " << quoted(urdf.root) << ";\n";
-    os << "    // name, mass (kg), CoM xyz (m) and rpy, inertia ixx ixy ixz iyy iyz izz (kg m^2)\n    d.links = {\n";
+    os << "    // name, mass (kg), CoM xyz (m) and rpy, inertia ixx ixy ixz iyy iyz izz (kg m^2)\n    "
+          "d.links = {\n";
     for (const auto& l : urdf.links) {
-      os << "        {" << quoted(l.name) << ", " << num(l.mass) << ", " << arr3(l.com_xyz) << ", " << arr3(l.com_rpy)
-         << ", {" << num(l.inertia[0]);
+      os << "        {" << quoted(l.name) << ", " << num(l.mass) << ", " << arr3(l.com_xyz) << ", "
+         << arr3(l.com_rpy) << ", {" << num(l.inertia[0]);
       for (int k = 1; k < 6; ++k) os << ", " << num(l.inertia[k]);
       os << "}},\n";
     }
     os << "    };\n";
-    os << "    // name, kind, parent, child, origin xyz (m) and rpy (rad), axis, lower, upper (rad), effort, velocity\n";
+    os << "    // name, kind, parent, child, origin xyz (m) and rpy (rad), axis, lower, upper (rad), effort, "
+          "velocity\n";
     os << "    d.joints = {\n";
     for (const auto& jd : urdf.joints) {
       os << "        {" << quoted(jd.name) << ", " << kind(jd.kind) << ", " << quoted(jd.parent) << ", "
          << quoted(jd.child) << ", " << arr3(jd.xyz) << ", " << arr3(jd.rpy) << ", " << arr3(jd.axis) << ", "
-         << num(jd.lower) << ", " << num(jd.upper) << ", " << num(jd.effort) << ", " << num(jd.velocity) << "},\n";
+         << num(jd.lower) << ", " << num(jd.upper) << ", " << num(jd.effort) << ", " << num(jd.velocity)
+         << "},\n";
     }
     os << "    };\n    d.joint_order = {";
-    for (std::size_t k = 0; k < order.size(); ++k) os << (k % 4 == 0 ? "\n        " : " ") << quoted(order[k]->name) << ",";
+    for (std::size_t k = 0; k < order.size(); ++k)
+      os << (k % 4 == 0 ? "\n        " : " ") << quoted(order[k]->name) << ",";
     os << "\n    };\n";
     os << "    // name, parent link, origin xyz (m) and rpy (rad), note\n    d.added_frames = {\n";
     for (const auto& f : added)
-      os << "        {" << quoted(f.name) << ", " << quoted(f.parent_link) << ", " << arr3(f.xyz) << ", " << arr3(f.rpy)
-         << ", " << quoted(f.note) << "},\n";
+      os << "        {" << quoted(f.name) << ", " << quoted(f.parent_link) << ", " << arr3(f.xyz) << ", "
+         << arr3(f.rpy) << ", " << quoted(f.note) << "},\n";
     os << "    };\n";
-    os << "    d.end_effectors = {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh) << ", "
-       << quoted(opt.lh) << "};\n";
+    os << "    d.end_effectors = {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh)
+       << ", " << quoted(opt.lh) << "};\n";
     os << "    d.reference_base = {" << num(reference_base[0]);
     for (int k = 1; k < 7; ++k) os << ", " << num(reference_base[k]);
     os << "};  // SRDF group_state '" << opt.posture << "'\n    d.reference_joints = {";
     for (std::size_t k = 0; k < reference_joints.size(); ++k)
       os << (k % 8 == 0 ? "\n        " : " ") << num(reference_joints[k]) << ",";
     os << "\n    };\n";
-    os << "    // body link, end points a and b in the body frame (m), radius (m), links covered\n    d.capsules = {\n";
+    os << "    // body link, end points a and b in the body frame (m), radius (m), links covered\n    "
+          "d.capsules = {\n";
     for (std::size_t c = 0; c < capsules.size(); ++c) {
       std::string covers;
       for (const auto& l : body_geometry_links[capsule_body[c]]) covers += (covers.empty() ? "" : " ") + l;
-      os << "        {" << quoted(body_link[capsule_body[c]]) << ", " << vec3(capsules[c].a) << ", " << vec3(capsules[c].b)
-         << ", " << num(capsules[c].radius) << ", " << quoted(covers) << "},\n";
+      os << "        {" << quoted(body_link[capsule_body[c]]) << ", " << vec3(capsules[c].a) << ", "
+         << vec3(capsules[c].b) << ", " << num(capsules[c].radius) << ", " << quoted(covers) << "},\n";
     }
     os << "    };\n    d.collision_pairs = {\n";
     for (const auto& pr : pairs)
-      os << "        {" << quoted(body_link[capsule_body[pr[0]]]) << ", " << quoted(body_link[capsule_body[pr[1]]]) << "},\n";
+      os << "        {" << quoted(body_link[capsule_body[pr[0]]]) << ", "
+         << quoted(body_link[capsule_body[pr[1]]]) << "},\n";
     os << "    };\n    return d;\n  }();\n  return d;\n}\n\n";
     os << "/// The " << opt.name << " model for scalar S, built once from " << fn << "_description().\n";
     os << "template <class S = double>\nconst " << S << "Model<S>& " << fn << "() {\n";
@@ -511,15 +555,18 @@ struct Converter {
     double zr = 0, zl = 0;
     const auto vr = sole_vertices(opt.rf, zr);
     const auto vl = sole_vertices(opt.lf, zl);
-    os << "/// Contact points of " << opt.name << " in its end-effector frames. Feet: the footprint of the collision\n"
+    os << "/// Contact points of " << opt.name
+       << " in its end-effector frames. Feet: the footprint of the collision\n"
           "/// geometry at the sole plane (its lowest 2 mm; lowest point at z = "
-       << num(round_len(zr)) << " m under " << opt.rf << "), as the 4 vertices\n"
-          "/// of its bounding rectangle, front-left first, counter-clockwise from above. Grippers: the grasp point.\n";
+       << num(round_len(zr)) << " m under " << opt.rf
+       << "), as the 4 vertices\n"
+          "/// of its bounding rectangle, front-left first, counter-clockwise from above. Grippers: the "
+          "grasp point.\n";
     os << "inline const ContactGeometry& " << fn << "_contact_geometry() {\n";
     os << "  static const ContactGeometry g = [] {\n    ContactGeometry g;\n";
     os << "    g.robot = " << quoted(opt.name) << ";\n    g.mass = " << fn << "<double>().mass;\n";
-    os << "    g.frame_names = {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh) << ", "
-       << quoted(opt.lh) << "};\n";
+    os << "    g.frame_names = {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh)
+       << ", " << quoted(opt.lh) << "};\n";
     auto pts = [&](const std::vector<Vec3>& v) {
       std::string s = "{";
       for (std::size_t k = 0; k < v.size(); ++k) s += (k ? ", " : "") + std::string("Vec3d") + vec3(v[k]);
@@ -543,7 +590,8 @@ int main(int argc, char** argv) {
   app.add_option("--data-root", o.data_root, "folder the other paths are relative to")->capture_default_str();
   app.add_option("--urdf", o.urdf, "URDF file")->required();
   app.add_option("--srdf", o.srdf, "SRDF file (reference posture, disabled collision pairs)")->required();
-  app.add_option("--name", o.name, "robot name: the header defines <name>(), <Name>Structure, ...")->required();
+  app.add_option("--name", o.name, "robot name: the header defines <name>(), <Name>Structure, ...")
+      ->required();
   app.add_option("--posture", o.posture, "SRDF group_state used as reference posture")->capture_default_str();
   app.add_option("--rf", o.rf, "right foot sole frame (URDF link or --frame)")->required();
   app.add_option("--lf", o.lf, "left foot sole frame (URDF link or --frame)")->required();
@@ -552,16 +600,19 @@ int main(int argc, char** argv) {
   app.add_option("--frame", o.frames,
                  "extra frame NAME=PARENT:x,y,z,roll,pitch,yaw (angles may be pi, -pi/2, ...; repeatable)");
   app.add_option("--package", o.packages, "package:// prefix mapping <prefix>=<folder> (repeatable)");
-  app.add_option("--grasp-point", o.grasp_point, "grasp point in the gripper frames (3 numbers, m)")->expected(3);
-  app.add_option("--capsule-fit", o.capsule_fit,
-                 "surface: least-squares fit to the collision surface; bounding: least-volume bounding capsule")
+  app.add_option("--grasp-point", o.grasp_point, "grasp point in the gripper frames (3 numbers, m)")
+      ->expected(3);
+  app.add_option(
+         "--capsule-fit", o.capsule_fit,
+         "surface: least-squares fit to the collision surface; bounding: least-volume bounding capsule")
       ->check(CLI::IsMember({"surface", "bounding"}))
       ->capture_default_str();
   app.add_option("--never-samples", o.never_samples,
                  "random configurations used to drop pairs that never overlap (0: keep them)")
       ->capture_default_str();
   app.add_option("--seed", o.seed, "seed of those configurations")->capture_default_str();
-  app.add_option("--source", o.source, "provenance text copied into the header comment ('|' starts a new line)");
+  app.add_option("--source", o.source,
+                 "provenance text copied into the header comment ('|' starts a new line)");
   app.add_option("--out", o.out, "output header (default: standard output)");
   CLI11_PARSE(app, argc, argv);
   for (int i = 1; i < argc; ++i) {
@@ -590,8 +641,8 @@ int main(int argc, char** argv) {
       f << os.str();
       PROXIMA_CHECK(bool(f), IoError, "error writing '" << o.out << "'");
     }
-    std::cerr << "urdf2hpp: " << c.order.size() << " joints, " << c.capsules.size() << " capsules, " << c.pairs.size()
-              << " collision pairs" << (o.out.empty() ? "" : " -> " + o.out) << "\n";
+    std::cerr << "urdf2hpp: " << c.order.size() << " joints, " << c.capsules.size() << " capsules, "
+              << c.pairs.size() << " collision pairs" << (o.out.empty() ? "" : " -> " + o.out) << "\n";
   } catch (const std::exception& e) {
     std::cerr << "urdf2hpp: " << e.what() << "\n";
     return 1;
