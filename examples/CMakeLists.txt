@@ -16,10 +16,13 @@ function(proxima_add_example name)
 endfunction()
 
 # --- urdf2hpp: robot headers from URDF + SRDF ------------------------------------------------------
+# URDF through urdfdom (liburdfdom-dev), SRDF through tinyxml2 (libtinyxml2-dev). Only urdf2hpp links
+# them: proxima::proxima does not depend on either.
+find_package(urdfdom CONFIG QUIET)
 find_package(tinyxml2 CONFIG QUIET)
-if(TARGET tinyxml2::tinyxml2)
+if(TARGET urdfdom::urdfdom_model AND TARGET tinyxml2::tinyxml2)
   proxima_add_example(urdf2hpp urdf2hpp/urdf2hpp.cpp)
-  target_link_libraries(urdf2hpp PRIVATE tinyxml2::tinyxml2)
+  target_link_libraries(urdf2hpp PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2)
   include(urdf2hpp/robots.cmake)
   # Rewrites include/proxima/robots/{talos,hrp2}.hpp from the robot data folder.
   add_custom_target(regenerate_robots
@@ -29,7 +32,8 @@ if(TARGET tinyxml2::tinyxml2)
             --out ${PROJECT_SOURCE_DIR}/include/proxima/robots/hrp2.hpp
     COMMENT "Regenerating the robot headers from ${PROXIMA_ROBOTS_DIR}" VERBATIM)
 else()
-  message(WARNING "tinyxml2 not found: urdf2hpp is not built (apt-get install libtinyxml2-dev)")
+  message(WARNING "urdfdom or tinyxml2 not found: urdf2hpp is not built "
+                  "(apt-get install liburdfdom-dev libtinyxml2-dev)")
 endif()
 
 proxima_add_example(kinematics_demo kinematics_demo.cpp)

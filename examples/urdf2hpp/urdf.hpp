@@ -1,8 +1,14 @@
-// urdf2hpp/urdf.hpp: the URDF and SRDF reader of the converter (tinyxml2), and collision geometry
-// loading (boxes, cylinders, spheres, STL and OFF meshes) as point sets in the link frame.
+// urdf2hpp/urdf.hpp: the converter's inputs. The URDF is read by urdfdom (the parser Pinocchio builds
+// on), which decides what the file means: the tree and its root, joint types, axis and limit
+// defaults, inertials, collision geometry. Read from the XML itself (tinyxml2) are only what urdfdom
+// does not keep and the header transcribes (UrdfText), and the SRDF. Also here: where mesh file names
+// point (MeshPaths, the one place that resolves package://) and collision geometry as triangle meshes
+// in the link frame (boxes, cylinders, spheres, STL and OFF meshes).
 #pragma once
 
+#include <console_bridge/console.h>
 #include <tinyxml2.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <array>
 #include <cmath>
@@ -10,7 +16,6 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -25,24 +30,16 @@ using proxima::JointDescription;
 using proxima::JointKind;
 using proxima::LinkDescription;
 using proxima::ParseError;
+using proxima::ValueError;
 using Vec3 = Eigen::Vector3d;
-
-struct Geometry {
-  enum Kind { Box, Cylinder, Sphere, Mesh } kind = Box;
-  std::array<double, 3> xyz{}, rpy{};  // <collision><origin>
-  std::array<double, 3> size{};        // box
-  double radius = 0, length = 0;       // cylinder, sphere
-  std::string filename;                // mesh, as written in the URDF
-  std::array<double, 3> scale{{1, 1, 1}};
-};
 
 struct Urdf {
   std::string name;
   std::string file;
-  std::vector<LinkDescription> links;
-  std::vector<JointDescription> joints;
-  std::map<std::string, std::vector<Geometry>> collisions;  // link -> geometries
   std::string root;
+  urdf::ModelInterfaceSharedPtr model;   // urdfdom's model (collision geometry: model->getLink(name))
+  std::vector<LinkDescription> links;    // file order
+  std::vector<JointDescription> joints;  // file order
 };
 
 struct Srdf {
@@ -61,133 +58,157 @@ inline std::vector<double> parse_numbers(const std::string& text, std::size_t n,
   return v;
 }
 
-inline std::array<double, 3> attr3(const tinyxml2::XMLElement* e, const char* name, std::array<double, 3> def,
-                                   const std::string& where) {
-  if (!e) return def;
-  const char* a = e->Attribute(name);
-  if (!a) return def;
-  const auto v = parse_numbers(a, 3, where + " attribute '" + name + "'");
-  return {v[0], v[1], v[2]};
-}
-
-inline double attr1(const tinyxml2::XMLElement* e, const char* name, double def, const std::string& where) {
-  if (!e) return def;
-  const char* a = e->Attribute(name);
-  if (!a) return def;
-  return parse_numbers(a, 1, where + " attribute '" + name + "'")[0];
-}
-
 inline std::string where_of(const std::string& file, const tinyxml2::XMLElement* e, const std::string& what) {
   std::ostringstream os;
   os << file << ':' << e->GetLineNum() << ": " << what;
   return os.str();
 }
 
-inline Urdf read_urdf(const std::string& file) {
+/// While alive, keeps the errors urdfdom logs through console_bridge (it reports a failure there, then
+/// returns a null model) for the caller's exception instead of printing them; other messages go to
+/// the previous handler as before.
+class UrdfdomLog : public console_bridge::OutputHandler {
+ public:
+  UrdfdomLog() : previous_(console_bridge::getOutputHandler()) { console_bridge::useOutputHandler(this); }
+  ~UrdfdomLog() override { console_bridge::useOutputHandler(previous_); }
+  UrdfdomLog(const UrdfdomLog&) = delete;
+  UrdfdomLog& operator=(const UrdfdomLog&) = delete;
+  void log(const std::string& text, console_bridge::LogLevel level, const char* file, int line) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      errors_ += (errors_.empty() ? "" : "; ") + text;
+    else if (previous_)
+      previous_->log(text, level, file, line);
+  }
+  const std::string& errors() const { return errors_; }
+
+ private:
+  console_bridge::OutputHandler* previous_;
+  std::string errors_;
+};
+
+/// What urdfdom does not keep of a URDF, but the header transcribes: the file order of the links and
+/// joints (urdfdom holds them in maps sorted by name); the rpy of joint and inertial origins as
+/// written (urdfdom keeps a quaternion, whose roll-pitch-yaw is not the written triple: yaw
+/// -4.71238898038 comes back as 1.5707963268); the <axis> of fixed joints, which urdfdom ignores (the
+/// model does too). Numbers are read by urdfdom's own reader (urdf::Vector3::init).
+struct UrdfText {
+  struct Element {
+    std::string name;
+    std::array<double, 3> rpy{};            // joint: <origin rpy>; link: <inertial><origin rpy>
+    std::array<double, 3> axis{{1, 0, 0}};  // joint: <axis xyz>
+  };
+  std::vector<Element> links, joints;
+};
+
+inline UrdfText read_urdf_text(const std::string& file) {
   tinyxml2::XMLDocument doc;
   PROXIMA_CHECK(doc.LoadFile(file.c_str()) == tinyxml2::XML_SUCCESS, ParseError,
                 "cannot read URDF '" << file << "': " << doc.ErrorStr());
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   PROXIMA_CHECK(robot, ParseError, "URDF '" << file << "' has no <robot> element");
+  auto vec3 = [&](const tinyxml2::XMLElement* e, const char* attr, std::array<double, 3> v) {
+    if (!e || !e->Attribute(attr)) return v;
+    urdf::Vector3 x;
+    try {
+      x.init(e->Attribute(attr));
+    } catch (const std::exception& err) {
+      PROXIMA_THROW(ParseError, where_of(file, e, std::string("attribute '") + attr + "': " + err.what()));
+    }
+    return std::array<double, 3>{{x.x, x.y, x.z}};
+  };
+  auto name_of = [](const tinyxml2::XMLElement* e) {
+    return e->Attribute("name") ? e->Attribute("name") : "";
+  };
+  UrdfText t;
+  for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    const tinyxml2::XMLElement* in = l->FirstChildElement("inertial");
+    t.links.push_back(
+        {name_of(l), vec3(in ? in->FirstChildElement("origin") : nullptr, "rpy", {}), {{1, 0, 0}}});
+  }
+  for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint"))
+    t.joints.push_back({name_of(j), vec3(j->FirstChildElement("origin"), "rpy", {}),
+                        vec3(j->FirstChildElement("axis"), "xyz", {{1, 0, 0}})});
+  return t;
+}
+
+/// Reads a URDF with urdfdom; the links and joints come out in file order, with their numbers as
+/// urdfdom read them (rpy as written, see UrdfText). Throws ParseError naming the file and saying
+/// what urdfdom, or proxima (joint types other than revolute, continuous and fixed; mimic joints),
+/// found wrong.
+inline Urdf read_urdf(const std::string& file) {
   Urdf u;
   u.file = file;
-  u.name = robot->Attribute("name") ? robot->Attribute("name") : "";
-  for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
-    LinkDescription ld;
-    PROXIMA_CHECK(l->Attribute("name"), ParseError, where_of(file, l, "<link> without a name"));
-    ld.name = l->Attribute("name");
-    const std::string w = where_of(file, l, "link '" + ld.name + "'");
-    if (auto* in = l->FirstChildElement("inertial")) {
-      auto* mass = in->FirstChildElement("mass");
-      PROXIMA_CHECK(mass, ParseError, w << ": <inertial> without <mass>");
-      ld.mass = attr1(mass, "value", 0.0, w + " <mass>");
-      auto* o = in->FirstChildElement("origin");
-      ld.com_xyz = attr3(o, "xyz", {0, 0, 0}, w + " <inertial><origin>");
-      ld.com_rpy = attr3(o, "rpy", {0, 0, 0}, w + " <inertial><origin>");
-      if (auto* I = in->FirstChildElement("inertia")) {
-        const char* names[6] = {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"};
-        for (int k = 0; k < 6; ++k) ld.inertia[k] = attr1(I, names[k], 0.0, w + " <inertia>");
-      }
+  {
+    UrdfdomLog log;
+    try {
+      u.model = urdf::parseURDFFile(file);
+    } catch (const std::exception& e) {
+      PROXIMA_THROW(ParseError, "cannot read URDF '" << file << "': urdfdom: " << e.what());
     }
-    for (auto* c = l->FirstChildElement("collision"); c; c = c->NextSiblingElement("collision")) {
-      Geometry g;
-      auto* o = c->FirstChildElement("origin");
-      g.xyz = attr3(o, "xyz", {0, 0, 0}, w + " <collision><origin>");
-      g.rpy = attr3(o, "rpy", {0, 0, 0}, w + " <collision><origin>");
-      auto* geo = c->FirstChildElement("geometry");
-      PROXIMA_CHECK(geo, ParseError, w << ": <collision> without <geometry>");
-      if (auto* b = geo->FirstChildElement("box")) {
-        g.kind = Geometry::Box;
-        g.size = attr3(b, "size", {0, 0, 0}, w + " <box>");
-      } else if (auto* cy = geo->FirstChildElement("cylinder")) {
-        g.kind = Geometry::Cylinder;
-        g.radius = attr1(cy, "radius", 0.0, w + " <cylinder>");
-        g.length = attr1(cy, "length", 0.0, w + " <cylinder>");
-      } else if (auto* s = geo->FirstChildElement("sphere")) {
-        g.kind = Geometry::Sphere;
-        g.radius = attr1(s, "radius", 0.0, w + " <sphere>");
-      } else if (auto* m = geo->FirstChildElement("mesh")) {
-        g.kind = Geometry::Mesh;
-        PROXIMA_CHECK(m->Attribute("filename"), ParseError, w << ": <mesh> without filename");
-        g.filename = m->Attribute("filename");
-        g.scale = attr3(m, "scale", {1, 1, 1}, w + " <mesh>");
-      } else {
-        PROXIMA_THROW(ParseError, w << ": unsupported collision geometry");
-      }
-      u.collisions[ld.name].push_back(g);
+    PROXIMA_CHECK(
+        u.model, ParseError,
+        "cannot read URDF '" << file << "': urdfdom: " << (log.errors().empty() ? "failed" : log.errors()));
+  }
+  const UrdfText text = read_urdf_text(file);
+  PROXIMA_CHECK(text.links.size() == u.model->links_.size() && text.joints.size() == u.model->joints_.size(),
+                ParseError,
+                "URDF '" << file << "': urdfdom read " << u.model->links_.size() << " links and "
+                         << u.model->joints_.size() << " joints, the file has " << text.links.size()
+                         << " and " << text.joints.size());
+  u.name = u.model->getName();
+  u.root = u.model->getRoot()->name;
+  for (const UrdfText::Element& e : text.links) {
+    const urdf::LinkConstSharedPtr l = u.model->getLink(e.name);
+    PROXIMA_CHECK(l, ParseError, "URDF '" << file << "': urdfdom has no link '" << e.name << "'");
+    LinkDescription ld;
+    ld.name = e.name;
+    if (const urdf::InertialSharedPtr& in = l->inertial) {
+      ld.mass = in->mass;
+      ld.com_xyz = {in->origin.position.x, in->origin.position.y, in->origin.position.z};
+      ld.com_rpy = e.rpy;
+      ld.inertia = {in->ixx, in->ixy, in->ixz, in->iyy, in->iyz, in->izz};
     }
     u.links.push_back(ld);
   }
-  std::set<std::string> children;
-  for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+  for (const UrdfText::Element& e : text.joints) {
+    const urdf::JointConstSharedPtr j = u.model->getJoint(e.name);
+    PROXIMA_CHECK(j, ParseError, "URDF '" << file << "': urdfdom has no joint '" << e.name << "'");
+    const std::string w = "URDF '" + file + "': joint '" + e.name + "'";
     JointDescription jd;
-    PROXIMA_CHECK(j->Attribute("name") && j->Attribute("type"), ParseError,
-                  where_of(file, j, "<joint> without name or type"));
-    jd.name = j->Attribute("name");
-    const std::string w = where_of(file, j, "joint '" + jd.name + "'");
-    const std::string type = j->Attribute("type");
-    if (type == "revolute") {
-      jd.kind = JointKind::Revolute;
-    } else if (type == "continuous") {
-      jd.kind = JointKind::Continuous;
-    } else if (type == "fixed") {
-      jd.kind = JointKind::Fixed;
-    } else {
-      PROXIMA_THROW(ParseError,
-                    w << ": joint type '" << type << "' is not supported (revolute, continuous, fixed)");
+    jd.name = e.name;
+    switch (j->type) {
+      case urdf::Joint::REVOLUTE:
+        jd.kind = JointKind::Revolute;
+        break;
+      case urdf::Joint::CONTINUOUS:
+        jd.kind = JointKind::Continuous;
+        break;
+      case urdf::Joint::FIXED:
+        jd.kind = JointKind::Fixed;
+        break;
+      default: {
+        const char* names[] = {"unknown",  "revolute", "continuous", "prismatic",
+                               "floating", "planar",   "fixed"};
+        PROXIMA_THROW(ParseError, w << ": joint type '" << names[j->type]
+                                    << "' is not supported (revolute, continuous, fixed)");
+      }
     }
-    if (j->FirstChildElement("mimic") && jd.kind != JointKind::Fixed) {
-      PROXIMA_THROW(ParseError, w << ": mimic joints are not supported");
-    }
-    auto* p = j->FirstChildElement("parent");
-    auto* c = j->FirstChildElement("child");
-    PROXIMA_CHECK(p && c && p->Attribute("link") && c->Attribute("link"), ParseError,
-                  w << ": missing <parent link> or <child link>");
-    jd.parent = p->Attribute("link");
-    jd.child = c->Attribute("link");
-    children.insert(jd.child);
-    auto* o = j->FirstChildElement("origin");
-    jd.xyz = attr3(o, "xyz", {0, 0, 0}, w + " <origin>");
-    jd.rpy = attr3(o, "rpy", {0, 0, 0}, w + " <origin>");
-    jd.axis = attr3(j->FirstChildElement("axis"), "xyz", {1, 0, 0}, w + " <axis>");
-    if (auto* lim = j->FirstChildElement("limit")) {
-      jd.lower = attr1(lim, "lower", 0.0, w + " <limit>");
-      jd.upper = attr1(lim, "upper", 0.0, w + " <limit>");
-      jd.effort = attr1(lim, "effort", 0.0, w + " <limit>");
-      jd.velocity = attr1(lim, "velocity", 0.0, w + " <limit>");
-    } else {
-      PROXIMA_CHECK(jd.kind != JointKind::Revolute, ParseError, w << ": revolute joint without <limit>");
+    PROXIMA_CHECK(!j->mimic || jd.kind == JointKind::Fixed, ParseError,
+                  w << ": mimic joints are not supported");
+    jd.parent = j->parent_link_name;
+    jd.child = j->child_link_name;
+    const urdf::Pose& o = j->parent_to_joint_origin_transform;
+    jd.xyz = {o.position.x, o.position.y, o.position.z};
+    jd.rpy = e.rpy;
+    jd.axis = jd.kind == JointKind::Fixed ? e.axis : std::array<double, 3>{{j->axis.x, j->axis.y, j->axis.z}};
+    if (j->limits) {
+      jd.lower = j->limits->lower;
+      jd.upper = j->limits->upper;
+      jd.effort = j->limits->effort;
+      jd.velocity = j->limits->velocity;
     }
     u.joints.push_back(jd);
   }
-  for (const auto& l : u.links) {
-    if (!children.count(l.name)) {
-      PROXIMA_CHECK(u.root.empty(), ParseError,
-                    "URDF '" << file << "' has two root links: '" << u.root << "' and '" << l.name << "'");
-      u.root = l.name;
-    }
-  }
-  PROXIMA_CHECK(!u.root.empty(), ParseError, "URDF '" << file << "' has no root link");
   return u;
 }
 
@@ -293,36 +314,65 @@ inline Mesh read_off(const std::string& file) {
   return m;
 }
 
-/// Resolves a mesh file name: package:// prefixes through `packages` (prefix -> folder), other
-/// relative paths against the URDF's folder.
-inline std::string resolve_mesh(const std::string& name, const std::string& urdf_dir,
-                                const std::map<std::string, std::string>& packages) {
-  const std::string pkg = "package://";
-  if (name.compare(0, pkg.size(), pkg) == 0) {
-    const std::string rest = name.substr(pkg.size());
-    std::string best;
-    for (const auto& kv : packages)
-      if (rest.compare(0, kv.first.size(), kv.first) == 0 && kv.first.size() > best.size()) best = kv.first;
-    PROXIMA_CHECK(!best.empty(), ParseError,
-                  "mesh '" << name << "': no --package mapping for it (give --package <prefix>=<folder>)");
-    return packages.at(best) + rest.substr(best.size());
-  }
-  if (!name.empty() && name[0] == '/') return name;
-  const std::string file = "file://";
-  if (name.compare(0, file.size(), file) == 0) return name.substr(file.size());
-  return urdf_dir + "/" + name;
+/// `p` relative to `root`, unless it is empty or absolute (the converter's --data-root rule).
+inline std::string under(const std::string& root, const std::string& p) {
+  return p.empty() || p[0] == '/' ? p : root + "/" + p;
 }
 
+/// Where the mesh file names of a URDF point: package://PREFIX/rest to FOLDER/rest through the
+/// --package PREFIX=FOLDER mappings (the longest matching prefix; FOLDER relative to the data root),
+/// file:// and absolute names as they are, other relative names against the URDF's folder.
+class MeshPaths {
+ public:
+  MeshPaths(const std::string& urdf_file, const std::vector<std::string>& package_specs,
+            const std::string& data_root) {
+    const auto k = urdf_file.find_last_of('/');
+    urdf_dir_ = k == std::string::npos ? std::string(".") : urdf_file.substr(0, k);
+    for (const auto& p : package_specs) {
+      const auto e = p.find('=');
+      PROXIMA_CHECK(e != std::string::npos, ValueError,
+                    "--package '" << p << "': expected <prefix>=<folder>");
+      packages_[p.substr(0, e)] = under(data_root, p.substr(e + 1));
+    }
+  }
+
+  /// The file `name` points to; `where` (the URDF and link) prefixes the error of an unmapped package.
+  std::string resolve(const std::string& name, const std::string& where) const {
+    const std::string pkg = "package://";
+    if (name.compare(0, pkg.size(), pkg) == 0) {
+      const std::string rest = name.substr(pkg.size());
+      std::string best;
+      for (const auto& kv : packages_)
+        if (rest.compare(0, kv.first.size(), kv.first) == 0 && kv.first.size() > best.size()) best = kv.first;
+      PROXIMA_CHECK(
+          !best.empty(), ParseError,
+          where << ": mesh '" << name << "': no --package mapping for it (give --package <prefix>=<folder>)");
+      return packages_.at(best) + rest.substr(best.size());
+    }
+    if (!name.empty() && name[0] == '/') return name;
+    const std::string file = "file://";
+    if (name.compare(0, file.size(), file) == 0) return name.substr(file.size());
+    return urdf_dir_ + "/" + name;
+  }
+
+ private:
+  std::string urdf_dir_;
+  std::map<std::string, std::string> packages_;  // package:// prefix -> folder
+};
+
 /// The collision geometry as a triangle mesh in the link frame (primitives are tessellated).
-inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
-                          const std::map<std::string, std::string>& packages) {
+inline Mesh geometry_mesh(const urdf::Collision& collision, const MeshPaths& paths,
+                          const std::string& where) {
   const double pi = 3.14159265358979323846;
+  PROXIMA_CHECK(collision.geometry, ParseError, where << ": <collision> without geometry");
+  const urdf::Geometry& g = *collision.geometry;
   Mesh m;
-  switch (g.kind) {
-    case Geometry::Box: {
+  switch (g.type) {
+    case urdf::Geometry::BOX: {
+      const urdf::Vector3& size = static_cast<const urdf::Box&>(g).dim;
       for (int k = 0; k < 8; ++k)
-        m.v.emplace_back((k & 1 ? 0.5 : -0.5) * g.size[0], (k & 2 ? 0.5 : -0.5) * g.size[1],
-                         (k & 4 ? 0.5 : -0.5) * g.size[2]);
+        m.v.emplace_back((k & 1 ? 0.5 : -0.5) * size.x, (k & 2 ? 0.5 : -0.5) * size.y,
+                         (k & 4 ? 0.5 : -0.5) * size.z);
       // 6 faces, 2 triangles each (corner k has bit 0: x, bit 1: y, bit 2: z)
       const int quads[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1},
                                {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
@@ -332,15 +382,17 @@ inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
       }
       break;
     }
-    case Geometry::Cylinder: {
+    case urdf::Geometry::CYLINDER: {
+      const double radius = static_cast<const urdf::Cylinder&>(g).radius;
+      const double length = static_cast<const urdf::Cylinder&>(g).length;
       const int n = 64;
       for (int k = 0; k < n; ++k) {
         const double a = 2 * pi * k / n;
-        m.v.emplace_back(g.radius * std::cos(a), g.radius * std::sin(a), 0.5 * g.length);
-        m.v.emplace_back(g.radius * std::cos(a), g.radius * std::sin(a), -0.5 * g.length);
+        m.v.emplace_back(radius * std::cos(a), radius * std::sin(a), 0.5 * length);
+        m.v.emplace_back(radius * std::cos(a), radius * std::sin(a), -0.5 * length);
       }
-      m.v.emplace_back(0, 0, 0.5 * g.length);
-      m.v.emplace_back(0, 0, -0.5 * g.length);
+      m.v.emplace_back(0, 0, 0.5 * length);
+      m.v.emplace_back(0, 0, -0.5 * length);
       for (int k = 0; k < n; ++k) {
         const int a0 = 2 * k, b0 = 2 * k + 1, a1 = 2 * ((k + 1) % n), b1 = 2 * ((k + 1) % n) + 1;
         m.f.push_back({a0, b0, b1});
@@ -350,13 +402,14 @@ inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
       }
       break;
     }
-    case Geometry::Sphere: {
+    case urdf::Geometry::SPHERE: {
+      const double radius = static_cast<const urdf::Sphere&>(g).radius;
       const int nt = 16, np = 32;
       for (int i = 0; i <= nt; ++i)
         for (int k = 0; k < np; ++k) {
           const double th = pi * i / nt, ph = 2 * pi * k / np;
-          m.v.emplace_back(g.radius * std::sin(th) * std::cos(ph), g.radius * std::sin(th) * std::sin(ph),
-                           g.radius * std::cos(th));
+          m.v.emplace_back(radius * std::sin(th) * std::cos(ph), radius * std::sin(th) * std::sin(ph),
+                           radius * std::cos(th));
         }
       for (int i = 0; i < nt; ++i)
         for (int k = 0; k < np; ++k) {
@@ -367,17 +420,21 @@ inline Mesh geometry_mesh(const Geometry& g, const std::string& urdf_dir,
         }
       break;
     }
-    case Geometry::Mesh: {
-      const std::string path = resolve_mesh(g.filename, urdf_dir, packages);
+    case urdf::Geometry::MESH: {
+      const urdf::Mesh& mesh = static_cast<const urdf::Mesh&>(g);
+      const std::string path = paths.resolve(mesh.filename, where);
       std::string ext = path.size() >= 4 ? path.substr(path.size() - 4) : "";
       for (auto& ch : ext) ch = char(std::tolower(static_cast<unsigned char>(ch)));
       m = ext == ".off" ? read_off(path) : read_stl(path);
-      for (auto& v : m.v) v = v.cwiseProduct(Vec3(g.scale[0], g.scale[1], g.scale[2]));
+      for (auto& v : m.v) v = v.cwiseProduct(Vec3(mesh.scale.x, mesh.scale.y, mesh.scale.z));
       break;
     }
   }
-  const proxima::SE3<double> M(proxima::rotation_from_rpy(g.rpy[0], g.rpy[1], g.rpy[2]),
-                               Vec3(g.xyz[0], g.xyz[1], g.xyz[2]));
+  // <collision><origin>, as urdfdom holds it (a quaternion)
+  const urdf::Pose& o = collision.origin;
+  const proxima::SE3<double> M(
+      proxima::rotation_from_quaternion(o.rotation.x, o.rotation.y, o.rotation.z, o.rotation.w),
+      Vec3(o.position.x, o.position.y, o.position.z));
   for (auto& v : m.v) v = M.act(v);
   return m;
 }

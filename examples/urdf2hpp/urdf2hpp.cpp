@@ -132,9 +132,7 @@ struct Converter {
   std::array<double, 7> reference_base{{0, 0, 0, 0, 0, 0, 1}};
   std::vector<proxima::FrameDescription> added;
 
-  std::string path(const std::string& p) const {
-    return p.empty() || p[0] == '/' ? p : opt.data_root + "/" + p;
-  }
+  std::string path(const std::string& p) const { return under(opt.data_root, p); }
 
   void load() {
     urdf = read_urdf(path(opt.urdf));
@@ -230,28 +228,17 @@ struct Converter {
   }
 
   void fit_capsules() {
-    const std::string urdf_dir = [&] {
-      const std::string f = path(opt.urdf);
-      const auto k = f.find_last_of('/');
-      return k == std::string::npos ? std::string(".") : f.substr(0, k);
-    }();
-    std::map<std::string, std::string> packages;
-    for (const auto& p : opt.packages) {
-      const auto k = p.find('=');
-      PROXIMA_CHECK(k != std::string::npos, ValueError,
-                    "--package '" << p << "': expected <prefix>=<folder>");
-      packages[p.substr(0, k)] = path(p.substr(k + 1));
-    }
+    const MeshPaths paths(path(opt.urdf), opt.packages, opt.data_root);
     body_points.assign(body_link.size(), {});
     body_faces.assign(body_link.size(), {});
     body_geometry_links.assign(body_link.size(), {});
     for (const auto& l : urdf.links) {
-      auto it = urdf.collisions.find(l.name);
-      if (it == urdf.collisions.end()) continue;
+      const auto& collisions = urdf.model->getLink(l.name)->collision_array;
+      if (collisions.empty()) continue;
       const int b = body_of_link.at(l.name);
       const SE3<double>& M = link_in_body.at(l.name);
-      for (const Geometry& g : it->second) {
-        const Mesh mesh = geometry_mesh(g, urdf_dir, packages);
+      for (const urdf::CollisionSharedPtr& c : collisions) {
+        const Mesh mesh = geometry_mesh(*c, paths, "URDF '" + urdf.file + "': link '" + l.name + "'");
         const int offset = int(body_points[b].size());
         for (const Vec3& p : mesh.v) body_points[b].push_back(M.act(p));
         for (const auto& f : mesh.f) body_faces[b].push_back({f[0] + offset, f[1] + offset, f[2] + offset});

@@ -1,5 +1,5 @@
-proxima_add_test(test_forward test_forward.cpp NEEDS_ROBOTS NEEDS_TINYXML2)
+proxima_add_test(test_forward test_forward.cpp NEEDS_ROBOTS NEEDS_URDFDOM)
 proxima_add_test(test_jacobians test_jacobians.cpp)
 proxima_add_test(test_collision test_collision.cpp NEEDS_ROBOTS)
 proxima_add_test(test_kinematics_no_malloc test_no_malloc.cpp)
-proxima_add_test(test_description test_description.cpp NEEDS_TINYXML2)
+proxima_add_test(test_description test_description.cpp NEEDS_URDFDOM)

@@ -1,15 +1,16 @@
 // tests/kinematics/urdf_reference.hpp: an independent reference for the compile-time models.
 //
-// Parses a URDF at test time (tinyxml2) and computes, by plain recursion over every joint (fixed
-// ones included) from the root, the world placement of every link and the whole-body CoM from the
-// links' own <inertial> data. It shares no code with proxima's kinematics or with urdf2hpp.
+// Reads a URDF at test time with urdfdom (the parser Pinocchio builds on, so URDF's defaults are
+// urdfdom's) and computes, by plain recursion over every joint (fixed ones included) from the root,
+// the world placement of every link and the whole-body CoM from the links' own <inertial> data.
+// Origins are urdfdom's (a quaternion), not the rpy angles the robot headers transcribe. It shares no
+// code with proxima's kinematics or with urdf2hpp.
 #pragma once
 
-#include <tinyxml2.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <Eigen/Geometry>
 #include <map>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -21,28 +22,16 @@ struct Link {
   Eigen::Vector3d com = Eigen::Vector3d::Zero();
 };
 struct Joint {
-  std::string name, type, parent, child;
+  std::string name, parent, child;
+  bool fixed = false;
   Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();
 };
 
-inline Eigen::Vector3d read3(const tinyxml2::XMLElement* e, const char* attr, const Eigen::Vector3d& def) {
-  if (!e || !e->Attribute(attr)) return def;
-  std::istringstream is(e->Attribute(attr));
-  Eigen::Vector3d v;
-  is >> v.x() >> v.y() >> v.z();
-  return v;
-}
-
-inline Eigen::Isometry3d read_origin(const tinyxml2::XMLElement* o) {
-  const Eigen::Vector3d xyz = read3(o, "xyz", Eigen::Vector3d::Zero());
-  const Eigen::Vector3d rpy = read3(o, "rpy", Eigen::Vector3d::Zero());
+inline Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = xyz;
-  // URDF: fixed-axis roll, pitch, yaw = Rz(yaw) * Ry(pitch) * Rx(roll)
-  T.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+  T.translation() << pose.position.x, pose.position.y, pose.position.z;
+  T.linear() = Eigen::Quaterniond(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z)
                    .toRotationMatrix();
   return T;
 }
@@ -54,32 +43,33 @@ struct Robot {
   double total_mass = 0;
 
   explicit Robot(const std::string& file) {
-    tinyxml2::XMLDocument doc;
-    if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) throw std::runtime_error("cannot read " + file);
-    auto* robot = doc.FirstChildElement("robot");
-    for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
+    const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(file);
+    if (!model) throw std::runtime_error("urdfdom cannot read '" + file + "' (its messages are above)");
+    for (const auto& kv : model->links_) {
       Link k;
-      if (auto* in = l->FirstChildElement("inertial")) {
-        k.mass = in->FirstChildElement("mass")->DoubleAttribute("value");
-        k.com = read3(in->FirstChildElement("origin"), "xyz", Eigen::Vector3d::Zero());
+      if (const urdf::InertialSharedPtr& in = kv.second->inertial) {
+        k.mass = in->mass;
+        k.com = to_isometry(in->origin).translation();
       }
       total_mass += k.mass;
-      links[l->Attribute("name")] = k;
+      links[kv.first] = k;
     }
-    std::map<std::string, bool> is_child;
-    for (auto* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
+    for (const auto& kv : model->joints_) {
+      const urdf::Joint& j = *kv.second;
+      if (j.type != urdf::Joint::REVOLUTE && j.type != urdf::Joint::CONTINUOUS &&
+          j.type != urdf::Joint::FIXED)
+        throw std::runtime_error("'" + file + "': joint '" + j.name +
+                                 "' is neither revolute, continuous nor fixed");
       Joint J;
-      J.name = j->Attribute("name");
-      J.type = j->Attribute("type");
-      J.parent = j->FirstChildElement("parent")->Attribute("link");
-      J.child = j->FirstChildElement("child")->Attribute("link");
-      J.origin = read_origin(j->FirstChildElement("origin"));
-      J.axis = read3(j->FirstChildElement("axis"), "xyz", Eigen::Vector3d::UnitX()).normalized();
-      is_child[J.child] = true;
+      J.name = j.name;
+      J.parent = j.parent_link_name;
+      J.child = j.child_link_name;
+      J.fixed = j.type == urdf::Joint::FIXED;
+      J.origin = to_isometry(j.parent_to_joint_origin_transform);
+      J.axis = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z).normalized();
       joints.push_back(J);
     }
-    for (const auto& kv : links)
-      if (!is_child.count(kv.first)) root = kv.first;
+    root = model->getRoot()->name;
   }
 
   /// World placement of every link for the root placement and joint values (by joint name;
@@ -103,7 +93,7 @@ struct Robot {
     for (const Joint& j : joints) {
       if (j.parent != link) continue;
       Eigen::Isometry3d M = T.at(link) * j.origin;
-      if (j.type != "fixed") {
+      if (!j.fixed) {
         auto it = q.find(j.name);
         const double a = it == q.end() ? 0.0 : it->second;
         M = M * Eigen::AngleAxisd(a, j.axis);
