@@ -1,1 +1,2 @@
 proxima_add_test(test_core test_core.cpp)
+proxima_add_test(test_json test_json.cpp)
