@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
-
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <cmath>
@@ -282,34 +281,34 @@ TEST(Gmm, ConstructorRejectsInvalidInput) {
       [&] {
         GmmModel3d({1.2, -0.2}, mu, cov);
       },
-      "weights[1] = -0.2, expected a finite number > 0");
+      "weights[1]: expected a finite number > 0, got -0.2");
   expect_message([&] { GmmModel3d({0.5, 0.4}, mu, cov); }, "the weights sum to 0.9");
   expect_message(
       [&] {
         GmmModel3d({0.5, 0.5}, {Vec3::Zero(), Vec3(0, NAN, 0)}, cov);
       },
-      "means[1][1] = nan, expected a finite number");
+      "means[1][1]: expected a finite number, got nan");
   Mat3 nonpd = Mat3::Identity();
   nonpd(2, 2) = -1e-3;
   expect_message(
       [&] {
         GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), nonpd});
       },
-      "covariances[1] is not positive definite");
+      "covariances[1]: not positive definite (smallest eigenvalue -0.001)");
   Mat3 asym = Mat3::Identity();
   asym(0, 1) = 0.1;
   expect_message(
       [&] {
         GmmModel3d({0.5, 0.5}, mu, {asym, Mat3::Identity()});
       },
-      "covariances[0] is not symmetric");
+      "covariances[0]: not symmetric: entry (0, 1) = 0.1, entry (1, 0) = 0");
   Mat3 inf = Mat3::Identity();
   inf(1, 1) = INFINITY;
   expect_message(
       [&] {
         GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), inf});
       },
-      "covariances[1][1][1] = inf, expected a finite number");
+      "covariances[1][1][1]: expected a finite number, got inf");
   EXPECT_THROW(GmmModel3d({0.5, 0.5}, mu, {Mat3::Identity(), nonpd}), ValueError);
 }
 

@@ -79,72 +79,72 @@ TEST(DensityIo, InvalidFilesAreRejectedWithTheField) {
   {
     auto j = valid();
     j.erase("weights");
-    expect_parse_error(j, "missing field 'weights'");
+    expect_parse_error(j, "weights: missing (required)");
   }
   {
     auto j = valid();
     j["dim"] = 2;
-    expect_parse_error(j, "field 'dim' = 2, expected 3");
+    expect_parse_error(j, "dim: expected 3, got 2");
   }
   {
     auto j = valid();
     j["dim"] = "three";
-    expect_parse_error(j, "field 'dim': expected an integer, got string");
+    expect_parse_error(j, "dim: expected an integer, got a string");
   }
   {
     auto j = valid();
     j["weights"][1] = -0.25;
-    expect_parse_error(j, "field 'weights[1]' = -0.25, expected > 0");
+    expect_parse_error(j, "weights[1]: expected a finite number > 0, got -0.25");
   }
   {
     auto j = valid();
     j["weights"][0] = j["weights"][0].get<double>() + 0.1;
-    expect_parse_error(j, "field 'weights': the weights sum to");
+    expect_parse_error(j, "weights: the weights sum to");
   }
   {
     auto j = valid();
     j["weights"][2] = "nan";
-    expect_parse_error(j, "field 'weights[2]': expected a number, got string");
+    expect_parse_error(j, "weights[2]: expected a number, got a string");
   }
   {
     auto j = valid();
     j["means"].erase(1);
-    expect_parse_error(j, "field 'means' has 2 entries, expected 3");
+    expect_parse_error(j, "means: expected 3 entries (one per weight), got 2");
   }
   {
     auto j = valid();
     j["means"][0] = {0.1, 0.2};
-    expect_parse_error(j, "field 'means[0]' has 2 entries, expected 3");
+    expect_parse_error(j, "means[0]: expected an array of 3 numbers, got an array of size 2");
   }
   {
     auto j = valid();
     j["covariances"][1] = {{1.0, 0.0, 0.0}, {0.0, -1.0, 0.0}, {0.0, 0.0, 1.0}};
-    expect_parse_error(j, "field 'covariances[1]' is not positive definite");
+    expect_parse_error(j, "covariances[1]: not positive definite (smallest eigenvalue -1)");
   }
   {
     auto j = valid();
     j["covariances"][2] = {{1.0, 0.5, 0.0}, {0.0, 1.0, 0.0}, {0.0, 0.0, 1.0}};
-    expect_parse_error(j, "field 'covariances[2]' is not symmetric");
+    expect_parse_error(j, "covariances[2]: not symmetric");
   }
   {
     auto j = valid();
     j["covariances"][0][1] = {0.0, 1.0};
-    expect_parse_error(j, "field 'covariances[0][1]' has 2 entries, expected 3");
+    expect_parse_error(j, "covariances[0][1]: expected an array of 3 numbers, got an array of size 2");
   }
   {
     auto j = valid();
     j["samples"] = -3;
-    expect_parse_error(j, "field 'samples': expected an integer >= 0");
+    expect_parse_error(j, "samples: expected an integer >= 0, got -3");
   }
   {
     auto j = valid();
     j["robot"] = 7;
-    expect_parse_error(j, "field 'robot': expected a string, got number");
+    expect_parse_error(j, "robot: expected a string, got a number");
   }
   {
     auto j = valid();
     j["weights"] = nlohmann::json::array();
-    expect_parse_error(j, "field 'weights' is empty");
+    expect_parse_error(j, "weights: expected at least one component, got none");
   }
   try {
     parse_gmm_json<3>("{\"robot\": ", "broken.json");

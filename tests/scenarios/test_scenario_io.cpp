@@ -5,13 +5,16 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <variant>
 
 #include "proxima/scenarios/scenario_io.hpp"
 
 namespace proxima {
 namespace {
 
-std::string example(const std::string& name) { return std::string(PROXIMA_SOURCE_DIR) + "/examples/scenarios/" + name; }
+std::string example(const std::string& name) {
+  return std::string(PROXIMA_SOURCE_DIR) + "/examples/scenarios/" + name;
+}
 
 std::string slurp(const std::string& path) {
   std::ifstream in(path);
@@ -60,8 +63,9 @@ TEST(ScenarioIo, ExamplesGiveThePapersSequences) {
   for (const char* f : {"hrp2_handrail_15cm.json", "talos_handrail_15cm.json"}) {
     const Scenario b = read_scenario(example(f));
     EXPECT_EQ(b.plan.gait, StairsGait::Handrail);
-    EXPECT_EQ(b.stairs.steps, 4);
-    EXPECT_EQ(b.stairs.riser, 0.15);
+    ASSERT_TRUE(b.stairs.has_value());
+    EXPECT_EQ(b.stairs->steps, 4);
+    EXPECT_EQ(b.stairs->riser, 0.15);
     const ContactSequence sb = to_contact_sequence(b);
     for (const auto& ph : sb.phases()) {
       if (ph.contacts.size() == 3) {
@@ -85,10 +89,11 @@ TEST(ScenarioIo, WriteThenReadIsExact) {
     EXPECT_TRUE(to_contact_sequence(back) == to_contact_sequence(s)) << f;
   }
   const Scenario e = scenario_from_json(kExplicit, "explicit");
-  ASSERT_TRUE(e.explicit_phases);
-  ASSERT_EQ(e.phases.size(), 3u);
-  EXPECT_FALSE(e.phases[0].contacts[0].points.has_value());
-  EXPECT_EQ(e.phases[1].contacts[1].mu, 0.5);
+  ASSERT_TRUE(std::holds_alternative<ExplicitPhases>(e.sequence));
+  const ExplicitPhases& phases = std::get<ExplicitPhases>(e.sequence);
+  ASSERT_EQ(phases.size(), 3u);
+  EXPECT_FALSE(phases[0].contacts[0].points.has_value());
+  EXPECT_EQ(phases[1].contacts[1].mu, 0.5);
   const std::string path = testing::TempDir() + "proxima_explicit_scenario.json";
   write_scenario(e, path);
   const Scenario back = read_scenario(path);
@@ -96,7 +101,8 @@ TEST(ScenarioIo, WriteThenReadIsExact) {
   EXPECT_TRUE(back == e);
   EXPECT_EQ(scenario_to_json(back), scenario_to_json(e));
   // a rotation that is not the identity survives exactly (written as a matrix)
-  EXPECT_EQ(back.phases[1].contacts[1].placement.R, e.phases[1].contacts[1].placement.R);
+  EXPECT_EQ(std::get<ExplicitPhases>(back.sequence)[1].contacts[1].placement.R,
+            phases[1].contacts[1].placement.R);
   // defaults resolved: rf takes the robot's sole, rh its own points, cones per contact
   const ContactSequence seq = to_contact_sequence(back);
   EXPECT_EQ(seq.phase(0).contacts[0].points.size(), 4u);
@@ -107,22 +113,34 @@ TEST(ScenarioIo, WriteThenReadIsExact) {
   EXPECT_EQ(seq.swings().size(), 1u);  // rf between phases 0 and 2; rh has a single contact, lf never leaves
 }
 
+TEST(ScenarioIo, TheWriterGivesTheRecordedText) {
+  // tests/scenarios/written/: what the writer gave for the example files when the reader was rewritten
+  for (const char* f : {"hrp2_stairs_10cm.json", "hrp2_handrail_15cm.json", "talos_handrail_15cm.json"}) {
+    const std::string written = std::string(PROXIMA_SOURCE_DIR) + "/tests/scenarios/written/" + f;
+    EXPECT_EQ(scenario_to_json(read_scenario(example(f))), slurp(written)) << f;
+  }
+}
+
 TEST(ScenarioIo, ErrorsNameTheFileAndTheField) {
   std::string bad = kExplicit;
   bad.replace(bad.find("\"duration\": 1.3"), 15, "\"duration\": -1");
-  EXPECT_NE(parse_error(bad).find("scenario 'x.json': phases[2].duration: expected > 0, got -1"), std::string::npos)
+  EXPECT_NE(parse_error(bad).find("scenario 'x.json': phases[2].duration: expected > 0, got -1"),
+            std::string::npos)
       << parse_error(bad);
   bad = kExplicit;
   bad.replace(bad.find("\"mu\": 0.5"), 9, "\"mu\": \"high\"");
-  EXPECT_NE(parse_error(bad).find("phases[1].contacts[1].mu: expected a number, got a string"), std::string::npos)
+  EXPECT_NE(parse_error(bad).find("phases[1].contacts[1].mu: expected a number, got a string"),
+            std::string::npos)
       << parse_error(bad);
   bad = kExplicit;
   bad.replace(bad.find("\"rpy\": [0, 0, 0.2]"), 18, "\"rpy\": [0, 0]");
-  EXPECT_NE(parse_error(bad).find("phases[0].contacts[1].rpy: expected an array of 3 numbers"), std::string::npos)
+  EXPECT_NE(parse_error(bad).find("phases[0].contacts[1].rpy: expected an array of 3 numbers"),
+            std::string::npos)
       << parse_error(bad);
   bad = kExplicit;
   bad.replace(bad.find("\"rpy\": [0, 0, 0.2]"), 18, "\"quaternion\": [0.3, 0, 0, 0]");
-  EXPECT_NE(parse_error(bad).find("phases[0].contacts[1].quaternion: expected a quaternion of norm near 1 (0.5 to 2; it is normalised), got norm 0.3"),
+  EXPECT_NE(parse_error(bad).find("phases[0].contacts[1].quaternion: expected a quaternion of norm near 1 "
+                                  "(0.5 to 2; it is normalised), got norm 0.3"),
             std::string::npos)
       << parse_error(bad);
   bad = kExplicit;
@@ -132,11 +150,13 @@ TEST(ScenarioIo, ErrorsNameTheFileAndTheField) {
   bad = kExplicit;
   bad.replace(bad.find("\"cone\": \"pyramid\""), 17, "\"cnoe\": \"pyramid\"");
   EXPECT_NE(parse_error(bad).find("contact.cnoe: unknown field"), std::string::npos) << parse_error(bad);
-  EXPECT_NE(parse_error("{\"format\": \"proxima.scenario\", \"version\": 1").find("invalid JSON"), std::string::npos);
+  EXPECT_NE(parse_error("{\"format\": \"proxima.scenario\", \"version\": 1").find("invalid JSON"),
+            std::string::npos);
   EXPECT_NE(parse_error(R"({"format": "proxima.scenario", "version": 2})").find("version: expected 1"),
             std::string::npos);
-  EXPECT_NE(parse_error(R"({"format": "proxima.scenario", "version": 1, "name": "n"})").find("robot: missing"),
-            std::string::npos);
+  EXPECT_NE(
+      parse_error(R"({"format": "proxima.scenario", "version": 1, "name": "n"})").find("robot: missing"),
+      std::string::npos);
   const std::string gen = slurp(example("hrp2_stairs_10cm.json"));
   std::string g2 = gen;
   g2.replace(g2.find("\"single_support\": 1.4"), 21, "\"single_support\": 0");
@@ -158,19 +178,21 @@ TEST(ScenarioIo, BrokenExplicitSequencesAreRejectedNamingThePhase) {
     to_contact_sequence(s);
     FAIL() << "no throw";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("phases[2].contacts[1] (lf): lf is active in phases[1] and phases[2]"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("phases[2].contacts[1] (lf): lf is active in phases[1] and phases[2]"),
+        std::string::npos)
         << e.what();
   }
   // a generated scenario's builder error names the scenario and the field, without the inner prefix
   Scenario tight = read_scenario(example("hrp2_stairs_10cm.json"));
-  tight.stairs.tread = 0.25;
+  tight.stairs->tread = 0.25;
   try {
     to_contact_sequence(tight);
     FAIL() << "no throw";
   } catch (const ValueError& e) {
     const std::string w = e.what();
-    EXPECT_NE(w.find("scenario 'hrp2_stairs_10cm': stairs.tread: 0.25 m cannot hold"), std::string::npos) << w;
+    EXPECT_NE(w.find("scenario 'hrp2_stairs_10cm': stairs.tread: 0.25 m cannot hold"), std::string::npos)
+        << w;
     EXPECT_EQ(w.find("stairs.hpp"), std::string::npos) << w;
   }
   // the robot geometry must be the scenario's robot

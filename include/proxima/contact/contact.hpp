@@ -21,28 +21,30 @@
 #pragma once
 
 #include <cmath>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "proxima/contact/friction_cone.hpp"
-#include "proxima/kinematics/se3.hpp"
 #include "proxima/core/exception.hpp"
+#include "proxima/kinematics/se3.hpp"
 #include "proxima/robots/end_effectors.hpp"
 
 namespace proxima {
 
 struct ContactPoint {
-  Vec3d position = Vec3d::Zero();    ///< in the end-effector frame, m
-  Vec3d normal = Vec3d::UnitZ();     ///< unit, in the end-effector frame
+  Vec3d position = Vec3d::Zero();  ///< in the end-effector frame, m
+  Vec3d normal = Vec3d::UnitZ();   ///< unit, in the end-effector frame
   bool operator==(const ContactPoint& o) const { return position == o.position && normal == o.normal; }
 };
 
 /// The rail grasp model of a gripper (see the header comment).
 struct GraspModel {
-  double rail_radius = 0.02;       ///< m
-  int rings = 1;                   ///< >= 1
-  int points_per_ring = 4;         ///< >= 3
-  double ring_spacing = 0.04;      ///< m, distance between rings along the rail (rings > 1)
-  double max_normal_force = 0.0;   ///< N per point, 0 = unbounded
+  double rail_radius = 0.02;      ///< m
+  int rings = 1;                  ///< >= 1
+  int points_per_ring = 4;        ///< >= 3
+  double ring_spacing = 0.04;     ///< m, distance between rings along the rail (rings > 1)
+  double max_normal_force = 0.0;  ///< N per point, 0 = unbounded
   bool operator==(const GraspModel& o) const {
     return rail_radius == o.rail_radius && rings == o.rings && points_per_ring == o.points_per_ring &&
            ring_spacing == o.ring_spacing && max_normal_force == o.max_normal_force;
@@ -51,11 +53,11 @@ struct GraspModel {
 
 struct Contact {
   EndEffector ee = EndEffector::RF;
-  SE3d placement;                 ///< end-effector frame in the world
-  std::vector<ContactPoint> points;     ///< in the end-effector frame
+  SE3d placement;                    ///< end-effector frame in the world
+  std::vector<ContactPoint> points;  ///< in the end-effector frame
   double mu = 0.3;
   ConeSpec cone;
-  double max_normal_force = 0.0;        ///< N per point, 0 = unbounded
+  double max_normal_force = 0.0;  ///< N per point, 0 = unbounded
 
   Index num_points() const { return Index(points.size()); }
   Vec3d world_point(Index k) const { return placement.act(points[size_t(k)].position); }
@@ -77,30 +79,76 @@ struct Contact {
 };
 
 /// Whether an end-effector is a foot (RF, LF) or a gripper (RH, LH).
-inline bool is_foot(EndEffector e) { return e == EndEffector::RF || e == EndEffector::LF; }
+inline bool is_foot(EndEffector e) {
+  return e == EndEffector::RF || e == EndEffector::LF;
+}
+
+/// FieldError unless a contact normal is a unit vector (within 1e-9).
+inline void check_contact_normal(const Vec3d& n, std::string_view field = "normal") {
+  PROXIMA_CHECK_FIELD(std::abs(n.norm() - 1) <= 1e-9, field, "expected a unit vector, got norm " << n.norm());
+}
+
+/// FieldError unless there is at least one point and every normal is a unit vector ("<field>[k].normal").
+inline void check_contact_points(const std::vector<ContactPoint>& points, std::string_view field = "points") {
+  PROXIMA_CHECK_FIELD(!points.empty(), field, "expected at least one contact point, got none");
+  for (size_t k = 0; k < points.size(); ++k)
+    check_contact_normal(points[k].normal, field_path(field, "[" + std::to_string(k) + "].normal"));
+}
+
+/// FieldError unless the placement is finite and its rotation a rotation (orthonormal within 1e-9, det > 0).
+inline void check_placement(const SE3d& M, std::string_view field = "placement") {
+  PROXIMA_CHECK_FIELD(
+      M.p.allFinite() && M.R.allFinite() && rotation_error(M.R) <= 1e-9 && M.R.determinant() > 0, field,
+      "the rotation is not a rotation matrix (or is not finite)");
+}
+
+/// FieldError (fields "<field>.points", "<field>.mu", ...) unless every part of the contact is valid.
+inline void check_contact(const Contact& c, std::string_view field = "") {
+  check_contact_points(c.points, field_path(field, "points"));
+  check_friction(c.mu, field_path(field, "mu"));
+  check_cone_spec(c.cone, field_path(field, "cone"));
+  check_max_normal_force(c.max_normal_force, field_path(field, "max_normal_force"));
+  check_placement(c.placement, field_path(field, "placement"));
+}
+
+/// FieldError unless the robot's mass is finite and > 0.
+inline void check_mass(double mass, std::string_view field = "robot.mass") {
+  check_positive(mass, field);
+}
+
+/// FieldError unless a sole has at least 3 vertices.
+inline void check_sole(const std::vector<Vec3d>& vertices, std::string_view field) {
+  PROXIMA_CHECK_FIELD(vertices.size() >= 3, field,
+                      "expected at least 3 sole vertices, got " << vertices.size());
+}
 
 /// A foot's contact points from the robot's geometry: its sole vertices, normal = the foot's z axis.
 inline std::vector<ContactPoint> foot_contact_points(const ContactGeometry& g, EndEffector foot) {
   PROXIMA_CHECK(is_foot(foot), ValueError, "foot_contact_points: " << to_string(foot) << " is not a foot");
   const auto& pts = g.contact_points(foot);
-  PROXIMA_CHECK(pts.size() >= 3, ValueError,
-                "foot_contact_points: robot '" << g.robot << "' has " << pts.size() << " contact points for "
-                                               << to_string(foot) << ", expected at least 3");
+  check_sole(pts, "robot '" + g.robot + "': " + to_string(foot));
   std::vector<ContactPoint> out;
   for (const auto& p : pts) out.push_back(ContactPoint{p, Vec3d::UnitZ()});
   return out;
 }
 
+/// FieldError (fields "<field>.rings", ...) unless the grasp model is valid: rail_radius > 0, rings >= 1,
+/// points_per_ring >= 3, ring_spacing >= 0 (> 0 with several rings), max_normal_force >= 0.
+inline void check_grasp_model(const GraspModel& m, std::string_view field = "grasp") {
+  check_positive(m.rail_radius, field_path(field, "rail_radius"));
+  PROXIMA_CHECK_FIELD(m.rings >= 1, field_path(field, "rings"), "expected >= 1, got " << m.rings);
+  PROXIMA_CHECK_FIELD(m.points_per_ring >= 3, field_path(field, "points_per_ring"),
+                      "expected >= 3, got " << m.points_per_ring);
+  PROXIMA_CHECK_FIELD(
+      m.ring_spacing >= 0 && (m.rings == 1 || m.ring_spacing > 0), field_path(field, "ring_spacing"),
+      "expected " << (m.rings == 1 ? ">= 0" : "> 0 with " + std::to_string(m.rings) + " rings") << ", got "
+                  << m.ring_spacing);
+  check_max_normal_force(m.max_normal_force, field_path(field, "max_normal_force"));
+}
+
 /// The points of the rail grasp model, in the gripper frame.
 inline std::vector<ContactPoint> grasp_contact_points(const GraspModel& m) {
-  PROXIMA_CHECK(m.rail_radius > 0, ValueError, "grasp: rail_radius: expected > 0, got " << m.rail_radius);
-  PROXIMA_CHECK(m.rings >= 1, ValueError, "grasp: rings: expected >= 1, got " << m.rings);
-  PROXIMA_CHECK(m.points_per_ring >= 3, ValueError,
-                "grasp: points_per_ring: expected >= 3, got " << m.points_per_ring);
-  PROXIMA_CHECK(m.rings == 1 || m.ring_spacing > 0, ValueError,
-                "grasp: ring_spacing: expected > 0 with " << m.rings << " rings, got " << m.ring_spacing);
-  PROXIMA_CHECK(m.max_normal_force >= 0, ValueError,
-                "grasp: max_normal_force: expected >= 0 (0 for none), got " << m.max_normal_force);
+  check_grasp_model(m);
   const double pi = 3.14159265358979323846;
   std::vector<ContactPoint> out;
   for (int i = 0; i < m.rings; ++i) {

@@ -22,6 +22,7 @@
 #include <cassert>
 #include <cmath>
 #include <string>
+#include <string_view>
 
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
@@ -30,13 +31,15 @@ namespace proxima {
 
 enum class ConeModel { Quadratic, Pyramid };
 
-inline const char* to_string(ConeModel m) { return m == ConeModel::Quadratic ? "quadratic" : "pyramid"; }
+inline const char* to_string(ConeModel m) {
+  return m == ConeModel::Quadratic ? "quadratic" : "pyramid";
+}
 
-/// Parses "quadratic" or "pyramid"; throws ValueError naming the string otherwise.
+/// Parses "quadratic" or "pyramid"; throws FieldError (a ValueError) naming the string otherwise.
 inline ConeModel cone_model_from_string(const std::string& s) {
   if (s == "quadratic") return ConeModel::Quadratic;
   if (s == "pyramid") return ConeModel::Pyramid;
-  PROXIMA_THROW(ValueError, "unknown cone model '" << s << "', expected quadratic or pyramid");
+  PROXIMA_THROW_FIELD("", "unknown cone model '" << s << "', expected quadratic or pyramid");
 }
 
 constexpr int kMaxConeFacets = 16;
@@ -53,6 +56,22 @@ struct ConeSpec {
   bool operator!=(const ConeSpec& o) const { return !(*this == o); }
 };
 
+/// FieldError unless the friction coefficient is finite and > 0.
+inline void check_friction(double mu, std::string_view field = "mu") {
+  check_positive(mu, field);
+}
+
+/// FieldError unless a bound on the normal force is >= 0 (0: unbounded).
+inline void check_max_normal_force(double f, std::string_view field = "max_normal_force") {
+  PROXIMA_CHECK_FIELD(f >= 0, field, "expected >= 0 (0 for none), got " << f);
+}
+
+/// FieldError ("<field>.facets") unless 3 <= facets <= kMaxConeFacets.
+inline void check_cone_spec(const ConeSpec& c, std::string_view field = "cone") {
+  PROXIMA_CHECK_FIELD(c.facets >= 3 && c.facets <= kMaxConeFacets, field_path(field, "facets"),
+                      "expected in [3, " << kMaxConeFacets << "], got " << c.facets);
+}
+
 template <class S>
 class FrictionCone {
  public:
@@ -66,14 +85,13 @@ class FrictionCone {
     using std::abs;
     using std::cos;
     using std::sin;
-    PROXIMA_CHECK(mu > S(0), ValueError, "FrictionCone: mu: expected > 0, got " << mu);
-    PROXIMA_CHECK(max_normal_force >= S(0), ValueError,
-                  "FrictionCone: max_normal_force: expected >= 0 (0 for none), got " << max_normal_force);
-    PROXIMA_CHECK(abs(n.norm() - S(1)) < S(1e-9) && abs(t1.norm() - S(1)) < S(1e-9) && abs(n.dot(t1)) < S(1e-9),
-                  ValueError, "FrictionCone: n and t1 must be orthonormal");
+    check_friction(scalar_value(mu));
+    check_max_normal_force(scalar_value(max_normal_force));
+    check_cone_spec(spec, "");
+    PROXIMA_CHECK(
+        abs(n.norm() - S(1)) < S(1e-9) && abs(t1.norm() - S(1)) < S(1e-9) && abs(n.dot(t1)) < S(1e-9),
+        ValueError, "FrictionCone: n and t1 must be orthonormal");
     if (spec.model == ConeModel::Pyramid) {
-      PROXIMA_CHECK(spec.facets >= 3 && spec.facets <= kMaxConeFacets, ValueError,
-                    "FrictionCone: facets: expected in [3, " << kMaxConeFacets << "], got " << spec.facets);
       const S pi = S(3.14159265358979323846);
       const S mu_in = mu * cos(pi / S(spec.facets));
       A_.resize(spec.facets + (fmax_ > S(0) ? 1 : 0), 3);
@@ -116,8 +134,8 @@ class FrictionCone {
   template <class DF>
   void calc_diff(const Eigen::MatrixBase<DF>& f, Eigen::Ref<MatX<S>> dg_df) const {
     PROXIMA_CHECK(dg_df.rows() == rows() && dg_df.cols() == 3, DimensionError,
-                  "FrictionCone::calc_diff: dg_df is " << dg_df.rows() << " x " << dg_df.cols() << ", expected "
-                                                       << rows() << " x 3");
+                  "FrictionCone::calc_diff: dg_df is " << dg_df.rows() << " x " << dg_df.cols()
+                                                       << ", expected " << rows() << " x 3");
     if (spec_.model == ConeModel::Quadratic) {
       const S fn = n_.dot(f);
       dg_df.row(0) = n_.transpose();

@@ -15,6 +15,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "proxima/contact/contact.hpp"
@@ -49,66 +50,57 @@ struct Swing {
   SwingSpline spline;
 };
 
+/// FieldError unless a phase has a duration > 0 ("<field>.duration") and at least one contact
+/// ("<field>.contacts").
+inline void check_phase(double duration, std::size_t num_contacts, std::string_view field) {
+  check_positive(duration, field_path(field, "duration"));
+  PROXIMA_CHECK_FIELD(num_contacts >= 1, field_path(field, "contacts"),
+                      "expected at least one contact, got none");
+}
+
+/// FieldError unless there is at least one phase.
+inline void check_phase_count(std::size_t n, std::string_view field = "phases") {
+  PROXIMA_CHECK_FIELD(n >= 1, field, "expected at least one phase, got none");
+}
+
+namespace sequence_detail {
+/// check_phases, throwing the FieldError.
+inline void check_phases(const std::vector<Phase>& phases) {
+  check_phase_count(phases.size());
+  for (size_t s = 0; s < phases.size(); ++s) {
+    const Phase& ph = phases[s];
+    const std::string ps = "phases[" + std::to_string(s) + "]";
+    check_phase(ph.duration, ph.contacts.size(), ps);
+    for (size_t i = 0; i < ph.contacts.size(); ++i) {
+      const Contact& c = ph.contacts[i];
+      const std::string where = ps + ".contacts[" + std::to_string(i) + "] (" + to_string(c.ee) + ")";
+      for (size_t j = 0; j < i; ++j)
+        PROXIMA_CHECK_FIELD(
+            ph.contacts[j].ee != c.ee, where,
+            "end-effector " << to_string(c.ee) << " appears twice (also contacts[" << j << "])");
+      check_contact(c, where);
+      const Contact* before = s > 0 ? phases[s - 1].find(c.ee) : nullptr;
+      if (before && !(*before == c)) {
+        std::ostringstream os;
+        os << to_string(c.ee) << " is active in phases[" << s - 1 << "] and phases[" << s
+           << "] but its contact changes between them (a contact cannot move while it stays active; "
+              "insert a phase without it)";
+        if (before->placement.p != c.placement.p)
+          os << "; position " << before->placement.p.transpose() << " -> " << c.placement.p.transpose();
+        PROXIMA_THROW_FIELD(where, os.str());
+      }
+    }
+  }
+}
+}  // namespace sequence_detail
+
 /// "" when the phases form a valid sequence, else the first problem, naming the phase and field
 /// ("phases[3].duration: expected > 0, got -1").
 inline std::string check_phases(const std::vector<Phase>& phases) {
-  std::ostringstream os;
-  if (phases.empty()) return "phases: expected at least one phase, got none";
-  for (size_t s = 0; s < phases.size(); ++s) {
-    const Phase& ph = phases[s];
-    if (!(ph.duration > 0) || !std::isfinite(ph.duration)) {
-      os << "phases[" << s << "].duration: expected > 0, got " << ph.duration;
-      return os.str();
-    }
-    if (ph.contacts.empty()) {
-      os << "phases[" << s << "].contacts: expected at least one contact, got none";
-      return os.str();
-    }
-    for (size_t i = 0; i < ph.contacts.size(); ++i) {
-      const Contact& c = ph.contacts[i];
-      const std::string where = "phases[" + std::to_string(s) + "].contacts[" + std::to_string(i) + "] (" +
-                                to_string(c.ee) + ")";
-      for (size_t j = 0; j < i; ++j)
-        if (ph.contacts[j].ee == c.ee) {
-          os << where << ": end-effector " << to_string(c.ee) << " appears twice (also contacts[" << j << "])";
-          return os.str();
-        }
-      if (c.points.empty()) return where + ".points: expected at least one contact point, got none";
-      if (!(c.mu > 0)) {
-        os << where << ".mu: expected > 0, got " << c.mu;
-        return os.str();
-      }
-      if (c.cone.model == ConeModel::Pyramid && (c.cone.facets < 3 || c.cone.facets > kMaxConeFacets)) {
-        os << where << ".cone.facets: expected in [3, " << kMaxConeFacets << "], got " << c.cone.facets;
-        return os.str();
-      }
-      if (!(c.max_normal_force >= 0)) {
-        os << where << ".max_normal_force: expected >= 0, got " << c.max_normal_force;
-        return os.str();
-      }
-      if (!c.placement.p.allFinite() || !c.placement.R.allFinite() || rotation_error(c.placement.R) > 1e-9 ||
-          c.placement.R.determinant() < 0) {
-        return where + ".placement: the rotation is not a rotation matrix (or is not finite)";
-      }
-      for (size_t k = 0; k < c.points.size(); ++k)
-        if (std::abs(c.points[k].normal.norm() - 1) > 1e-9) {
-          os << where << ".points[" << k << "].normal: expected a unit vector, got norm "
-             << c.points[k].normal.norm();
-          return os.str();
-        }
-      if (s > 0) {
-        if (const Contact* before = phases[s - 1].find(c.ee)) {
-          if (!(*before == c)) {
-            os << where << ": " << to_string(c.ee) << " is active in phases[" << s - 1 << "] and phases[" << s
-               << "] but its contact changes between them (a contact cannot move while it stays active; "
-                  "insert a phase without it)";
-            if (before->placement.p != c.placement.p)
-              os << "; position " << before->placement.p.transpose() << " -> " << c.placement.p.transpose();
-            return os.str();
-          }
-        }
-      }
-    }
+  try {
+    sequence_detail::check_phases(phases);
+  } catch (const FieldError& e) {
+    return e.message();
   }
   return "";
 }
@@ -187,17 +179,12 @@ class ContactSequence {
 /// The swings of every end-effector between consecutive contacts of `seq`. Feet lift along world z,
 /// to (the higher of the highest nose they pass over and their two contacts' sole heights) +
 /// apex_height; grippers back off along their forearm (-z of the take-off frame) by hand_retreat.
-/// Throws ValueError, naming the end-effector and phases, if options are out of range or a sole comes
-/// closer than nose_margin to a nose (e.g. a foot placed too near a step's edge).
+/// Throws FieldError ("swing.lift_fraction: ...", check_swing_options) if options are out of range, and
+/// ValueError naming the end-effector and phases if a sole comes closer than nose_margin to a nose (e.g.
+/// a foot placed too near a step's edge).
 inline std::vector<Swing> plan_swings(const ContactSequence& seq, const SwingOptions& opt,
                                       const std::vector<Nose>& noses = {}) {
-  PROXIMA_CHECK(opt.lift_fraction > 0 && opt.lift_fraction < 0.5, ValueError,
-                "swing.lift_fraction: expected in (0, 0.5), got " << opt.lift_fraction);
-  PROXIMA_CHECK(opt.nose_margin >= 0, ValueError, "swing.nose_margin: expected >= 0, got " << opt.nose_margin);
-  PROXIMA_CHECK(opt.apex_height >= opt.nose_margin && opt.apex_height > 0, ValueError,
-                "swing.apex_height: expected > 0 and >= nose_margin = " << opt.nose_margin << ", got "
-                                                                        << opt.apex_height);
-  PROXIMA_CHECK(opt.hand_retreat > 0, ValueError, "swing.hand_retreat: expected > 0, got " << opt.hand_retreat);
+  check_swing_options(opt);
   std::vector<Swing> out;
   const Index S = seq.size();
   for (EndEffector e : ee::all) {
@@ -236,7 +223,8 @@ inline std::vector<Swing> plan_swings(const ContactSequence& seq, const SwingOpt
           const double c = min_nose_clearance(sw.spline, sole, noses, opt.nose_margin, 400, &j, &when);
           PROXIMA_CHECK(c >= opt.nose_margin - 1e-9, ValueError,
                         "swing of " << to_string(e) << " from phases[" << last << "] to phases[" << s
-                                    << "]: the sole passes " << c << " m above the nose at x = " << noses[size_t(j)].x
+                                    << "]: the sole passes " << c
+                                    << " m above the nose at x = " << noses[size_t(j)].x
                                     << ", z = " << noses[size_t(j)].z << " (t = " << when
                                     << " s), less than swing.nose_margin = " << opt.nose_margin
                                     << "; is a foot placed within the margin of a step edge?");

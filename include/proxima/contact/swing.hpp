@@ -19,11 +19,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 #include <vector>
 
-#include "proxima/kinematics/se3.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
+#include "proxima/kinematics/se3.hpp"
 
 namespace proxima {
 
@@ -38,6 +39,23 @@ struct SwingOptions {
            hand_retreat == o.hand_retreat;
   }
 };
+
+/// FieldError unless the lift fraction is in (0, 0.5).
+inline void check_lift_fraction(double b, std::string_view field = "lift_fraction") {
+  PROXIMA_CHECK_FIELD(b > 0 && b < 0.5, field, "expected in (0, 0.5), got " << b);
+}
+
+/// FieldError (fields "<field>.apex_height", ...) unless the options are in range: lift_fraction in
+/// (0, 0.5), nose_margin >= 0, apex_height > 0 and >= nose_margin, hand_retreat > 0.
+inline void check_swing_options(const SwingOptions& o, std::string_view field = "swing") {
+  check_lift_fraction(o.lift_fraction, field_path(field, "lift_fraction"));
+  PROXIMA_CHECK_FIELD(o.nose_margin >= 0, field_path(field, "nose_margin"),
+                      "expected >= 0, got " << o.nose_margin);
+  PROXIMA_CHECK_FIELD(o.apex_height >= o.nose_margin && o.apex_height > 0, field_path(field, "apex_height"),
+                      "expected > 0 and >= nose_margin = " << o.nose_margin << ", got " << o.apex_height);
+  PROXIMA_CHECK_FIELD(o.hand_retreat > 0, field_path(field, "hand_retreat"),
+                      "expected > 0, got " << o.hand_retreat);
+}
 
 /// Position, orientation and their first two time derivatives (world frame; angular velocity and
 /// acceleration as world vectors).
@@ -67,8 +85,7 @@ class SwingSpline {
               double q_top, double lift_fraction)
       : t0_(t0), t1_(t1), from_(from), to_(to), b_(lift_fraction) {
     PROXIMA_CHECK(t1 > t0, ValueError, "SwingSpline: expected t1 > t0, got t0 = " << t0 << ", t1 = " << t1);
-    PROXIMA_CHECK(lift_fraction > 0 && lift_fraction < 0.5, ValueError,
-                  "SwingSpline: lift_fraction: expected in (0, 0.5), got " << lift_fraction);
+    check_lift_fraction(lift_fraction);
     PROXIMA_CHECK(lift_direction.norm() > 0, ValueError, "SwingSpline: lift direction is zero");
     u_ = lift_direction.normalized();
     q0_ = u_.dot(from.p);

@@ -28,8 +28,10 @@
 #pragma once
 
 #include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -108,6 +110,15 @@ struct GmmChunk {
   Eigen::Array<S, 1, kGmmChunk> mask;  ///< 1 for a component, 0 for padding
 };
 
+/// The smallest eigenvalue of a symmetric matrix (for messages).
+template <class M>
+double smallest_eigenvalue(const M& C) {
+  Eigen::Matrix<double, M::RowsAtCompileTime, M::ColsAtCompileTime> A(C.rows(), C.cols());
+  for (Index i = 0; i < C.rows(); ++i)
+    for (Index j = 0; j < C.cols(); ++j) A(i, j) = scalar_value(C(i, j));
+  return Eigen::SelfAdjointEigenSolver<decltype(A)>(A, Eigen::EigenvaluesOnly).eigenvalues().minCoeff();
+}
+
 }  // namespace detail
 
 /// A Gaussian mixture model: K >= 1 components in dimension D. Immutable after construction.
@@ -127,8 +138,9 @@ class GmmModel {
   GmmModel() = default;
 
   /// Validates and builds a mixture. Throws DimensionError if the three lists differ in length or are
-  /// empty; ValueError if a weight is not > 0 and finite, the weights do not sum to 1 (within 1e-6), a
-  /// mean is not finite, or a covariance is not symmetric (within 1e-9 relative) positive definite.
+  /// empty; FieldError (a ValueError naming "weights[k]", "means[k][i]", "covariances[k]"...) if a weight
+  /// is not > 0 and finite, the weights do not sum to 1 (within 1e-6), a mean is not finite, or a
+  /// covariance is not symmetric (within 1e-9 relative) positive definite.
   GmmModel(const std::vector<S>& weights, const std::vector<Vec>& means,
            const std::vector<Mat>& covariances) {
     using std::abs;
@@ -140,43 +152,46 @@ class GmmModel {
     PROXIMA_CHECK(means.size() == K && covariances.size() == K, DimensionError,
                   "GmmModel: " << K << " weights, " << means.size() << " means and " << covariances.size()
                                << " covariances; expected as many of each");
+    // "name[k]" (built only for a message)
+    auto at = [](const char* name, std::size_t k) {
+      return std::string(name) + "[" + std::to_string(k) + "]";
+    };
     S sum(0);
     for (std::size_t k = 0; k < K; ++k) {
-      PROXIMA_CHECK(
-          isfinite(scalar_value(weights[k])) && weights[k] > S(0), ValueError,
-          "GmmModel: weights[" << k << "] = " << scalar_value(weights[k]) << ", expected a finite number > 0");
+      PROXIMA_CHECK_FIELD(isfinite(scalar_value(weights[k])) && weights[k] > S(0), at("weights", k),
+                          "expected a finite number > 0, got " << scalar_value(weights[k]));
       sum += weights[k];
     }
-    PROXIMA_CHECK(abs(scalar_value(sum) - 1.0) <= 1e-6, ValueError,
-                  "GmmModel: the weights sum to " << scalar_value(sum) << ", expected 1 (within 1e-6)");
+    PROXIMA_CHECK_FIELD(abs(scalar_value(sum) - 1.0) <= 1e-6, "weights",
+                        "the weights sum to " << scalar_value(sum) << ", expected 1 (within 1e-6)");
     components_.resize(K);
     for (std::size_t k = 0; k < K; ++k) {
       for (int i = 0; i < D; ++i)
-        PROXIMA_CHECK(isfinite(scalar_value(means[k](i))), ValueError,
-                      "GmmModel: means[" << k << "][" << i << "] = " << scalar_value(means[k](i))
-                                         << ", expected a finite number");
+        PROXIMA_CHECK_FIELD(isfinite(scalar_value(means[k](i))),
+                            at("means", k) + "[" + std::to_string(i) + "]",
+                            "expected a finite number, got " << scalar_value(means[k](i)));
       const Mat& C = covariances[k];
       double scale = 0.0;
       for (int i = 0; i < D; ++i)
         for (int j = 0; j < D; ++j) {
-          PROXIMA_CHECK(isfinite(scalar_value(C(i, j))), ValueError,
-                        "GmmModel: covariances[" << k << "][" << i << "][" << j << "] = " << scalar_value(C(i, j))
-                                                 << ", expected a finite number");
+          PROXIMA_CHECK_FIELD(isfinite(scalar_value(C(i, j))),
+                              at("covariances", k) + "[" + std::to_string(i) + "][" + std::to_string(j) + "]",
+                              "expected a finite number, got " << scalar_value(C(i, j)));
           scale = max(scale, abs(scalar_value(C(i, j))));
         }
       for (int i = 0; i < D; ++i)
         for (int j = i + 1; j < D; ++j)
-          PROXIMA_CHECK(abs(scalar_value(C(i, j)) - scalar_value(C(j, i))) <= 1e-9 * scale, ValueError,
-                        "GmmModel: covariances[" << k << "] is not symmetric: entry (" << i << ", " << j
-                                                 << ") = " << scalar_value(C(i, j)) << ", entry (" << j << ", " << i
-                                                 << ") = " << scalar_value(C(j, i)));
-      Component& c = components_[k];
+          PROXIMA_CHECK_FIELD(
+              abs(scalar_value(C(i, j)) - scalar_value(C(j, i))) <= 1e-9 * scale, at("covariances", k),
+              "not symmetric: entry (" << i << ", " << j << ") = " << scalar_value(C(i, j)) << ", entry ("
+                                       << j << ", " << i << ") = " << scalar_value(C(j, i)));
+      Component& c = components_[std::size_t(k)];
       c.weight = weights[k];
       c.mean = means[k];
       c.covariance = S(0.5) * (C + C.transpose());
-      PROXIMA_CHECK(
-          set_derived(c), ValueError,
-          "GmmModel: covariances[" << k << "] is not positive definite (Cholesky factorisation failed)");
+      PROXIMA_CHECK_FIELD(
+          set_derived(c), at("covariances", k),
+          "not positive definite (smallest eigenvalue " << detail::smallest_eigenvalue(C) << ")");
     }
     build_chunks();
   }

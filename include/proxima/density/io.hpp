@@ -6,15 +6,14 @@
 //
 // Numbers are written in the shortest form that reads back to the same double (nlohmann-json), so a
 // file written, read and written again is byte-identical, and files can be compared exactly. Reading
-// validates every field and reports the first problem as a ParseError naming the file (or the source
-// name given) and the field: missing or mistyped fields, dim different from D, a list length different
-// from K, a weight not > 0, weights not summing to 1 (within 1e-6), a non-finite number, a covariance
-// not symmetric (within 1e-9 relative) or not positive definite. Unknown extra fields are ignored.
-// File errors (cannot open, cannot write) are IoError.
+// (core/json.hpp) validates every field and reports the first problem as a ParseError naming the file
+// (or the source name given) and the JSON path ("data/talos/gmm_rf.json: weights[1]: expected a finite
+// number > 0, got -0.25"): missing or mistyped fields, dim different from D, a list length different
+// from K, a non-finite number, and what GmmModel checks (a weight not > 0, weights not summing to 1
+// within 1e-6, a covariance not symmetric within 1e-9 relative or not positive definite). Unknown extra
+// fields are ignored. File errors (cannot open, cannot write) are IoError.
 #pragma once
 
-#include <Eigen/Eigenvalues>
-#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -25,6 +24,7 @@
 #include <vector>
 
 #include "proxima/core/exception.hpp"
+#include "proxima/core/json.hpp"
 #include "proxima/density/gmm.hpp"
 
 namespace proxima {
@@ -54,20 +54,12 @@ std::string gmm_to_json(const GmmModel<double, D>& model, const GmmFileInfo& inf
   j["end_effector"] = info.end_effector;
   j["frame"] = info.frame;
   j["dim"] = D;
-  nlohmann::ordered_json w = nlohmann::ordered_json::array(), m = nlohmann::ordered_json::array(),
-                         c = nlohmann::ordered_json::array();
+  using J = nlohmann::ordered_json;
+  J w = J::array(), m = J::array(), c = J::array();
   for (const auto& comp : model.components()) {
     w.push_back(comp.weight);
-    nlohmann::ordered_json mu = nlohmann::ordered_json::array();
-    for (int i = 0; i < D; ++i) mu.push_back(comp.mean(i));
-    m.push_back(mu);
-    nlohmann::ordered_json cov = nlohmann::ordered_json::array();
-    for (int i = 0; i < D; ++i) {
-      nlohmann::ordered_json row = nlohmann::ordered_json::array();
-      for (int k = 0; k < D; ++k) row.push_back(comp.covariance(i, k));
-      cov.push_back(row);
-    }
-    c.push_back(cov);
+    m.push_back(json_array<J>(comp.mean));
+    c.push_back(json_rows<J>(comp.covariance));
   }
   j["weights"] = w;
   j["means"] = m;
@@ -92,142 +84,58 @@ void write_gmm_json(const std::string& path, const GmmModel<double, D>& model, c
   PROXIMA_CHECK(!f.fail(), IoError, "write_gmm_json: writing '" << path << "' failed");
 }
 
-namespace detail {
-
-inline const char* json_type_name(const nlohmann::json& v) {
-  return v.type_name();
+/// The mixture of a file's "dim", "weights", "means" and "covariances": the reader checks the shapes,
+/// GmmModel the values (its FieldError is reported at the JSON path).
+template <int D>
+void from_json(const JsonCursor& c, GmmModel<double, D>& model) {
+  const JsonCursor dim = c["dim"];
+  if (dim.integer() != D)
+    dim.fail("expected " + std::to_string(D) + ", got " + std::to_string(dim.integer()));
+  const auto weights = c["weights"].get<std::vector<double>>();
+  if (weights.empty()) c.fail("weights", "expected at least one component, got none");
+  auto list = [&](const char* key) {  // an array of one entry per component
+    const JsonCursor l = c[key];
+    if (l.array_size() != weights.size())
+      l.fail("expected " + std::to_string(weights.size()) + " entries (one per weight), got " +
+             std::to_string(l.array_size()));
+    return l;
+  };
+  const auto means = list("means").template get<std::vector<Eigen::Matrix<double, D, 1>>>();
+  const JsonCursor jc = list("covariances");
+  std::vector<Eigen::Matrix<double, D, D>> covariances;
+  for (std::size_t k = 0; k < weights.size(); ++k) covariances.push_back(matrix_from_json<D, D>(jc.at(k)));
+  c.check([&] { model = GmmModel<double, D>(weights, means, covariances); });
 }
 
-inline const nlohmann::json& json_field(const nlohmann::json& j, const char* name, const std::string& src) {
-  PROXIMA_CHECK(j.contains(name), ParseError, src << ": missing field '" << name << "'");
-  return j.at(name);
+/// A file's provenance fields.
+inline void from_json(const JsonCursor& c, GmmFileInfo& info) {
+  info.robot = c["robot"].string();
+  info.end_effector = c["end_effector"].string();
+  info.frame = c["frame"].string();
+  const JsonCursor mll = c["mean_log_likelihood"];
+  info.mean_log_likelihood = mll.json().is_null() ? std::numeric_limits<double>::quiet_NaN() : mll.number();
+  const JsonCursor n = c["samples"], seed = c["seed"];
+  if (!n.json().is_number_integer() || n.json().get<std::int64_t>() < 0)
+    n.fail("expected an integer >= 0, got " + n.json().dump());
+  info.samples = n.json().get<std::int64_t>();
+  if (!seed.json().is_number_unsigned() &&
+      !(seed.json().is_number_integer() && seed.json().get<std::int64_t>() >= 0))
+    seed.fail("expected an integer >= 0, got " + seed.json().dump());
+  info.seed = seed.json().get<std::uint64_t>();
 }
 
-inline double json_number(const nlohmann::json& v, const std::string& field, const std::string& src) {
-  PROXIMA_CHECK(v.is_number(), ParseError,
-                src << ": field '" << field << "': expected a number, got " << json_type_name(v));
-  const double x = v.get<double>();
-  PROXIMA_CHECK(std::isfinite(x), ParseError, src << ": field '" << field << "': " << x << " is not finite");
-  return x;
+template <int D>
+void from_json(const JsonCursor& c, GmmFile<D>& file) {
+  c.object();
+  from_json(c, file.info);
+  from_json(c, file.model);
 }
-
-inline const nlohmann::json& json_array(const nlohmann::json& v, const std::string& field,
-                                        const std::string& src, std::size_t expected_size = std::size_t(-1)) {
-  PROXIMA_CHECK(v.is_array(), ParseError,
-                src << ": field '" << field << "': expected an array, got " << json_type_name(v));
-  if (expected_size != std::size_t(-1))
-    PROXIMA_CHECK(
-        v.size() == expected_size, ParseError,
-        src << ": field '" << field << "' has " << v.size() << " entries, expected " << expected_size);
-  return v;
-}
-
-inline std::string json_string(const nlohmann::json& j, const char* name, const std::string& src) {
-  const auto& v = json_field(j, name, src);
-  PROXIMA_CHECK(v.is_string(), ParseError,
-                src << ": field '" << name << "': expected a string, got " << json_type_name(v));
-  return v.get<std::string>();
-}
-
-}  // namespace detail
 
 /// Parses and validates a mixture from JSON text; `source` names it in the error messages (the path).
 template <int D = 3>
 GmmFile<D> parse_gmm_json(const std::string& text, const std::string& source = "<string>") {
-  using detail::json_array;
-  using detail::json_field;
-  using detail::json_number;
-  const std::string& src = source;
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    PROXIMA_THROW(ParseError, src << ": invalid JSON: " << e.what());
-  }
-  PROXIMA_CHECK(j.is_object(), ParseError, src << ": expected a JSON object, got " << j.type_name());
-  GmmFile<D> out;
-  out.info.robot = detail::json_string(j, "robot", src);
-  out.info.end_effector = detail::json_string(j, "end_effector", src);
-  out.info.frame = detail::json_string(j, "frame", src);
-  {
-    const auto& v = json_field(j, "dim", src);
-    PROXIMA_CHECK(v.is_number_integer(), ParseError,
-                  src << ": field 'dim': expected an integer, got " << detail::json_type_name(v));
-    PROXIMA_CHECK(v.get<std::int64_t>() == D, ParseError,
-                  src << ": field 'dim' = " << v.get<std::int64_t>() << ", expected " << D);
-  }
-  const auto& jw = json_array(json_field(j, "weights", src), "weights", src);
-  const std::size_t K = jw.size();
-  PROXIMA_CHECK(K >= 1, ParseError, src << ": field 'weights' is empty, expected at least one component");
-  std::vector<double> weights(K);
-  double sum = 0.0;
-  for (std::size_t k = 0; k < K; ++k) {
-    const std::string f = "weights[" + std::to_string(k) + "]";
-    weights[k] = json_number(jw[k], f, src);
-    PROXIMA_CHECK(weights[k] > 0.0, ParseError,
-                  src << ": field '" << f << "' = " << weights[k] << ", expected > 0");
-    sum += weights[k];
-  }
-  PROXIMA_CHECK(std::abs(sum - 1.0) <= 1e-6, ParseError,
-                src << ": field 'weights': the weights sum to " << sum << ", expected 1 (within 1e-6)");
-  const auto& jm = json_array(json_field(j, "means", src), "means", src, K);
-  std::vector<Eigen::Matrix<double, D, 1>> means(K);
-  for (std::size_t k = 0; k < K; ++k) {
-    const std::string f = "means[" + std::to_string(k) + "]";
-    const auto& row = json_array(jm[k], f, src, D);
-    for (int i = 0; i < D; ++i)
-      means[k](i) = json_number(row[std::size_t(i)], f + "[" + std::to_string(i) + "]", src);
-  }
-  const auto& jc = json_array(json_field(j, "covariances", src), "covariances", src, K);
-  std::vector<Eigen::Matrix<double, D, D>> covs(K);
-  for (std::size_t k = 0; k < K; ++k) {
-    const std::string f = "covariances[" + std::to_string(k) + "]";
-    const auto& mat = json_array(jc[k], f, src, D);
-    double scale = 0.0;
-    for (int i = 0; i < D; ++i) {
-      const std::string fi = f + "[" + std::to_string(i) + "]";
-      const auto& row = json_array(mat[std::size_t(i)], fi, src, D);
-      for (int c = 0; c < D; ++c) {
-        covs[k](i, c) = json_number(row[std::size_t(c)], fi + "[" + std::to_string(c) + "]", src);
-        scale = std::max(scale, std::abs(covs[k](i, c)));
-      }
-    }
-    for (int i = 0; i < D; ++i)
-      for (int c = i + 1; c < D; ++c)
-        PROXIMA_CHECK(std::abs(covs[k](i, c) - covs[k](c, i)) <= 1e-9 * scale, ParseError,
-                      src << ": field '" << f << "' is not symmetric: [" << i << "][" << c
-                          << "] = " << covs[k](i, c) << ", [" << c << "][" << i << "] = " << covs[k](c, i));
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, D, D>> es(covs[k], Eigen::EigenvaluesOnly);
-    Eigen::LLT<Eigen::Matrix<double, D, D>> llt(covs[k]);
-    PROXIMA_CHECK(llt.info() == Eigen::Success && es.eigenvalues().minCoeff() > 0.0, ParseError,
-                  src << ": field '" << f << "' is not positive definite (smallest eigenvalue "
-                      << es.eigenvalues().minCoeff() << ")");
-  }
-  {
-    const auto& v = json_field(j, "mean_log_likelihood", src);
-    if (v.is_null())
-      out.info.mean_log_likelihood = std::numeric_limits<double>::quiet_NaN();
-    else
-      out.info.mean_log_likelihood = json_number(v, "mean_log_likelihood", src);
-  }
-  {
-    const auto& v = json_field(j, "samples", src);
-    PROXIMA_CHECK(v.is_number_integer() && v.get<std::int64_t>() >= 0, ParseError,
-                  src << ": field 'samples': expected an integer >= 0, got " << v.dump());
-    out.info.samples = v.get<std::int64_t>();
-  }
-  {
-    const auto& v = json_field(j, "seed", src);
-    PROXIMA_CHECK(v.is_number_unsigned() || (v.is_number_integer() && v.get<std::int64_t>() >= 0), ParseError,
-                  src << ": field 'seed': expected an integer >= 0, got " << v.dump());
-    out.info.seed = v.get<std::uint64_t>();
-  }
-  try {
-    out.model = GmmModel<double, D>(weights, means, covs);
-  } catch (const Error& e) {  // validated above; this only reports what the model checks beyond
-    PROXIMA_THROW(ParseError, src << ": " << e.what());
-  }
-  return out;
+  const Json doc = JsonCursor::parse(text, source);
+  return JsonCursor(doc, source).get<GmmFile<D>>();
 }
 
 /// Reads and validates a mixture file; IoError if it cannot be read, ParseError naming the file and

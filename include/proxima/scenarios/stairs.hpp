@@ -6,9 +6,7 @@
 // x_k = start_distance + (k - 1) tread and its tread at height z_k = k riser, from x_k to x_k + tread;
 // the last tread is the top landing. The nose of step k is the edge (x_k, z_k), parallel to y. The
 // stairs are `width` wide, centred on y = 0.
-// Handrail: a cylinder of radius `radius` parallel to the line of the noses, `height` above it
-// (vertically), at y = -lateral_offset (side right) or +lateral_offset (left); beyond the first and
-// last noses it continues along the same line. Its axis at abscissa x is
+// Handrail (scenarios/handrail.hpp): its axis at abscissa x is
 //   (x, y_rail, riser + (x - start_distance) riser / tread + height).
 // A foot on tread k is centred on it: its sole's x-extent centred on the tread, foot frame flat.
 //
@@ -21,16 +19,16 @@
 //     the first foot moves), triple, double (the second foot moves), triple; between two pairs a
 //     double support on both feet while H moves along the rail to its next grasp; finally a rest on both
 //     feet (final_rest; H released). Double supports last double_support, triple ones triple_support.
-//     The grasp of a pair is at x = nose of its highest target step + grasp_ahead.
-// The gripper frame on the rail (contact/contact.hpp): origin on the axis, x along the rail (uphill),
-// z = cos(a) s - sin(a) n, with s the horizontal unit vector toward the rail's side, n the unit normal
-// to the rail in the vertical plane (pointing up) and a = grasp_angle (0: forearm horizontal, reaching
-// sideways; pi/2: from above).
+//     The grasp of a pair is at x = nose of its highest target step + grasp_ahead, the gripper frame
+//     of scenarios/handrail.hpp with a = grasp_angle.
+// Checks: check_stairs (run by the builder) checks each parameter once, with the functions below and
+// those of the contact module; a scenario reader runs the same functions on what it reads.
 #pragma once
 
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -39,26 +37,9 @@
 #include "proxima/contact/swing.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/robots/end_effectors.hpp"
+#include "proxima/scenarios/handrail.hpp"
 
 namespace proxima {
-
-enum class Side { Right, Left };
-inline const char* to_string(Side s) { return s == Side::Right ? "right" : "left"; }
-inline Side side_from_string(const std::string& s) {
-  if (s == "right") return Side::Right;
-  if (s == "left") return Side::Left;
-  PROXIMA_THROW(ValueError, "unknown side '" << s << "', expected right or left");
-}
-
-struct Handrail {
-  double height = 0.9;          ///< m, axis above the line of the noses
-  double lateral_offset = 0.5;  ///< m, |y| of the axis
-  Side side = Side::Right;
-  double radius = 0.02;         ///< m
-  bool operator==(const Handrail& o) const {
-    return height == o.height && lateral_offset == o.lateral_offset && side == o.side && radius == o.radius;
-  }
-};
 
 struct StairsGeometry {
   int steps = 6;
@@ -76,7 +57,9 @@ struct StairsGeometry {
     for (int k = 1; k <= steps; ++k) n.push_back(Nose{nose_x(k), tread_z(k)});
     return n;
   }
-  double rail_y() const { return handrail.side == Side::Right ? -handrail.lateral_offset : handrail.lateral_offset; }
+  double rail_y() const {
+    return handrail.side == Side::Right ? -handrail.lateral_offset : handrail.lateral_offset;
+  }
   Vec3d rail_point(double x) const {
     return Vec3d(x, rail_y(), riser + (x - start_distance) * riser / tread + handrail.height);
   }
@@ -89,19 +72,23 @@ struct StairsGeometry {
 };
 
 enum class StairsGait { TwoFeet, Handrail };
-inline const char* to_string(StairsGait g) { return g == StairsGait::TwoFeet ? "two_feet" : "handrail"; }
+inline const char* to_string(StairsGait g) {
+  return g == StairsGait::TwoFeet ? "two_feet" : "handrail";
+}
 inline StairsGait stairs_gait_from_string(const std::string& s) {
   if (s == "two_feet") return StairsGait::TwoFeet;
   if (s == "handrail") return StairsGait::Handrail;
-  PROXIMA_THROW(ValueError, "unknown gait '" << s << "', expected two_feet or handrail");
+  PROXIMA_THROW_FIELD("", "unknown gait '" << s << "', expected two_feet or handrail");
 }
 
 enum class FootPattern { Both, Alternate };
-inline const char* to_string(FootPattern p) { return p == FootPattern::Both ? "both" : "alternate"; }
+inline const char* to_string(FootPattern p) {
+  return p == FootPattern::Both ? "both" : "alternate";
+}
 inline FootPattern foot_pattern_from_string(const std::string& s) {
   if (s == "both") return FootPattern::Both;
   if (s == "alternate") return FootPattern::Alternate;
-  PROXIMA_THROW(ValueError, "unknown foot pattern '" << s << "', expected both or alternate");
+  PROXIMA_THROW_FIELD("", "unknown foot pattern '" << s << "', expected both or alternate");
 }
 
 struct StairsTiming {
@@ -121,17 +108,17 @@ struct StairsPlan {
   StairsGait gait = StairsGait::TwoFeet;
   FootPattern pattern = FootPattern::Both;
   EndEffector lead_foot = EndEffector::RF;
-  double foot_spacing = 0.2;       ///< m, lateral distance between the foot frames
-  double grasp_ahead = 0.1;        ///< m, (B) grasp abscissa past the nose of the pair's highest step
+  double foot_spacing = 0.2;  ///< m, lateral distance between the foot frames
+  double grasp_ahead = 0.1;   ///< m, (B) grasp abscissa past the nose of the pair's highest step
   double grasp_angle = 0.7853981633974483;  ///< rad, (B)
-  GraspModel grasp;                ///< (B) rail_radius is taken from the handrail
+  GraspModel grasp;                         ///< (B) rail_radius is taken from the handrail
   double mu = 0.3;
   ConeSpec cone;
   SwingOptions swing;
   bool operator==(const StairsPlan& o) const {
-    return gait == o.gait && pattern == o.pattern && lead_foot == o.lead_foot && foot_spacing == o.foot_spacing &&
-           grasp_ahead == o.grasp_ahead && grasp_angle == o.grasp_angle && grasp == o.grasp && mu == o.mu &&
-           cone == o.cone && swing == o.swing;
+    return gait == o.gait && pattern == o.pattern && lead_foot == o.lead_foot &&
+           foot_spacing == o.foot_spacing && grasp_ahead == o.grasp_ahead && grasp_angle == o.grasp_angle &&
+           grasp == o.grasp && mu == o.mu && cone == o.cone && swing == o.swing;
   }
 };
 
@@ -151,56 +138,71 @@ inline SoleExtent extent(const std::vector<ContactPoint>& pts) {
 }
 }  // namespace stairs_detail
 
-/// Throws ValueError naming the field ("stairs.tread: ...") when the geometry, timing or plan is out of
-/// range or cannot hold the robot's feet.
+/// FieldError (fields "<field>.steps", ...) unless steps >= 1, riser, tread, width and start_distance are
+/// finite and > 0, and the handrail, if any, passes check_handrail.
+inline void check_stairs_geometry(const StairsGeometry& g, std::string_view field = "stairs") {
+  PROXIMA_CHECK_FIELD(g.steps >= 1, field_path(field, "steps"), "expected >= 1, got " << g.steps);
+  for (const auto& [v, name] : {std::pair{g.riser, "riser"}, std::pair{g.tread, "tread"},
+                                std::pair{g.width, "width"}, std::pair{g.start_distance, "start_distance"}})
+    check_positive(v, field_path(field, name));
+  if (g.has_handrail) check_handrail(g.handrail, field_path(field, "handrail"));
+}
+
+/// FieldError (fields "<field>.single_support", ...) unless every duration is finite and > 0.
+inline void check_stairs_timing(const StairsTiming& t, std::string_view field = "timing") {
+  for (const auto& [v, name] :
+       {std::pair{t.single_support, "single_support"}, std::pair{t.double_support, "double_support"},
+        std::pair{t.triple_support, "triple_support"}, std::pair{t.initial_rest, "initial_rest"},
+        std::pair{t.final_rest, "final_rest"}})
+    check_positive(v, field_path(field, name));
+}
+
+/// FieldError ("<field>.handrail") unless the stairs have the handrail that the gait needs.
+inline void check_stairs_gait(StairsGait gait, const StairsGeometry& g, std::string_view field = "stairs") {
+  PROXIMA_CHECK_FIELD(gait != StairsGait::Handrail || g.has_handrail, field_path(field, "handrail"),
+                      "the handrail gait needs a handrail, got none");
+}
+
+/// FieldError ("<field>.lead_foot", "<field>.foot_spacing") unless the lead foot is a foot and the
+/// foot spacing is finite and > 0.
+inline void check_foot_moves(const StairsPlan& p, std::string_view field = "") {
+  PROXIMA_CHECK_FIELD(is_foot(p.lead_foot), field_path(field, "lead_foot"),
+                      "expected rf or lf, got " << to_string(p.lead_foot));
+  check_positive(p.foot_spacing, field_path(field, "foot_spacing"));
+}
+
+/// Throws FieldError naming the field ("stairs.tread: ...") when the geometry, timing or plan is out of
+/// range or cannot hold the robot's feet (the swing options are checked by plan_swings, the grasp by
+/// grasp_contact_points).
 inline void check_stairs(const StairsGeometry& g, const StairsTiming& t, const StairsPlan& p,
                          const ContactGeometry& robot) {
-  auto positive = [](double v, const char* field) {
-    PROXIMA_CHECK(v > 0 && std::isfinite(v), ValueError, field << ": expected > 0, got " << v);
-  };
-  PROXIMA_CHECK(g.steps >= 1, ValueError, "stairs.steps: expected >= 1, got " << g.steps);
-  positive(g.riser, "stairs.riser");
-  positive(g.tread, "stairs.tread");
-  positive(g.width, "stairs.width");
-  positive(g.start_distance, "stairs.start_distance");
-  positive(t.double_support, "timing.double_support");
-  positive(t.initial_rest, "timing.initial_rest");
-  positive(t.final_rest, "timing.final_rest");
-  if (p.gait == StairsGait::TwoFeet) positive(t.single_support, "timing.single_support");
-  if (p.gait == StairsGait::Handrail) {
-    positive(t.triple_support, "timing.triple_support");
-    PROXIMA_CHECK(g.has_handrail, ValueError, "stairs.handrail: the handrail gait needs a handrail, got none");
-  }
-  if (g.has_handrail) {
-    positive(g.handrail.height, "stairs.handrail.height");
-    positive(g.handrail.lateral_offset, "stairs.handrail.lateral_offset");
-    positive(g.handrail.radius, "stairs.handrail.radius");
-  }
-  positive(p.foot_spacing, "foot_spacing");
-  positive(p.mu, "contact.mu");
-  PROXIMA_CHECK(is_foot(p.lead_foot), ValueError, "lead_foot: expected rf or lf, got " << to_string(p.lead_foot));
-  PROXIMA_CHECK(robot.mass > 0, ValueError, "robot.mass: expected > 0, got " << robot.mass);
+  check_stairs_geometry(g);
+  check_stairs_timing(t);
+  check_stairs_gait(p.gait, g);
+  check_foot_moves(p);
+  check_friction(p.mu, "contact.mu");
+  check_mass(robot.mass);
   for (EndEffector f : {EndEffector::RF, EndEffector::LF}) {
     const auto e = stairs_detail::extent(foot_contact_points(robot, f));
     const double len = e.xmax - e.xmin;
-    PROXIMA_CHECK(g.tread >= len + 2 * p.swing.nose_margin, ValueError,
-                  "stairs.tread: " << g.tread << " m cannot hold the " << len << " m sole of " << to_string(f)
-                                   << " with swing.nose_margin = " << p.swing.nose_margin << " m on both sides");
-    PROXIMA_CHECK(e.xmax + p.swing.nose_margin <= g.start_distance, ValueError,
-                  "stairs.start_distance: " << g.start_distance << " m, but the initial sole of " << to_string(f)
-                                            << " reaches x = " << e.xmax << " m; expected >= "
-                                            << e.xmax + p.swing.nose_margin << " (swing.nose_margin included)");
+    PROXIMA_CHECK_FIELD(g.tread >= len + 2 * p.swing.nose_margin, "stairs.tread",
+                        g.tread << " m cannot hold the " << len << " m sole of " << to_string(f)
+                                << " with swing.nose_margin = " << p.swing.nose_margin << " m on both sides");
+    PROXIMA_CHECK_FIELD(e.xmax + p.swing.nose_margin <= g.start_distance, "stairs.start_distance",
+                        g.start_distance << " m, but the initial sole of " << to_string(f) << " reaches x = "
+                                         << e.xmax << " m; expected >= " << e.xmax + p.swing.nose_margin
+                                         << " (swing.nose_margin included)");
     const double y = (f == EndEffector::RF ? -0.5 : 0.5) * p.foot_spacing;
-    PROXIMA_CHECK(y + e.ymin >= -0.5 * g.width && y + e.ymax <= 0.5 * g.width, ValueError,
-                  "stairs.width: " << g.width << " m, but the sole of " << to_string(f) << " spans y in ["
-                                   << y + e.ymin << ", " << y + e.ymax << "] m with foot_spacing = "
-                                   << p.foot_spacing << " m");
+    PROXIMA_CHECK_FIELD(y + e.ymin >= -0.5 * g.width && y + e.ymax <= 0.5 * g.width, "stairs.width",
+                        g.width << " m, but the sole of " << to_string(f) << " spans y in [" << y + e.ymin
+                                << ", " << y + e.ymax << "] m with foot_spacing = " << p.foot_spacing
+                                << " m");
   }
 }
 
 /// The foot frame of `foot` on tread k (k = 0: the initial placement on the floor).
 inline SE3d foot_on_tread(const StairsGeometry& g, const StairsPlan& p, const ContactGeometry& robot,
-                                EndEffector foot, int k) {
+                          EndEffector foot, int k) {
   const double y = (foot == EndEffector::RF ? -0.5 : 0.5) * p.foot_spacing;
   if (k == 0) return SE3d(Mat3d::Identity(), Vec3d(0, y, 0));
   const auto e = stairs_detail::extent(foot_contact_points(robot, foot));
@@ -208,22 +210,15 @@ inline SE3d foot_on_tread(const StairsGeometry& g, const StairsPlan& p, const Co
   return SE3d(Mat3d::Identity(), Vec3d(x, y, g.tread_z(k)));
 }
 
-/// The gripper frame grasping the rail at abscissa x (see the header comment).
+/// The gripper frame grasping the rail at abscissa x (scenarios/handrail.hpp).
 inline SE3d grasp_on_rail(const StairsGeometry& g, const StairsPlan& p, double x) {
-  const Vec3d ex = g.rail_direction();
-  const Vec3d s(0, g.handrail.side == Side::Right ? -1.0 : 1.0, 0);
-  const Vec3d n = Vec3d(-g.riser, 0, g.tread).normalized();
-  const Vec3d ez = std::cos(p.grasp_angle) * s - std::sin(p.grasp_angle) * n;
-  Mat3d R;
-  R.col(0) = ex;
-  R.col(1) = ez.cross(ex);
-  R.col(2) = ez;
-  return SE3d(R, g.rail_point(x));
+  return rail_grasp_frame(g.handrail, g.rail_point(x), g.rail_direction(),
+                          Vec3d(-g.riser, 0, g.tread).normalized(), p.grasp_angle);
 }
 
 /// The contact sequence (with its swings) of climbing the stairs, gait (A) or (B) per plan.gait.
-inline ContactSequence build_stairs_sequence(const StairsGeometry& g, const StairsTiming& t, const StairsPlan& p,
-                                             const ContactGeometry& robot) {
+inline ContactSequence build_stairs_sequence(const StairsGeometry& g, const StairsTiming& t,
+                                             const StairsPlan& p, const ContactGeometry& robot) {
   check_stairs(g, t, p, robot);
   const EndEffector lead = p.lead_foot;
   const EndEffector trail = lead == EndEffector::RF ? EndEffector::LF : EndEffector::RF;
