@@ -37,6 +37,10 @@ else()
 endif()
 
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
+# The paper's three experiments (docs/ocp.md): thin mains over ocp/planner.hpp and stairs/stairs_main.hpp.
+foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
+  proxima_add_example(${_example} ${_example}.cpp)
+endforeach()
 proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (docs/solver.md#api)
 
 # --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------

@@ -54,4 +54,11 @@ struct HullModel {
   bool operator==(const HullModel& o) const { return A == o.A && b == o.b; }
 };
 
+/// What the fit of density/hull_fit.hpp saw of the exact hull (written to hull files as provenance).
+struct HullFitInfo {
+  int hull_facets = 0;     ///< facets of the exact hull (after qhull's merging)
+  int hull_vertices = 0;   ///< vertices of the exact hull
+  double hull_volume = 0;  ///< m^3, of the exact hull
+};
+
 }  // namespace proxima

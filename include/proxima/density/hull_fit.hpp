@@ -26,12 +26,6 @@ extern "C" {
 
 namespace proxima {
 
-struct HullFitInfo {
-  int hull_facets = 0;    ///< facets of the exact hull (after qhull's merging)
-  int hull_vertices = 0;  ///< vertices of the exact hull
-  double hull_volume = 0;    ///< m^3, of the exact hull
-};
-
 /// The hull of the columns of X (3 x M, M >= 4, finite, not coplanar), with at most max_facets facets.
 template <class DX>
 HullModel fit_hull(const Eigen::MatrixBase<DX>& X, int max_facets = kMaxHullFacets, HullFitInfo* info = nullptr) {

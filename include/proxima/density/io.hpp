@@ -2,7 +2,7 @@
 //
 //   {"robot": "talos", "end_effector": "rf", "frame": "right_sole_link", "dim": 3,
 //    "weights": [w_1, ..., w_K], "means": [[x, y, z], ...], "covariances": [[[..], [..], [..]], ...],
-//    "mean_log_likelihood": L, "samples": N, "seed": s}
+//    "mean_log_likelihood": L, "samples": N, "seed": s, "log_density_percentiles": [101 values]}
 //
 // Numbers are written in the shortest form that reads back to the same double (nlohmann-json), so a
 // file written, read and written again is byte-identical, and files can be compared exactly. Reading
@@ -14,6 +14,7 @@
 // fields are ignored. File errors (cannot open, cannot write) are IoError.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -37,7 +38,40 @@ struct GmmFileInfo {
   double mean_log_likelihood = std::numeric_limits<double>::quiet_NaN();  ///< on the training data
   std::int64_t samples = 0;                                               ///< training samples
   std::uint64_t seed = 0;  ///< seed of the sampler and of the fit
+  /// log p at the 0th, 1st, ..., 100th percentiles of the training samples (101 values,
+  /// non-decreasing; empty if not computed): where a CoM's log-density ranks among the samples'
+  /// (log_density_percentile()).
+  std::vector<double> log_density_percentiles;
 };
+
+/// The percentile (0 to 100) of log-density v among the training samples, interpolated linearly between
+/// the stored percentiles (0 below the smallest, 100 above the largest); NaN if none are stored.
+inline double log_density_percentile(const GmmFileInfo& info, double v) {
+  const auto& P = info.log_density_percentiles;
+  if (P.size() < 2) return std::numeric_limits<double>::quiet_NaN();
+  if (!(v > P.front())) return 0;
+  if (v >= P.back()) return 100;
+  const double step = 100.0 / double(P.size() - 1);
+  for (std::size_t i = 1; i < P.size(); ++i)
+    if (v < P[i]) return step * (double(i - 1) + (P[i] > P[i - 1] ? (v - P[i - 1]) / (P[i] - P[i - 1]) : 0.0));
+  return 100;
+}
+
+/// The 101 percentiles of log-densities (any order): value i is the i-th percentile (linear
+/// interpolation between order statistics).
+inline std::vector<double> percentiles_of(std::vector<double> values) {
+  PROXIMA_CHECK(!values.empty(), ValueError, "percentiles_of: no values");
+  std::sort(values.begin(), values.end());
+  std::vector<double> out(101);
+  const double last = double(values.size() - 1);
+  for (int i = 0; i <= 100; ++i) {
+    const double pos = last * i / 100.0;
+    const std::size_t lo = std::size_t(pos);
+    const std::size_t hi = std::min(lo + 1, values.size() - 1);
+    out[std::size_t(i)] = values[lo] + (pos - double(lo)) * (values[hi] - values[lo]);
+  }
+  return out;
+}
 
 template <int D = 3>
 struct GmmFile {
@@ -70,6 +104,7 @@ std::string gmm_to_json(const GmmModel<double, D>& model, const GmmFileInfo& inf
     j["mean_log_likelihood"] = nullptr;
   j["samples"] = info.samples;
   j["seed"] = info.seed;
+  if (!info.log_density_percentiles.empty()) j["log_density_percentiles"] = info.log_density_percentiles;
   return j.dump(2) + "\n";
 }
 
@@ -122,6 +157,14 @@ inline void from_json(const JsonCursor& c, GmmFileInfo& info) {
       !(seed.json().is_number_integer() && seed.json().get<std::int64_t>() >= 0))
     seed.fail("expected an integer >= 0, got " + seed.json().dump());
   info.seed = seed.json().get<std::uint64_t>();
+  info.log_density_percentiles.clear();
+  if (auto p = c.find("log_density_percentiles")) {
+    info.log_density_percentiles = p->get<std::vector<double>>();
+    if (info.log_density_percentiles.size() != 101) p->fail("expected 101 numbers (percentiles 0 to 100)");
+    for (std::size_t i = 1; i < 101; ++i)
+      if (info.log_density_percentiles[i] < info.log_density_percentiles[i - 1])
+        p->at(i).fail("the percentiles decrease");
+  }
 }
 
 template <int D>

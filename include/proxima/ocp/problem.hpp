@@ -82,9 +82,11 @@ class CentroidalOcp : public solver::Nlp {
   Index terminal_state_row() const { return terminal_acceleration_row() + 6; }
 
   /// The starting point of the solve (initial_point): the CoM at the height of c_initial above the
-  /// support, interpolated linearly in time between the centroids of the phases' contact points (at
-  /// the phases' mid-times), zero velocity and momentum, the weight shared equally among the contact
-  /// points as vertical forces. It does not satisfy the dynamics.
+  /// support, interpolated linearly in time between the centroids of the phases' foot points (at the
+  /// phases' mid-times), zero velocity and momentum, the weight shared equally among the feet's
+  /// points as vertical forces, and a push along every point's normal that keeps each normal force
+  /// above 2 f_min + 1 % of the weight per point (a gripper's ring squeezes the rail). It satisfies
+  /// neither the dynamics nor the boundary states.
   void initial_guess(VecRef w) const;
 
   // --- solver::Nlp ---

@@ -146,9 +146,24 @@ inline void CentroidalOcp::initial_guess(VecRef w) const {
     if (k == N) break;
     const StageModel& m = stages_[std::size_t(k)];
     auto u = w.segment(layout_->u_offset(k), m.nu());
-    u.setZero();
-    const Vec3d f = -mass_ * opt_.gravity / (force_scale_ * double(m.num_points()));
-    for (Index j = 0; j < m.num_points(); ++j) u.segment<3>(3 * j) = f;
+    // the weight shared among the feet's points (all points if no foot is in contact), plus a push
+    // along each point's normal that keeps its normal force above f0 (a gripper's points squeeze the
+    // rail: their normals sum to zero)
+    const Phase& ph = seq_.phase(m.phase);
+    Index carriers = 0;
+    const bool feet = std::any_of(ph.contacts.begin(), ph.contacts.end(), [](const Contact& c) { return is_foot(c.ee); });
+    for (const auto& c : ph.contacts)
+      if (!feet || is_foot(c.ee)) carriers += c.num_points();
+    const double weight = mass_ * opt_.gravity.norm() / force_scale_;
+    const double f0 = 2 * opt_.min_normal_force / force_scale_ + 0.01 * weight / double(m.num_points());
+    const Vec3d up = -opt_.gravity.normalized();
+    Index j = 0;
+    for (const auto& c : ph.contacts)
+      for (Index p = 0; p < c.num_points(); ++p, ++j) {
+        const Vec3d share = (!feet || is_foot(c.ee)) ? Vec3d(weight / double(carriers) * up) : Vec3d::Zero();
+        const Vec3d n = m.cones[std::size_t(j)].cone().normal();
+        u.segment<3>(3 * j) = share + std::max(0.0, f0 - n.dot(share)) * n;
+      }
   }
 }
 

@@ -1,0 +1,164 @@
+// proxima/ocp/planner.hpp: a plan from a scenario file to a solution, as the stairs examples run it.
+//
+//   read the scenario -> its robot (hrp2, talos) and contact sequence -> the proxies of data/<robot>/
+//   -> the boundary states from the reference posture -> CentroidalOcp -> SqpSolver -> Trajectory
+//   -> DIR/solution.json (ocp/trajectory.hpp) and DIR/report.json (ocp/report.hpp)
+//
+// The learned GMMs are always read (the report judges every proxy by the GMM's log-density); the box
+// and hull files only for those proxies. Each file must be the robot's and the end-effector's: its
+// "robot" and "end_effector" fields are checked (ValueError naming the file otherwise); a missing file
+// is an IoError naming it. Times: read (scenario and proxy files), set-up (CentroidalOcp and the
+// solver's constructor: patterns, KKT analysis), solve (the iterations), write (the two files).
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "proxima/density/io.hpp"
+#include "proxima/density/proxy_io.hpp"
+#include "proxima/ocp/boundary.hpp"
+#include "proxima/ocp/trajectory.hpp"
+#include "proxima/robots/hrp2.hpp"
+#include "proxima/robots/talos.hpp"
+#include "proxima/scenarios/scenario_io.hpp"
+#include "proxima/solver/sqp.hpp"
+
+namespace proxima {
+namespace ocp {
+
+struct PlanRequest {
+  std::string scenario_path;
+  std::string data_dir;  ///< holds <robot>/gmm_<ee>.json, box_<ee>.json, hull_<ee>.json
+  ProxyKind proxy = ProxyKind::Gmm;
+  std::optional<ConeSpec> cone;  ///< replaces every contact's cone model (the scenario's otherwise)
+  OcpOptions ocp;
+  solver::SqpOptions sqp;
+};
+
+struct PlanTimes {
+  double read = 0, setup = 0, solve = 0, write = 0;  ///< s, wall clock
+  double total() const { return read + setup + solve + write; }
+};
+
+struct Plan {
+  Scenario scenario;
+  std::string robot;
+  ContactSequence sequence;
+  PerEndEffector<GmmFile<3>> gmm;  ///< the learned densities (for the report, whatever the proxy)
+  std::unique_ptr<CentroidalOcp> problem;
+  std::unique_ptr<solver::SqpSolver> solver;
+  solver::SqpResult result;
+  Trajectory trajectory;
+  PlanTimes times;
+};
+
+namespace detail {
+
+inline double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+inline void check_provenance(const GmmFileInfo& info, const std::string& path, const std::string& robot, EndEffector e) {
+  PROXIMA_CHECK(info.robot == robot && info.end_effector == to_string(e), ValueError,
+                "'" << path << "' is the proxy of robot '" << info.robot << "', end-effector '" << info.end_effector
+                    << "'; expected robot '" << robot << "', end-effector '" << to_string(e) << "'");
+}
+
+}  // namespace detail
+
+/// The end-effectors in contact somewhere in the sequence.
+inline std::array<bool, kNumEndEffectors> end_effectors_in_contact(const ContactSequence& seq) {
+  std::array<bool, kNumEndEffectors> used{};
+  for (const Phase& ph : seq.phases())
+    for (const Contact& c : ph.contacts) used[std::size_t(index(c.ee))] = true;
+  return used;
+}
+
+/// Reads the scenario and the proxies, builds the OCP and its solver (not solved yet: solve_plan).
+inline Plan prepare_plan(const PlanRequest& req) {
+  using clock = std::chrono::steady_clock;
+  Plan plan;
+  auto t = clock::now();
+  plan.scenario = read_scenario(req.scenario_path);
+  plan.robot = plan.scenario.robot;
+  PROXIMA_CHECK(plan.robot == "hrp2" || plan.robot == "talos", ValueError,
+                "scenario '" << req.scenario_path << "': robot.name: '" << plan.robot
+                             << "' has no model in proxima (expected hrp2 or talos)");
+  const bool hrp2 = plan.robot == "hrp2";
+  const ContactGeometry& geometry = hrp2 ? robots::hrp2_contact_geometry() : robots::talos_contact_geometry();
+  plan.sequence = to_contact_sequence(plan.scenario, geometry);
+  if (req.cone) {
+    std::vector<Phase> phases = plan.sequence.phases();
+    for (Phase& ph : phases)
+      for (Contact& c : ph.contacts) c.cone = *req.cone;
+    const auto swings = plan.sequence.swings();
+    plan.sequence = ContactSequence(std::move(phases));
+    plan.sequence.set_swings(swings);
+  }
+  const auto used = end_effectors_in_contact(plan.sequence);
+  const std::string dir = req.data_dir + "/" + plan.robot + "/";
+  Proxy proxy;
+  GmmProxy gp;
+  BoxProxy bp;
+  HullProxy hp;
+  for (EndEffector e : ee::all) {
+    if (!used[std::size_t(index(e))]) continue;
+    const std::string ee = to_string(e);
+    const std::string gpath = dir + "gmm_" + ee + ".json";
+    plan.gmm[std::size_t(index(e))] = read_gmm_json<3>(gpath);
+    detail::check_provenance(plan.gmm[std::size_t(index(e))]->info, gpath, plan.robot, e);
+    gp.models[std::size_t(index(e))] = plan.gmm[std::size_t(index(e))]->model;
+    if (req.proxy == ProxyKind::Box) {
+      const std::string path = dir + "box_" + ee + ".json";
+      const BoxFile f = read_box_json(path);
+      detail::check_provenance(f.info, path, plan.robot, e);
+      bp.models[std::size_t(index(e))] = f.model;
+    } else if (req.proxy == ProxyKind::Hull) {
+      const std::string path = dir + "hull_" + ee + ".json";
+      const HullFile f = read_hull_json(path);
+      detail::check_provenance(f.info, path, plan.robot, e);
+      hp.models[std::size_t(index(e))] = f.model;
+    }
+  }
+  switch (req.proxy) {
+    case ProxyKind::None: proxy = Proxy(NoProxy{}); break;
+    case ProxyKind::Gmm: proxy = Proxy(gp); break;
+    case ProxyKind::Box: proxy = Proxy(bp); break;
+    case ProxyKind::Hull: proxy = Proxy(hp); break;
+  }
+  plan.times.read = detail::seconds_since(t);
+
+  t = clock::now();
+  const BoundaryConditions bc = hrp2 ? reference_boundary(robots::hrp2(), plan.sequence)
+                                     : reference_boundary(robots::talos(), plan.sequence);
+  plan.problem = std::make_unique<CentroidalOcp>(plan.sequence, geometry.mass, std::move(proxy), bc, req.ocp);
+  plan.solver = std::make_unique<solver::SqpSolver>(*plan.problem, req.sqp);
+  plan.times.setup = detail::seconds_since(t);
+  return plan;
+}
+
+/// Solves a prepared plan from the OCP's initial guess and extracts the trajectory.
+inline void solve_plan(Plan& plan) {
+  const auto t = std::chrono::steady_clock::now();
+  plan.result = plan.solver->solve();
+  plan.times.solve = detail::seconds_since(t);
+  plan.trajectory = extract_trajectory(*plan.problem, plan.result.w);
+}
+
+inline SolutionInfo solution_info(const Plan& plan) {
+  SolutionInfo s;
+  s.robot = plan.robot;
+  s.scenario = plan.scenario.name;
+  s.proxy = to_string(plan.problem->proxy().kind());
+  s.status = to_string(plan.result.status);
+  s.iterations = plan.result.stats.iterations;
+  s.solve_time_s = plan.times.solve;
+  s.setup_time_s = plan.times.setup;
+  s.objective = plan.result.objective;
+  return s;
+}
+
+}  // namespace ocp
+}  // namespace proxima
