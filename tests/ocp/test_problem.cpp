@@ -1,0 +1,140 @@
+// Tests of ocp/problem.hpp, boundary.hpp and trajectory.hpp on the paper's three experiments (coarse
+// grids so that the dense finite differences stay small): the gradient, both Jacobians and the exact
+// Lagrangian Hessian (with the RK4 second-order sensitivities and the cone curvature) against central
+// differences at random points, for every proxy kind with shipped files; the boundary states against
+// an independent use of the kinematics; the initial guess is not a solution; a solve converges with
+// the boundary states, dynamics and cones satisfied.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "ocp/ocp_fixtures.hpp"
+#include "proxima/core/random.hpp"
+#include "proxima/kinematics/com.hpp"
+#include "proxima/kinematics/forward.hpp"
+#include "proxima/ocp/trajectory.hpp"
+#include "proxima/solver/derivative_check.hpp"
+#include "proxima/solver/sqp.hpp"
+
+namespace proxima {
+namespace {
+
+using ocp::ProxyKind;
+
+std::vector<ProxyKind> kinds_with_files(const std::string& robot) {
+  std::vector<ProxyKind> k = {ProxyKind::None, ProxyKind::Gmm};
+  if (std::filesystem::exists(test::source_path("data/" + robot + "/box_rf.json"))) k.push_back(ProxyKind::Box);
+  if (std::filesystem::exists(test::source_path("data/" + robot + "/hull_rf.json"))) k.push_back(ProxyKind::Hull);
+  return k;
+}
+
+// A random point near the initial guess: states moved by up to 5 cm (0.1 in velocity and momentum),
+// forces by up to 10 % of the weight per point, normal forces kept > 0.
+solver::Vec random_point(const ocp::CentroidalOcp& p, Rng& rng) {
+  solver::Vec w(p.dims().n);
+  p.initial_guess(w);
+  const auto& L = p.layout();
+  for (Index k = 0; k <= p.num_intervals(); ++k) {
+    for (int i = 0; i < 9; ++i) w(L.x_offset(k) + i) += rng.uniform(-1, 1) * (i < 3 ? 0.05 : 0.1);
+    if (k == p.num_intervals()) break;
+    const auto& s = p.stage(k);
+    for (Index j = 0; j < s.num_points(); ++j) {
+      Vec3d u = w.segment<3>(L.u_offset(k) + 3 * j);
+      u += 0.1 / double(s.num_points()) * Vec3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+      const Vec3d n = s.cones[std::size_t(j)].cone().normal();
+      if (n.dot(u) < 0.02) u += (0.02 - n.dot(u)) * n;
+      w.segment<3>(L.u_offset(k) + 3 * j) = u;
+    }
+  }
+  return w;
+}
+
+TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
+  Rng rng(21);
+  for (const auto& e : test::kExperiments) {
+    const ContactSequence seq = test::sequence_of(e);
+    for (ProxyKind kind : kinds_with_files(e.robot)) {
+      ocp::OcpOptions opt;
+      opt.dt = 0.6;
+      opt.min_normal_force = 2;
+      ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, kind),
+                           test::boundary_of(e, seq), opt);
+      const auto d = p.dims();
+      const solver::Vec w = random_point(p, rng);
+      solver::Vec ye(d.m_eq), yi(d.m_ineq);
+      for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
+      for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
+      const auto err = solver::check_derivatives(p, w, 0.8, ye, yi);
+      SCOPED_TRACE(std::string(e.scenario) + " proxy " + ocp::to_string(kind));
+      EXPECT_LT(err.gradient, 1e-7);
+      EXPECT_LT(err.jacobian_eq, 1e-7);
+      EXPECT_LT(err.jacobian_ineq, 1e-7);
+      EXPECT_LT(err.hessian, 1e-6);
+    }
+  }
+}
+
+// c0 from the world CoM and the world foot placements of forward kinematics at the reference posture:
+// the rigid motion taking the robot's foot frame onto the contact placement, applied to the CoM.
+template <class Model>
+Vec3d com_standing_on(const Model& model, const Phase& ph) {
+  TreeData<double, typename Model::Structure> data(model);
+  forward_kinematics(model, data, model.reference);
+  update_frame_placements(model, data);
+  const Vec3d com = center_of_mass(model, data);
+  Vec3d sum = Vec3d::Zero();
+  int n = 0;
+  for (const auto& c : ph.contacts) {
+    if (!is_foot(c.ee)) continue;
+    const auto& M = data.frame_placement[std::size_t(model.end_effector_frames[std::size_t(index(c.ee))])];
+    sum += c.placement.R * (M.R.transpose() * (com - M.p)) + c.placement.p;
+    ++n;
+  }
+  return sum / n;
+}
+
+TEST(CentroidalOcp, BoundaryStatesAreTheReferencePostureOnTheSupports) {
+  for (const auto& e : test::kExperiments) {
+    const ContactSequence seq = test::sequence_of(e);
+    const auto bc = test::boundary_of(e, seq);
+    const bool hrp2 = std::string(e.robot) == "hrp2";
+    const Vec3d c0 = hrp2 ? com_standing_on(robots::hrp2(), seq.phase(0)) : com_standing_on(robots::talos(), seq.phase(0));
+    const Vec3d c1 = hrp2 ? com_standing_on(robots::hrp2(), seq.phase(seq.size() - 1))
+                          : com_standing_on(robots::talos(), seq.phase(seq.size() - 1));
+    EXPECT_LT((bc.c_initial - c0).norm(), 1e-12) << e.scenario;
+    EXPECT_LT((bc.c_final - c1).norm(), 1e-12) << e.scenario;
+    // the CoM stands above the feet at a humanoid's height
+    EXPECT_GT(bc.c_initial.z() - seq.phase(0).contacts[0].placement.p.z(), 0.5);
+  }
+}
+
+TEST(CentroidalOcp, SolvesACoarseExperimentOne) {
+  const auto& e = test::kExperiments[0];
+  const ContactSequence seq = test::sequence_of(e);
+  const auto bc = test::boundary_of(e, seq);
+  ocp::OcpOptions opt;
+  opt.dt = 0.2;
+  opt.min_normal_force = 5;
+  ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::Gmm), bc, opt);
+  solver::Vec w0(p.dims().n), c(p.dims().m_eq);
+  p.initial_guess(w0);
+  ASSERT_TRUE(p.constraints_eq(w0, c));
+  EXPECT_GT(c.cwiseAbs().maxCoeff(), 1e-2);  // the initial guess is not a solution
+  solver::SqpSolver sqp(p);
+  const auto r = sqp.solve();
+  ASSERT_EQ(r.status, SolveStatus::Converged);
+  const auto tr = ocp::extract_trajectory(p, r.w);
+  EXPECT_LT(ocp::max_dynamics_defect(tr), 1e-8);
+  EXPECT_LT(ocp::max_cone_violation(tr), 1e-8);
+  EXPECT_LT((tr.nodes.front().x.head<3>() - bc.c_initial).norm(), 1e-8);
+  EXPECT_LT(tr.nodes.front().x.tail<6>().norm(), 1e-8);
+  EXPECT_LT((tr.nodes.back().x.head<3>() - bc.c_final).norm(), 1e-8);
+  EXPECT_LT(tr.nodes.back().x.tail<6>().norm(), 1e-8);
+  Vec3d F = Vec3d::Zero();  // zero CoM acceleration on the last interval
+  for (const auto& ct : tr.nodes[tr.nodes.size() - 2].contacts)
+    for (const auto& f : ct.forces) F += f;
+  EXPECT_LT((F / tr.mass + tr.gravity).norm(), 1e-7);
+}
+
+}  // namespace
+}  // namespace proxima
