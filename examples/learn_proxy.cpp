@@ -7,7 +7,9 @@
 //       [--bandwidth scott|silverman|<metres>] [--tolerance 1e-6] [--max-iterations 1000]
 //       [--covariance-floor 1e-6] [--quiet]
 //
-// Writes DIR/samples.csv, DIR/gmm_{rf,lf,rh,lh}.json, DIR/kl.csv, DIR/summary.json (docs/learning.md).
+// Writes DIR/samples.csv, DIR/gmm_{rf,lf,rh,lh}.json (with the training samples' log-density
+// percentiles), DIR/box_{..}.json and DIR/hull_{..}.json (the set-membership proxies of the same samples,
+// docs/ocp.md), DIR/kl.csv, DIR/summary.json (docs/learning.md).
 // With the default arguments it regenerates data/<robot>/ exactly (tests/density: learning.regenerate_*).
 #include <CLI/CLI.hpp>
 #include <chrono>
@@ -19,7 +21,10 @@
 #include <limits>
 #include <string>
 
+#include "proxima/density/box.hpp"
+#include "proxima/density/hull_fit.hpp"
 #include "proxima/density/io.hpp"
+#include "proxima/density/proxy_io.hpp"
 #include "proxima/density/kde.hpp"
 #include "proxima/density/kl.hpp"
 #include "proxima/robots/hrp2.hpp"
@@ -142,8 +147,21 @@ int learn(const Model& model, const Args& a) {
     info.mean_log_likelihood = chosen.fit.mean_log_likelihood;
     info.samples = samples.size();
     info.seed = a.seed;
-    write_gmm_json((fs::path(a.out) / (std::string("gmm_") + to_string(e) + ".json")).string(),
-                   chosen.fit.model, info);
+    {  // where the training samples' log-densities lie: the scale the OCP's report judges a CoM by
+      GmmData<double, 3> gd(chosen.fit.model);
+      VecXd lp(X.cols());
+      log_pdf(chosen.fit.model, gd, X, lp);
+      info.log_density_percentiles = percentiles_of(std::vector<double>(lp.data(), lp.data() + lp.size()));
+    }
+    const std::string ee = to_string(e);
+    write_gmm_json((fs::path(a.out) / ("gmm_" + ee + ".json")).string(), chosen.fit.model, info);
+    // the set-membership proxies of the same samples (docs/ocp.md): bounding box, convex hull
+    t = std::chrono::steady_clock::now();
+    write_box_json((fs::path(a.out) / ("box_" + ee + ".json")).string(), fit_box<3>(X), info);
+    HullFitInfo hull_info;
+    const HullModel hull = fit_hull(X, kMaxHullFacets, &hull_info);
+    write_hull_json((fs::path(a.out) / ("hull_" + ee + ".json")).string(), hull, info, hull_info);
+    const double t_proxies = seconds_since(t);
     int total_iterations = 0, not_converged = 0;
     for (const auto& c : sel.candidates) {
       total_iterations += c.fit.iterations;
@@ -165,6 +183,10 @@ int learn(const Model& model, const Args& a) {
     ees[to_string(e)] = je;
     times[std::string("kde_reference_") + to_string(e)] = t_ref;
     times[std::string("selection_") + to_string(e)] = t_sel;
+    times[std::string("box_hull_") + to_string(e)] = t_proxies;
+    je["hull_facets"] = hull_info.hull_facets;
+    je["hull_volume"] = hull_info.hull_volume;
+    je["log_density_p5"] = info.log_density_percentiles[5];
     say("  %s (%s): h = %.4f m, K = %d (best %d), KL = %.4f +- %.4f, mean log-likelihood %.4f; %.2f s + %.2f "
         "s\n",
         to_string(e), info.frame.c_str(), h, sel.chosen_components, sel.best_components, chosen.kl.kl,
@@ -184,7 +206,7 @@ int learn(const Model& model, const Args& a) {
     PROXIMA_CHECK(f.good(), IoError,
                   "learn_proxy: cannot write " << (fs::path(a.out) / "summary.json").string());
   }
-  say("wrote %s/{samples.csv, gmm_rf.json, gmm_lf.json, gmm_rh.json, gmm_lh.json, kl.csv, summary.json} in "
+  say("wrote %s/{samples.csv, gmm_*.json, box_*.json, hull_*.json, kl.csv, summary.json} in "
       "%.2f s\n",
       a.out.c_str(), times["total"].get<double>());
   return 0;

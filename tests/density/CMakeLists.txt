@@ -15,7 +15,8 @@ if(TARGET learn_proxy)
       set(_out "${CMAKE_CURRENT_BINARY_DIR}/regenerated/${_robot}")
       add_test(NAME learning.learn_proxy_${_robot} COMMAND learn_proxy --robot ${_robot} --out ${_out} --quiet)
       set_tests_properties(learning.learn_proxy_${_robot} PROPERTIES FIXTURES_SETUP learned_${_robot} TIMEOUT 900)
-      foreach(_file gmm_rf.json gmm_lf.json gmm_rh.json gmm_lh.json kl.csv)
+      foreach(_file gmm_rf.json gmm_lf.json gmm_rh.json gmm_lh.json box_rf.json box_lf.json box_rh.json box_lh.json
+                    hull_rf.json hull_lf.json hull_rh.json hull_lh.json kl.csv)
         add_test(NAME learning.${_robot}_${_file}_is_regenerated
                  COMMAND ${CMAKE_COMMAND} -E compare_files ${_out}/${_file} ${_ref}/${_file})
         set_tests_properties(learning.${_robot}_${_file}_is_regenerated PROPERTIES FIXTURES_REQUIRED learned_${_robot})

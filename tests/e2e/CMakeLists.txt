@@ -1,0 +1,23 @@
+# End-to-end: the three stairs examples run with every proxy (ctest fixtures), then
+# test_solution_files re-checks what they wrote from the files alone.
+if(NOT TARGET stairs_hrp2 OR NOT TARGET stairs_hrp2_handrail OR NOT TARGET stairs_talos_handrail)
+  message(STATUS "tests/e2e: the stairs examples are not built (PROXIMA_BUILD_EXAMPLES=OFF): skipped")
+  return()
+endif()
+set(_e2e_out "${CMAKE_BINARY_DIR}/e2e")
+set(_fixtures)
+foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
+  foreach(_proxy gmm none box hull)
+    add_test(NAME e2e.${_example}.${_proxy}
+             COMMAND ${_example} --quiet --proxy ${_proxy} --out ${_e2e_out}/${_example}/${_proxy})
+    set_tests_properties(e2e.${_example}.${_proxy} PROPERTIES FIXTURES_SETUP e2e_${_example}_${_proxy} TIMEOUT 300)
+    list(APPEND _fixtures e2e_${_example}_${_proxy})
+  endforeach()
+endforeach()
+add_executable(test_solution_files test_solution_files.cpp)
+target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warnings GTest::gtest GTest::gtest_main)
+target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")
+target_compile_definitions(test_solution_files PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                       PROXIMA_E2E_DIR="${_e2e_out}")
+gtest_discover_tests(test_solution_files DISCOVERY_TIMEOUT 60
+                     PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED "${_fixtures}")

@@ -1,0 +1,122 @@
+// End-to-end checks of what the stairs examples wrote (tests/e2e/CMakeLists.txt runs them first), from
+// the files alone: solution.json has the interface's fields; the dynamics defects, recomputed here
+// from the exact flow of the centroidal dynamics under the written forces, mass and gravity, and the
+// exact friction cones hold to 1e-8; the solver converged; with the gmm proxy, the CoM's log-density
+// lies above the training samples' 5th percentile at every node, for every end-effector in contact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "proxima/density/io.hpp"
+
+namespace proxima {
+namespace {
+
+using Json = nlohmann::json;
+
+Json read_json(const std::string& path) {
+  std::ifstream f(path);
+  if (!f.good()) ADD_FAILURE() << "cannot open " << path;
+  return Json::parse(f);
+}
+
+Vec3d vec3(const Json& j) { return Vec3d(j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()); }
+
+struct Case {
+  std::string example, proxy;
+};
+
+class SolutionFiles : public ::testing::TestWithParam<Case> {
+ protected:
+  std::string dir() const { return std::string(PROXIMA_E2E_DIR) + "/" + GetParam().example + "/" + GetParam().proxy; }
+};
+
+TEST_P(SolutionFiles, SatisfyDynamicsAndConesFromTheirOwnNumbers) {
+  const Json s = read_json(dir() + "/solution.json");
+  for (const char* key : {"robot", "scenario", "proxy", "mass", "gravity", "rk4_substeps", "status", "iterations",
+                          "solve_time_s", "setup_time_s", "objective", "nodes"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  EXPECT_EQ(s["proxy"], GetParam().proxy);
+  EXPECT_EQ(s["status"], "converged");
+  const double m = s["mass"];
+  const Vec3d g = vec3(s["gravity"]);
+  const auto& nodes = s["nodes"];
+  ASSERT_GE(nodes.size(), 2u);
+  double worst_defect = 0, worst_cone = 0;
+  for (std::size_t k = 0; k + 1 < nodes.size(); ++k) {
+    const auto& a = nodes[k];
+    const double h = nodes[k + 1]["t"].get<double>() - a["t"].get<double>();
+    ASSERT_GT(h, 0);
+    Vec3d F = Vec3d::Zero(), tau = Vec3d::Zero();
+    for (const auto& c : a["contacts"]) {
+      ASSERT_EQ(c["points"].size(), c["forces"].size());
+      const double mu = c["mu"];
+      for (std::size_t p = 0; p < c["forces"].size(); ++p) {
+        const Vec3d f = vec3(c["forces"][p]), pt = vec3(c["points"][p]), n = vec3(c["normals"][p]);
+        F += f;
+        tau += pt.cross(f);
+        const double fn = n.dot(f);
+        worst_cone = std::max({worst_cone, (f - fn * n).norm() - mu * fn, -fn});
+        if (c.contains("max_normal_force")) worst_cone = std::max(worst_cone, fn - c["max_normal_force"].get<double>());
+      }
+    }
+    Eigen::Matrix<double, 9, 1> x, next;
+    for (int i = 0; i < 9; ++i) {
+      x(i) = a["x"][std::size_t(i)];
+      next(i) = nodes[k + 1]["x"][std::size_t(i)];
+    }
+    // exact flow: c(s) = c + s v + s^2/2 acc, L' = tau - c(s) x F
+    const Vec3d c = x.head<3>(), v = x.segment<3>(3), L = x.tail<3>(), acc = F / m + g;
+    const Vec3d c_int = h * c + h * h / 2 * v + h * h * h / 6 * acc;
+    worst_defect = std::max({worst_defect, (next.head<3>() - (c + h * v + h * h / 2 * acc)).cwiseAbs().maxCoeff(),
+                             (next.segment<3>(3) - (v + h * acc)).cwiseAbs().maxCoeff(),
+                             (next.tail<3>() - (L + h * tau - c_int.cross(F))).cwiseAbs().maxCoeff()});
+  }
+  EXPECT_LE(worst_defect, 1e-8);
+  EXPECT_LE(worst_cone, 1e-8);
+  for (const auto& c : nodes.back()["contacts"]) EXPECT_TRUE(c["forces"].empty());
+}
+
+TEST_P(SolutionFiles, WithTheGmmTheComStaysAboveTheFifthPercentile) {
+  const Json s = read_json(dir() + "/solution.json");
+  const std::string robot = s["robot"];
+  int checked = 0, below = 0;
+  double worst_percentile = 100;
+  for (EndEffector e : ee::all) {
+    const std::string path = std::string(PROXIMA_SOURCE_DIR) + "/data/" + robot + "/gmm_" + to_string(e) + ".json";
+    const auto file = read_gmm_json<3>(path);
+    ASSERT_EQ(file.info.log_density_percentiles.size(), 101u) << path;
+    GmmData<double, 3> data(file.model);
+    for (const auto& n : s["nodes"])
+      for (const auto& c : n["contacts"]) {
+        if (c["end_effector"] != to_string(e)) continue;
+        Mat3d R;
+        for (int i = 0; i < 3; ++i) R.row(i) = vec3(c["placement"]["rotation"][std::size_t(i)]).transpose();
+        const Vec3d p = vec3(c["placement"]["translation"]);
+        const Vec3d com(n["x"][0].get<double>(), n["x"][1].get<double>(), n["x"][2].get<double>());
+        const double lp = log_pdf(file.model, data, Vec3d(R.transpose() * (com - p)));
+        ++checked;
+        below += !(lp > file.info.log_density_percentiles[5]);
+        worst_percentile = std::min(worst_percentile, log_density_percentile(file.info, lp));
+      }
+  }
+  EXPECT_GT(checked, 0);
+  std::printf("%s %s: %d contact nodes, %d below the 5th percentile, lowest percentile %.2f\n",
+              GetParam().example.c_str(), GetParam().proxy.c_str(), checked, below, worst_percentile);
+  if (GetParam().proxy == "gmm") EXPECT_EQ(below, 0);
+}
+
+std::vector<Case> cases() {
+  std::vector<Case> c;
+  for (const char* e : {"stairs_hrp2", "stairs_hrp2_handrail", "stairs_talos_handrail"})
+    for (const char* p : {"gmm", "none", "box", "hull"}) c.push_back({e, p});
+  return c;
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, SolutionFiles, ::testing::ValuesIn(cases()),
+                         [](const ::testing::TestParamInfo<Case>& i) { return i.param.example + "_" + i.param.proxy; });
+
+}  // namespace
+}  // namespace proxima
