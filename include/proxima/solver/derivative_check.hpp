@@ -21,11 +21,9 @@
 namespace proxima {
 namespace solver {
 
+/// The relative errors of grad f, J_c, J_g and H.
 struct DerivativeErrors {
-  double gradient = 0;
-  double jacobian_eq = 0;
-  double jacobian_ineq = 0;
-  double hessian = 0;
+  double gradient = 0, jacobian_eq = 0, jacobian_ineq = 0, hessian = 0;
   double max() const {
     double m = gradient;
     if (jacobian_eq > m) m = jacobian_eq;
@@ -64,31 +62,21 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
     ok(nlp.objective(x, v), "objective");
     return v;
   };
-  auto grad = [&](const Vec& x) {
-    Vec g(d.n);
-    ok(nlp.gradient(x, g), "gradient");
-    return g;
+  // a callback filling a vector of `size` entries, as a function of x
+  auto vector_of = [&](bool (Nlp::*callback)(const VecCRef&, VecRef), Index size, const char* name) {
+    return [&nlp, &ok, callback, size, name](const Vec& x) {
+      Vec v(size);
+      ok((nlp.*callback)(x, v), name);
+      return v;
+    };
   };
-  auto c = [&](const Vec& x) {
-    Vec v(d.m_eq);
-    ok(nlp.constraints_eq(x, v), "constraints_eq");
-    return v;
-  };
-  auto g = [&](const Vec& x) {
-    Vec v(d.m_ineq);
-    ok(nlp.constraints_ineq(x, v), "constraints_ineq");
-    return v;
-  };
-  auto jc = [&](const Vec& x) {
-    Vec v(jcp.nnz());
-    ok(nlp.jacobian_eq(x, v), "jacobian_eq");
-    return dense_from_pattern(jcp, v, false);
-  };
-  auto jg = [&](const Vec& x) {
-    Vec v(jgp.nnz());
-    ok(nlp.jacobian_ineq(x, v), "jacobian_ineq");
-    return dense_from_pattern(jgp, v, false);
-  };
+  const auto grad = vector_of(&Nlp::gradient, d.n, "gradient");
+  const auto c = vector_of(&Nlp::constraints_eq, d.m_eq, "constraints_eq");
+  const auto g = vector_of(&Nlp::constraints_ineq, d.m_ineq, "constraints_ineq");
+  const auto jc_values = vector_of(&Nlp::jacobian_eq, jcp.nnz(), "jacobian_eq");
+  const auto jg_values = vector_of(&Nlp::jacobian_ineq, jgp.nnz(), "jacobian_ineq");
+  auto jc = [&](const Vec& x) { return dense_from_pattern(jcp, jc_values(x), false); };
+  auto jg = [&](const Vec& x) { return dense_from_pattern(jgp, jg_values(x), false); };
   auto grad_lagrangian = [&](const Vec& x) {
     Vec gl = sigma * grad(x);
     if (d.m_eq) gl += jc(x).transpose() * y_eq;
