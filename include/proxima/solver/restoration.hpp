@@ -58,9 +58,9 @@ inline void set_restoration_reference(SqpWorkspace& ws) {
 }
 
 /// The convexified Newton step (dx, ds) of psi into ws.step; res is the KKT solve's relative residual.
-/// Converged on success, else the failure's status.
-inline SolveStatus restoration_step(const SqpOptions& opt, SqpWorkspace& ws, double zeta, double mu_r,
-                                    double& res) {
+/// False (and the status the solve ends with in failure) when no step could be computed.
+inline bool restoration_step(const SqpOptions& opt, SqpWorkspace& ws, double zeta, double mu_r, double& res,
+                             SolveStatus& failure) {
   const PrimalDual& it = ws.iterate;
   const Bounds& b = ws.bounds;
   const RestorationState& r = ws.restoration;
@@ -79,8 +79,10 @@ inline SolveStatus restoration_step(const SqpOptions& opt, SqpWorkspace& ws, dou
   // second-order part of 1/2 |c|^2 + 1/2 |g - s|^2: the Lagrangian Hessian with sigma = 0 and the
   // residuals as multipliers
   ws.ineq_residual = g - it.s;
-  if (!ws.problem.hessian(it.x, 0.0, c, ws.ineq_residual, ws.derivatives.hessian, ws.stats))
-    return SolveStatus::NonFiniteValue;
+  if (!ws.problem.hessian(it.x, 0.0, c, ws.ineq_residual, ws.derivatives.hessian, ws.stats)) {
+    failure = SolveStatus::NonFiniteValue;
+    return false;
+  }
   const double t = ws.clock.now();  // linear algebra from here (the Hessian is in time_evaluations)
   assemble_kkt(ws, ws.derivatives.hessian.data(), 1.0, k.ineq_weight.data(), k.primal_diag.data());
   // gradient of psi (without the J_c^T c term, carried by the q unknowns)
@@ -105,7 +107,10 @@ inline SolveStatus restoration_step(const SqpOptions& opt, SqpWorkspace& ws, dou
   }
   ws.inertia.delta_w = ws.restoration.delta_w;
   ws.stats.time_linear_algebra += (ws.clock.now() - t);
-  if (!(res <= opt.kkt_singular_residual) || !all_finite(k.solution)) return SolveStatus::NumericalFailure;
+  if (!(res <= opt.kkt_singular_residual) || !all_finite(k.solution)) {
+    failure = SolveStatus::NumericalFailure;
+    return false;
+  }
   Vec &dx = ws.step.x, &ds = ws.step.s;
   dx = k.solution.head(ws.n);
   product(ws.problem.jac_ineq_runs(), ws.derivatives.jac_ineq, dx, ds);
@@ -114,7 +119,7 @@ inline SolveStatus restoration_step(const SqpOptions& opt, SqpWorkspace& ws, dou
     const double bj = mu_r / (it.s(j) - b.slack_lower);
     ds(j) = (g(j) - it.s(j) + ds(j) + bj) / (1 + sig);
   }
-  return SolveStatus::Converged;
+  return true;
 }
 
 /// The directional derivative of psi along ws.step (dx, ds).
@@ -218,8 +223,8 @@ inline SolveStatus restoration(const SqpOptions& opt, SqpWorkspace& ws) {
       return SolveStatus::NonFiniteValue;
     const double psi = restoration_objective(ws, it.x, it.s, ws.values.c, ws.values.g, zeta, mu_r);
     double res = 0;
-    const SolveStatus step = restoration_step(opt, ws, zeta, mu_r, res);
-    if (step != SolveStatus::Converged) return step;
+    SolveStatus failure = SolveStatus::NumericalFailure;
+    if (!restoration_step(opt, ws, zeta, mu_r, res, failure)) return failure;
     const double slope = restoration_slope(ws, zeta, mu_r);
     const double amax =
         max_primal_step(ws.bounds, it.x, it.s, ws.step.x, ws.step.s, std::max(opt.tau_min, 1 - mu_r));

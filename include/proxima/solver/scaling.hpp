@@ -53,7 +53,6 @@ class ScaledNlp {
   const SparsityPattern& jac_ineq_pattern() const { return jac_ineq_pattern_; }
   const ColumnRuns& jac_eq_runs() const { return jac_eq_runs_; }
   const ColumnRuns& jac_ineq_runs() const { return jac_ineq_runs_; }
-  const StatisticsClock& clock() const { return clock_; }
 
   double objective_scale() const { return objective_scale_; }
   const Vec& row_scale_eq() const { return row_scale_eq_; }

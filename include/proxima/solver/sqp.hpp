@@ -5,7 +5,7 @@
 // solved through the barrier problems  min f - mu sum log(bound slacks)  for mu -> 0 (monotone
 // Fiacco-McCormick update), with exact Lagrangian Hessians. Each iteration takes one Newton step on the
 // primal-dual barrier KKT conditions; with Sigma_x = Z_L/(w - w_L) + Z_U/(w_U - w) and
-// Sigma_s = V/(s - s_L), the slacks and the inequality multipliers are eliminated and the step solves
+// Sigma_s = Z_s/(s - s_L), the slacks and the inequality multipliers are eliminated and the step solves
 //
 //   [ W + Sigma_x + J_g^T Sigma_s J_g + delta_w I    J_c^T       ] [dw  ]     [ r_w ]
 //   [ J_c                                            -delta_c I  ] [dy_c] = - [ c   ]
@@ -34,7 +34,6 @@
 // the log (sqp_log.hpp). SqpSolver below runs them.
 #pragma once
 
-#include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/status.hpp"
 #include "proxima/solver/kkt.hpp"

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "proxima/core/exception.hpp"
 #include "proxima/solver/filter_line_search.hpp"
 #include "proxima/solver/initial_point.hpp"
 #include "proxima/solver/interior_point.hpp"
