@@ -16,10 +16,13 @@ function(proxima_add_example name)
 endfunction()
 
 # --- urdf2hpp: robot headers from URDF + SRDF ------------------------------------------------------
+# URDF through urdfdom (liburdfdom-dev), SRDF through tinyxml2 (libtinyxml2-dev). Only urdf2hpp links
+# them: proxima::proxima does not depend on either.
+find_package(urdfdom CONFIG QUIET)
 find_package(tinyxml2 CONFIG QUIET)
-if(TARGET tinyxml2::tinyxml2)
+if(TARGET urdfdom::urdfdom_model AND TARGET tinyxml2::tinyxml2)
   proxima_add_example(urdf2hpp urdf2hpp/urdf2hpp.cpp)
-  target_link_libraries(urdf2hpp PRIVATE tinyxml2::tinyxml2)
+  target_link_libraries(urdf2hpp PRIVATE urdfdom::urdfdom_model tinyxml2::tinyxml2)
   include(urdf2hpp/robots.cmake)
   # Rewrites include/proxima/robots/{talos,hrp2}.hpp from the robot data folder.
   add_custom_target(regenerate_robots
@@ -29,14 +32,21 @@ if(TARGET tinyxml2::tinyxml2)
             --out ${PROJECT_SOURCE_DIR}/include/proxima/robots/hrp2.hpp
     COMMENT "Regenerating the robot headers from ${PROXIMA_ROBOTS_DIR}" VERBATIM)
 else()
-  message(WARNING "tinyxml2 not found: urdf2hpp is not built (apt-get install libtinyxml2-dev)")
+  message(WARNING "urdfdom or tinyxml2 not found: urdf2hpp is not built "
+                  "(apt-get install liburdfdom-dev libtinyxml2-dev)")
 endif()
 
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
+# The paper's three experiments (docs/ocp.md): thin mains over ocp/planner.hpp and stairs/stairs_main.hpp.
+foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
+  proxima_add_example(${_example} ${_example}.cpp)
+endforeach()
 proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (docs/solver.md#api)
 
 # --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------
 proxima_add_example(learn_proxy PORTABLE learn_proxy.cpp)
+find_package(Qhull CONFIG REQUIRED)  # the convex-hull proxy (density/hull_fit.hpp); Debian libqhull-dev
+target_link_libraries(learn_proxy PRIVATE Qhull::qhull_r)
 proxima_add_example(fit_gmm PORTABLE learn_proxy/fit_gmm.cpp)  # one timed EM fit (benchmarks/compare_sklearn.py)
 # Figures of docs/learning.md (paper's Figs. 2-4): runs learn_proxy for both robots into the build tree,
 # then examples/plot/learning_figures.py with Debian's python3 (matplotlib is installed for it only).

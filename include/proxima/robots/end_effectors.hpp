@@ -40,11 +40,12 @@ inline const char* to_string(EndEffector e) {
   return "?";
 }
 
-/// Parses "rf", "lf", "rh", "lh" (case-sensitive); throws ValueError naming the string otherwise.
+/// Parses "rf", "lf", "rh", "lh" (case-sensitive); throws FieldError (a ValueError) naming the string
+/// otherwise.
 inline EndEffector end_effector_from_string(const std::string& s) {
   for (EndEffector e : ee::all)
     if (s == to_string(e)) return e;
-  PROXIMA_THROW(ValueError, "unknown end-effector '" << s << "', expected one of rf, lf, rh, lh");
+  PROXIMA_THROW_FIELD("", "unknown end-effector '" << s << "', expected one of rf, lf, rh, lh");
 }
 
 inline constexpr int index(EndEffector e) {
