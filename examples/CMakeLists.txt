@@ -37,9 +37,15 @@ else()
 endif()
 
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
-# The paper's three experiments (docs/ocp.md): thin mains over ocp/planner.hpp and stairs/stairs_main.hpp.
+# The paper's three experiments (docs/ocp.md): thin mains over ocp/planner.hpp and the command line of
+# stairs/stairs_main.cpp, compiled once into stairs_cli.
+add_library(stairs_cli STATIC stairs/stairs_main.cpp)
+target_link_libraries(stairs_cli PRIVATE proxima::proxima proxima_warnings proxima_native CLI11::CLI11)
+target_include_directories(stairs_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
+target_compile_definitions(stairs_cli PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   proxima_add_example(${_example} ${_example}.cpp)
+  target_link_libraries(${_example} PRIVATE stairs_cli)
 endforeach()
 proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (docs/solver.md#api)
 

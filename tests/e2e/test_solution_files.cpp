@@ -10,6 +10,7 @@
 #include <string>
 
 #include "proxima/density/io.hpp"
+#include "proxima/robots/end_effectors.hpp"
 
 namespace proxima {
 namespace {
@@ -105,7 +106,9 @@ TEST_P(SolutionFiles, WithTheGmmTheComStaysAboveTheFifthPercentile) {
   EXPECT_GT(checked, 0);
   std::printf("%s %s: %d contact nodes, %d below the 5th percentile, lowest percentile %.2f\n",
               GetParam().example.c_str(), GetParam().proxy.c_str(), checked, below, worst_percentile);
-  if (GetParam().proxy == "gmm") EXPECT_EQ(below, 0);
+  if (GetParam().proxy == "gmm") {
+    EXPECT_EQ(below, 0);
+  }
 }
 
 std::vector<Case> cases() {

@@ -1,0 +1,86 @@
+// examples/stairs/stairs_main.cpp: the command line shared by the stairs examples (stairs_hrp2,
+// stairs_hrp2_handrail, stairs_talos_handrail): parse, plan (ocp/planner.hpp), print, write. Compiled
+// once, into the stairs_cli library the three mains link (stairs_main.hpp declares it).
+//
+//   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
+//       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only] [--quiet]
+//
+// Writes DIR/solution.json and DIR/report.json (default DIR: out/<example>); the exit code is 0 when
+// the solver converged (or stopped at an acceptable point), 1 for any other status, 2 for bad input.
+#include "stairs/stairs_main.hpp"
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <string>
+
+#include "proxima/ocp/report.hpp"
+
+namespace proxima {
+namespace examples {
+
+int stairs_main(int argc, char** argv, const std::string& name, const std::string& default_scenario) {
+  ocp::PlanRequest req;
+  req.scenario_path = std::string(PROXIMA_SOURCE_DIR) + "/examples/scenarios/" + default_scenario;
+  req.data_dir = std::string(PROXIMA_SOURCE_DIR) + "/data";
+  std::string proxy = "gmm", out = "out/" + name, cone = "scenario", hessian = "exact";
+  bool quiet = false;
+  CLI::App app{name + ": plans the centroidal motion of " + default_scenario +
+               " with the learned feasibility proxy (docs/ocp.md)"};
+  app.add_option("--scenario", req.scenario_path, "scenario file (docs/scenarios.md)")->capture_default_str();
+  app.add_option("--proxy", proxy, "feasibility proxy: gmm (-log p cost), none, box or hull")
+      ->check(CLI::IsMember({"gmm", "none", "box", "hull"}))
+      ->capture_default_str();
+  app.add_option("--dt", req.ocp.dt, "longest shooting interval, s")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--wx", req.ocp.wx, "weight of |xdot|^2")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--out", out, "output directory")->capture_default_str();
+  app.add_option("--data", req.data_dir, "folder of the learned proxies (<robot>/gmm_<ee>.json, ...)")
+      ->capture_default_str();
+  app.add_option("--cone", cone, "friction cones: the scenario's, or all quadratic (exact) or pyramid")
+      ->check(CLI::IsMember({"scenario", "quadratic", "pyramid"}))
+      ->capture_default_str();
+  app.add_option("--hessian", hessian, "exact (with the constraints' curvature) or cost_only")
+      ->check(CLI::IsMember({"exact", "cost_only"}))
+      ->capture_default_str();
+  app.add_flag("--quiet", quiet, "no iteration log");
+  CLI11_PARSE(app, argc, argv);
+  req.proxy = ocp::proxy_kind_from_string(proxy);
+  if (cone != "scenario") req.cone = ConeSpec{cone == "quadratic" ? ConeModel::Quadratic : ConeModel::Pyramid, 4};
+  req.ocp.hessian = hessian == "exact" ? ocp::HessianMode::Exact : ocp::HessianMode::CostOnly;
+  req.sqp.print_level = quiet ? 0 : 1;
+  try {
+    ocp::Plan plan = ocp::prepare_plan(req);
+    const auto& p = *plan.problem;
+    if (!quiet)
+      std::printf("%s: %s, %ld phases, %.2f s, %ld intervals; %ld variables, %ld equality and %ld inequality rows; "
+                  "proxy %s\n",
+                  name.c_str(), plan.scenario.name.c_str(), long(plan.sequence.size()), plan.sequence.duration(),
+                  long(p.num_intervals()), long(p.dims().n), long(p.dims().m_eq), long(p.dims().m_ineq), proxy.c_str());
+    ocp::solve_plan(plan);
+    const ocp::PlanReport r = ocp::write_plan(plan, out);
+    const auto& st = plan.result.stats;
+    std::printf("%s: %s after %d iterations, objective %.10g\n", name.c_str(), to_string(plan.result.status),
+                st.iterations, plan.result.objective);
+    std::printf("  time: %.1f ms in all = read %.1f + set-up %.1f + solve %.1f (%.2f ms per iteration) + write %.1f\n",
+                1e3 * plan.times.total(), 1e3 * plan.times.read, 1e3 * plan.times.setup, 1e3 * plan.times.solve,
+                1e3 * plan.times.solve / std::max(1, st.iterations), 1e3 * plan.times.write);
+    std::printf("  largest dynamics defect %.2e, largest cone violation %.2e N\n", r.max_dynamics_defect,
+                r.max_cone_violation);
+    for (EndEffector e : ee::all) {
+      const auto& er = r.end_effectors[std::size_t(index(e))];
+      if (er.contact_nodes == 0) continue;
+      std::printf("  %s: min log p(c_%s) = %.3f over %d contact nodes (percentile %.1f of the training samples; "
+                  "%d nodes below the 5th)\n",
+                  to_string(e), to_string(e), er.min_log_density, er.contact_nodes, er.min_log_density_percentile,
+                  er.nodes_below_p5);
+    }
+    std::printf("  wrote %s/solution.json and %s/report.json\n", out.c_str(), out.c_str());
+    const bool ok = plan.result.status == SolveStatus::Converged || plan.result.status == SolveStatus::Acceptable;
+    return ok ? 0 : 1;
+  } catch (const Error& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 2;
+  }
+}
+
+}  // namespace examples
+}  // namespace proxima
