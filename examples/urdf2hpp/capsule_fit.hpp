@@ -22,16 +22,18 @@
 #include <cmath>
 #include <vector>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/fwd.hpp"
 
 namespace urdf2hpp {
+
+using proxima::kPi;
 
 struct FittedCapsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
   double radius = 0.0;
   double volume() const {
-    const double pi = 3.14159265358979323846;
-    return pi * radius * radius * (b - a).norm() + 4.0 / 3.0 * pi * radius * radius * radius;
+    return kPi * radius * radius * (b - a).norm() + 4.0 / 3.0 * kPi * radius * radius * radius;
   }
 };
 

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/kinematics/description.hpp"
 
@@ -28,6 +29,7 @@ namespace urdf2hpp {
 using proxima::IoError;
 using proxima::JointDescription;
 using proxima::JointKind;
+using proxima::kPi;
 using proxima::LinkDescription;
 using proxima::ParseError;
 using proxima::ValueError;
@@ -363,7 +365,6 @@ class MeshPaths {
 /// The collision geometry as a triangle mesh in the link frame (primitives are tessellated).
 inline Mesh geometry_mesh(const urdf::Collision& collision, const MeshPaths& paths,
                           const std::string& where) {
-  const double pi = 3.14159265358979323846;
   PROXIMA_CHECK(collision.geometry, ParseError, where << ": <collision> without geometry");
   const urdf::Geometry& g = *collision.geometry;
   Mesh m;
@@ -387,7 +388,7 @@ inline Mesh geometry_mesh(const urdf::Collision& collision, const MeshPaths& pat
       const double length = static_cast<const urdf::Cylinder&>(g).length;
       const int n = 64;
       for (int k = 0; k < n; ++k) {
-        const double a = 2 * pi * k / n;
+        const double a = 2 * kPi * k / n;
         m.v.emplace_back(radius * std::cos(a), radius * std::sin(a), 0.5 * length);
         m.v.emplace_back(radius * std::cos(a), radius * std::sin(a), -0.5 * length);
       }
@@ -407,7 +408,7 @@ inline Mesh geometry_mesh(const urdf::Collision& collision, const MeshPaths& pat
       const int nt = 16, np = 32;
       for (int i = 0; i <= nt; ++i)
         for (int k = 0; k < np; ++k) {
-          const double th = pi * i / nt, ph = 2 * pi * k / np;
+          const double th = kPi * i / nt, ph = 2 * kPi * k / np;
           m.v.emplace_back(radius * std::sin(th) * std::cos(ph), radius * std::sin(th) * std::sin(ph),
                            radius * std::cos(th));
         }

@@ -19,12 +19,14 @@
 #include <sstream>
 
 #include "capsule_fit.hpp"
+#include "proxima/core/config.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/kinematics/capsule.hpp"
 #include "urdf.hpp"
 
 namespace urdf2hpp {
 
+using proxima::kPi;
 using proxima::SE3;
 using proxima::ValueError;
 
@@ -72,10 +74,9 @@ double parse_angle(std::string t, const std::string& where) {
     t = t.substr(1);
   }
   if (t.compare(0, 2, "pi") == 0) {
-    const double pi = 3.14159265358979323846;
-    if (t.size() == 2) return sign * pi;
+    if (t.size() == 2) return sign * kPi;
     PROXIMA_CHECK(t[2] == '/' && t.size() > 3, ValueError, where << ": cannot read '" << t << "'");
-    return sign * pi / std::stod(t.substr(3));
+    return sign * kPi / std::stod(t.substr(3));
   }
   std::size_t used = 0;
   double v = 0;

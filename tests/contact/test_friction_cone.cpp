@@ -7,14 +7,13 @@
 #include <cmath>
 
 #include "proxima/contact/friction_cone.hpp"
+#include "proxima/core/config.hpp"
 #include "proxima/kinematics/se3.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/core/random.hpp"
 
 namespace proxima {
 namespace {
-
-const double kPi = 3.14159265358979323846;
 
 // A random orthonormal frame (t1, t2, n) as the columns of a rotation.
 Mat3d random_frame(Rng& rng) {

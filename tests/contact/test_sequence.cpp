@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "proxima/contact/contact.hpp"
+#include "proxima/core/config.hpp"
 #include "proxima/contact/sequence.hpp"
 
 namespace proxima {
@@ -124,7 +125,7 @@ TEST(Contact, RailGraspPointsLieOnTheRailAndSpanEveryPushAcrossIt) {
       }
       // positive spanning of the plane across the rail: no direction d with n_k . d <= 0 for all k
       for (int i = 0; i < 360; ++i) {
-        const Vec3d d(0, std::cos(i * 3.14159265358979323846 / 180), std::sin(i * 3.14159265358979323846 / 180));
+        const Vec3d d(0, std::cos(i * kPi / 180), std::sin(i * kPi / 180));
         double best = -1;
         for (const auto& p : pts) best = std::max(best, p.normal.dot(d));
         EXPECT_GT(best, 0.4) << "direction " << i << " deg";

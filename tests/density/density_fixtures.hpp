@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/density/gmm.hpp"
@@ -62,7 +63,7 @@ long double direct_log_pdf(const GmmModel<double, D>& m, const Eigen::Matrix<dou
     Eigen::FullPivLU<Eigen::Matrix<LD, D, D>> lu(S);
     const Eigen::Matrix<LD, D, 1> d = (x - c.mean).template cast<LD>();
     const LD maha = d.dot(lu.solve(d));
-    terms.push_back(std::log(LD(c.weight)) - LD(0.5) * LD(D) * std::log(LD(2) * LD(M_PI)) -
+    terms.push_back(std::log(LD(c.weight)) - LD(0.5) * LD(D) * std::log(LD(2) * LD(kPi)) -
                     LD(0.5) * std::log(lu.determinant()) - LD(0.5) * maha);
   }
   LD mx = terms[0];

@@ -10,6 +10,7 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "density_fixtures.hpp"
+#include "proxima/core/config.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/density/gmm.hpp"
 
@@ -334,7 +335,7 @@ TEST(Gmm, OneComponentIsTheGaussian) {
   GmmData3d d(m);
   const Vec3 x(0.2, 0.1, 0.25);
   const double maha = (x - mu).dot(S.inverse() * (x - mu));
-  const double ref = -1.5 * std::log(2 * M_PI) - 0.5 * std::log(S.determinant()) - 0.5 * maha;
+  const double ref = -1.5 * std::log(2 * kPi) - 0.5 * std::log(S.determinant()) - 0.5 * maha;
   Vec3 g;
   Mat3 H;
   EXPECT_NEAR(log_pdf_hessian(m, d, x, g, H), ref, 1e-13);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/density/kde.hpp"
 #include "density_fixtures.hpp"
@@ -37,7 +38,7 @@ long double direct_log_pdf(const Eigen::Matrix3Xd& X, double h, const Vec3& x) {
   }
   LD s = 0;
   for (LD v : e) s += std::exp(v - mx);
-  return mx + std::log(s) - std::log(LD(X.cols())) - LD(1.5) * std::log(LD(2) * LD(M_PI) * LD(h) * LD(h));
+  return mx + std::log(s) - std::log(LD(X.cols())) - LD(1.5) * std::log(LD(2) * LD(kPi) * LD(h) * LD(h));
 }
 
 TEST(Kde, LogPdfMatchesDirectSumNearAndFar) {
@@ -128,7 +129,7 @@ TEST(Kde, OnePointIsAnIsotropicGaussian) {
   const KdeModel3d kde(X, h);
   KdeData3d d(kde);
   const Vec3 x(0.12, -0.15, 0.31);
-  const double ref = -1.5 * std::log(2 * M_PI * h * h) - (x - X.col(0)).squaredNorm() / (2 * h * h);
+  const double ref = -1.5 * std::log(2 * kPi * h * h) - (x - X.col(0)).squaredNorm() / (2 * h * h);
   Vec3 g;
   EXPECT_NEAR(log_pdf_gradient(kde, d, x, g), ref, 1e-13);
   EXPECT_LT((g - (X.col(0) - x) / (h * h)).norm(), 1e-11);

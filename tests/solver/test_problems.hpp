@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/solver/nlp.hpp"
 
@@ -651,12 +652,11 @@ inline DenseProblem hs004() {
 
 inline DenseProblem hs005() {
   DenseProblem p = make_base("HS5", 2, 0, 0);
-  const double pi = 3.14159265358979323846;
   p.x0 = vec({0, 0});
   p.xl = vec({-1.5, -3});
   p.xu = vec({4, 3});
-  p.f_star = -std::sqrt(3.0) / 2 - pi / 3;
-  p.x_star = vec({-pi / 3 + 0.5, -pi / 3 - 0.5});
+  p.f_star = -std::sqrt(3.0) / 2 - kPi / 3;
+  p.x_star = vec({-kPi / 3 + 0.5, -kPi / 3 - 0.5});
   p.f = [](const Vec& x) {
     return std::sin(x(0) + x(1)) + std::pow(x(0) - x(1), 2) - 1.5 * x(0) + 2.5 * x(1) + 1;
   };
@@ -1358,8 +1358,7 @@ class PendulumOcp : public solver::Nlp {
       c(2 * (k + 1)) = w(xn) - (th + h_ * om);
       c(2 * (k + 1) + 1) = w(xn + 1) - (om + h_ * (u - std::sin(th)));
     }
-    const double pi = 3.14159265358979323846;
-    c(2 * (N_ + 1)) = w(layout_.x_offset(N_)) - pi;
+    c(2 * (N_ + 1)) = w(layout_.x_offset(N_)) - kPi;
     c(2 * (N_ + 1) + 1) = w(layout_.x_offset(N_) + 1);
     return true;
   }

@@ -291,7 +291,7 @@ TEST(SqpPendulum, NonConvexSwingUpConvergesWithInertiaCorrection) {
     EXPECT_GT(r.stats.inertia_corrections, 0) << "the indefinite Hessian should need convexification";
     EXPECT_LE(r.primal_infeasibility, 1e-8);  // includes x_N = (pi, 0)
     const auto& L = ocp.layout();
-    EXPECT_NEAR(r.w(L.x_offset(150)), 3.14159265358979323846, 1e-8);
+    EXPECT_NEAR(r.w(L.x_offset(150)), kPi, 1e-8);
     double umax = 0;
     for (int k = 0; k < 150; ++k) umax = std::max(umax, std::fabs(r.w(L.u_offset(k))));
     EXPECT_LE(umax, 0.35 + 1e-7);

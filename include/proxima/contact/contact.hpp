@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "proxima/contact/friction_cone.hpp"
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/kinematics/se3.hpp"
 #include "proxima/robots/end_effectors.hpp"
@@ -149,12 +150,11 @@ inline void check_grasp_model(const GraspModel& m, std::string_view field = "gra
 /// The points of the rail grasp model, in the gripper frame.
 inline std::vector<ContactPoint> grasp_contact_points(const GraspModel& m) {
   check_grasp_model(m);
-  const double pi = 3.14159265358979323846;
   std::vector<ContactPoint> out;
   for (int i = 0; i < m.rings; ++i) {
     const double x = (i - 0.5 * (m.rings - 1)) * m.ring_spacing;
     for (int j = 0; j < m.points_per_ring; ++j) {
-      const double th = 2 * pi * j / m.points_per_ring;
+      const double th = 2 * kPi * j / m.points_per_ring;
       const Vec3d n(0, std::cos(th), std::sin(th));
       out.push_back(ContactPoint{Vec3d(x, 0, 0) + m.rail_radius * n, n});
     }

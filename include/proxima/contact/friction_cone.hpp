@@ -24,6 +24,7 @@
 #include <string>
 #include <string_view>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 
@@ -92,7 +93,7 @@ class FrictionCone {
         abs(n.norm() - S(1)) < S(1e-9) && abs(t1.norm() - S(1)) < S(1e-9) && abs(n.dot(t1)) < S(1e-9),
         ValueError, "FrictionCone: n and t1 must be orthonormal");
     if (spec.model == ConeModel::Pyramid) {
-      const S pi = S(3.14159265358979323846);
+      const S pi = S(kPi);
       const S mu_in = mu * cos(pi / S(spec.facets));
       A_.resize(spec.facets + (fmax_ > S(0) ? 1 : 0), 3);
       for (int j = 0; j < spec.facets; ++j) {

@@ -35,16 +35,11 @@
 #include <type_traits>
 #include <vector>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/random.hpp"
 #include "proxima/density/fast_exp.hpp"
-
-#if defined(__GNUC__)
-#define PROXIMA_GMM_INLINE inline __attribute__((always_inline))
-#else
-#define PROXIMA_GMM_INLINE inline
-#endif
 
 namespace proxima {
 
@@ -79,7 +74,7 @@ constexpr int sym_index(int D, int i, int j) {
 
 template <class S>
 S log_two_pi() {
-  return S(1.8378770664093454835606594728112);
+  return S(kLogTwoPi);
 }
 
 /// The lower Cholesky factor L of C and log det C = 2 sum_i log L_ii. False if C is not positive
@@ -336,7 +331,7 @@ namespace detail {
 
 /// The check of every evaluation: inline, with the message built out of line (keeps the hot path small).
 template <class S, int D>
-PROXIMA_GMM_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data,
+PROXIMA_ALWAYS_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data,
                                        const char* where) {
   if (data.num_components != model.num_components() || data.chunks.size() != model.chunks().size())
     throw_gmm_data_mismatch(where, data.num_components, model.num_components());
@@ -346,7 +341,7 @@ PROXIMA_GMM_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmDat
 /// fast_exp.hpp has the higher throughput, which the KDE and EM loops need, but a longer latency: this
 /// kernel evaluates one chunk per point and waits for it, and measured slower with it.)
 template <class S>
-PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
+PROXIMA_ALWAYS_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
                                   const Eigen::Array<S, 1, kGmmChunk>& mask,
                                   Eigen::Array<S, 1, kGmmChunk>& e) {
   e = l.max(S(exp_clamp<S>())).exp() * mask;
@@ -355,7 +350,7 @@ PROXIMA_GMM_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
 /// a_k and l_k for the components of one chunk, computed in local arrays (registers for D = 3) and
 /// written once.
 template <class S, int D, class Dx>
-PROXIMA_GMM_INLINE void gmm_chunk_terms(const GmmChunk<S, D>& ch, const Eigen::MatrixBase<Dx>& x,
+PROXIMA_ALWAYS_INLINE void gmm_chunk_terms(const GmmChunk<S, D>& ch, const Eigen::MatrixBase<Dx>& x,
                                         Eigen::Array<S, D, kGmmChunk, Eigen::RowMajor>& a_out,
                                         Eigen::Array<S, 1, kGmmChunk>& l_out) {
   using Lanes = Eigen::Array<S, 1, kGmmChunk>;

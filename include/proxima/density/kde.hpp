@@ -29,6 +29,7 @@
 #include <string>
 #include <type_traits>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/random.hpp"
@@ -135,7 +136,7 @@ class KdeModel {
     mask_.head(N).setOnes();
     h_ = bandwidth;
     inv_two_h2_ = S(1) / (S(2) * h_ * h_);
-    log_norm_ = -log(S(X.cols())) - S(0.5) * S(D) * log(S(6.283185307179586476925286766559) * h_ * h_);
+    log_norm_ = -log(S(X.cols())) - S(0.5) * S(D) * log(S(kTwoPi) * h_ * h_);
   }
 
   Points points_;

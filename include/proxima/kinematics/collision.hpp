@@ -17,6 +17,7 @@
 #include <limits>
 #include <vector>
 
+#include "proxima/core/config.hpp"
 #include "proxima/kinematics/capsule.hpp"
 #include "proxima/kinematics/tree.hpp"
 

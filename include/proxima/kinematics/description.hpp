@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/kinematics/se3.hpp"
 #include "proxima/kinematics/tree.hpp"
@@ -51,7 +52,7 @@ struct JointDescription {
 
   /// The limits the model uses: <limit> for revolute joints, [-pi, pi] for continuous ones.
   std::array<double, 2> effective_limits() const {
-    if (kind == JointKind::Continuous) return {{-3.14159265358979323846, 3.14159265358979323846}};
+    if (kind == JointKind::Continuous) return {{-kPi, kPi}};
     return {{lower, upper}};
   }
 };

@@ -16,13 +16,8 @@
 // movable body they hang from, and their masses are merged into it (see kinematics/description.hpp).
 #pragma once
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/fwd.hpp"
-
-#if defined(__GNUC__)
-#define PROXIMA_ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define PROXIMA_ALWAYS_INLINE inline
-#endif
 
 namespace proxima {
 
