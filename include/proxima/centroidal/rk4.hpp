@@ -105,7 +105,7 @@ struct StructuredTangent : DenseTangent<Dyn> {
   }
 };
 
-namespace rk4_detail {
+namespace detail {
 template <class Dyn, class = void>
 struct is_structured : std::false_type {};
 template <class Dyn>
@@ -121,7 +121,7 @@ struct own_policy<Dyn, std::void_t<typename Dyn::TangentPolicy>> {
 
 /// The arguments of rk4_step and rk4_step_diff; `who` names the caller in the message.
 template <class Dyn>
-void check_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps,
+void check_rk4_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps,
                 const char* who) {
   using S = typename Dyn::Scalar;
   PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
@@ -130,12 +130,12 @@ void check_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::
   PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
                 who << ": dt = " << dt << ", expected a finite step > 0");
 }
-}  // namespace rk4_detail
+}  // namespace detail
 
 /// The policy rk4_step_diff uses for Dyn unless told otherwise: Dyn::TangentPolicy if declared, else
 /// StructuredTangent if Dyn::structured_tangent, else DenseTangent.
 template <class Dyn>
-using DefaultTangent = typename rk4_detail::own_policy<Dyn>::type;
+using DefaultTangent = typename detail::own_policy<Dyn>::type;
 
 /// Buffers of rk4_step / rk4_step_diff for one dynamics model; build once, reuse at every step.
 template <class Dyn, class Policy = DefaultTangent<Dyn>>
@@ -168,7 +168,7 @@ template <class Dyn, class Policy>
 void rk4_step(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::State& x,
               const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
-  rk4_detail::check_step(model, u, dt, substeps, "rk4_step");
+  detail::check_rk4_step(model, u, dt, substeps, "rk4_step");
   const S h = dt / S(substeps);
   const S a[4] = {S(0), h / S(2), h / S(2), h};
   const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};
@@ -193,7 +193,7 @@ template <class Dyn, class Policy>
 void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::State& x,
                    const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
-  rk4_detail::check_step(model, u, dt, substeps, "rk4_step_diff");
+  detail::check_rk4_step(model, u, dt, substeps, "rk4_step_diff");
   if (data.dxnext_du.cols() != model.nu()) data.resize(model);
   const S h = dt / S(substeps);
   const S a[4] = {S(0), h / S(2), h / S(2), h};              // a_i h

@@ -63,9 +63,9 @@ inline void check_phase_count(std::size_t n, std::string_view field = "phases") 
   PROXIMA_CHECK_FIELD(n >= 1, field, "expected at least one phase, got none");
 }
 
-namespace sequence_detail {
+namespace detail {
 /// check_phases, throwing the FieldError.
-inline void check_phases(const std::vector<Phase>& phases) {
+inline void check_phases_or_throw(const std::vector<Phase>& phases) {
   check_phase_count(phases.size());
   for (size_t s = 0; s < phases.size(); ++s) {
     const Phase& ph = phases[s];
@@ -92,13 +92,13 @@ inline void check_phases(const std::vector<Phase>& phases) {
     }
   }
 }
-}  // namespace sequence_detail
+}  // namespace detail
 
 /// "" when the phases form a valid sequence, else the first problem, naming the phase and field
 /// ("phases[3].duration: expected > 0, got -1").
 inline std::string check_phases(const std::vector<Phase>& phases) {
   try {
-    sequence_detail::check_phases(phases);
+    detail::check_phases_or_throw(phases);
   } catch (const FieldError& e) {
     return e.message();
   }

@@ -67,7 +67,7 @@ struct EndEffectorMotion {
   Vec3d angular_acceleration = Vec3d::Zero();
 };
 
-namespace swing_detail {
+namespace detail {
 /// s, ds/dx, d2s/dx2 of the minimum-jerk blend, clamped outside [0, 1].
 inline Vec3d blend(double x) {
   if (x <= 0) return Vec3d(0, 0, 0);
@@ -75,7 +75,7 @@ inline Vec3d blend(double x) {
   const double x2 = x * x, x3 = x2 * x;
   return Vec3d(x3 * (10 - 15 * x + 6 * x2), 30 * x2 * (1 - x) * (1 - x), 60 * x * (1 - x) * (1 - 2 * x));
 }
-}  // namespace swing_detail
+}  // namespace detail
 
 class SwingSpline {
  public:
@@ -107,7 +107,7 @@ class SwingSpline {
 
   /// The motion at time t (clamped to [t0, t1]).
   EndEffectorMotion at(double t) const {
-    using swing_detail::blend;
+    using detail::blend;
     const double T = t1_ - t0_;
     const double tau = std::min(1.0, std::max(0.0, (t - t0_) / T));
     // along u

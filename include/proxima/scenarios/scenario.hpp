@@ -81,10 +81,10 @@ inline ContactGeometry contact_geometry(const Scenario& s) {
   return g;
 }
 
-namespace scenario_detail {
+namespace detail {
 
 /// The contacts of explicit phases, their unset fields taken from the scenario and the robot.
-inline std::vector<Phase> resolve(const Scenario& s, const ExplicitPhases& specs,
+inline std::vector<Phase> resolve_phases(const Scenario& s, const ExplicitPhases& specs,
                                   const ContactGeometry& robot) {
   GraspModel grasp = s.plan.grasp;
   if (s.stairs && s.stairs->has_handrail) grasp.rail_radius = s.stairs->handrail.radius;
@@ -111,12 +111,12 @@ inline std::vector<Phase> resolve(const Scenario& s, const ExplicitPhases& specs
 }
 
 /// The sequence, without the scenario's name in the errors.
-inline ContactSequence build(const Scenario& s, const ContactGeometry& robot) {
+inline ContactSequence build_sequence(const Scenario& s, const ContactGeometry& robot) {
   if (const auto* timing = std::get_if<StairsTiming>(&s.sequence)) {
     PROXIMA_CHECK_FIELD(s.stairs.has_value(), "stairs", "missing (required by the stairs builder)");
     return build_stairs_sequence(*s.stairs, *timing, s.plan, robot);
   }
-  std::vector<Phase> phases = resolve(s, std::get<ExplicitPhases>(s.sequence), robot);
+  std::vector<Phase> phases = resolve_phases(s, std::get<ExplicitPhases>(s.sequence), robot);
   const std::string err = check_phases(phases);
   PROXIMA_CHECK(err.empty(), ValueError, err);
   ContactSequence seq(std::move(phases));
@@ -124,7 +124,7 @@ inline ContactSequence build(const Scenario& s, const ContactGeometry& robot) {
   return seq;
 }
 
-}  // namespace scenario_detail
+}  // namespace detail
 
 /// The contact sequence (with its swings) the scenario describes, for the robot `robot` (whose name
 /// must be the scenario's). ValueError naming the scenario and the field otherwise.
@@ -133,7 +133,7 @@ inline ContactSequence to_contact_sequence(const Scenario& s, const ContactGeome
                 "scenario '" << s.name << "': robot.name: the scenario is for '" << s.robot
                              << "', the contact geometry given is for '" << robot.robot << "'");
   try {
-    return scenario_detail::build(s, robot);
+    return detail::build_sequence(s, robot);
   } catch (const ValueError& e) {  // a builder's error, given the scenario's name
     PROXIMA_THROW(ValueError, "scenario '" << s.name << "': " << e.message());
   }

@@ -133,7 +133,7 @@ inline void to_json(Json& j, const StairsTiming& t) {
 
 // --- explicit phases ----------------------------------------------------------------------------------
 
-namespace scenario_io_detail {
+namespace detail {
 
 /// A contact's placement: "position" and at most one of "rpy", "quaternion" (normalised; a norm
 /// outside 0.5 to 2 is taken for a typo) and "rotation" (identity if none).
@@ -222,7 +222,7 @@ inline PhaseSpec read_phase(const JsonCursor& c, const ConeSpec& scenario_cone) 
   return spec;
 }
 
-}  // namespace scenario_io_detail
+}  // namespace detail
 
 inline void to_json(Json& j, const ContactSpec& c) {
   j = {{"ee", to_string(c.ee)}, {"position", json_array(c.placement.p)}};
@@ -248,7 +248,7 @@ inline void to_json(Json& j, const PhaseSpec& p) {
 
 // --- the scenario ---------------------------------------------------------------------------------------
 
-namespace scenario_io_detail {
+namespace detail {
 
 inline void read_robot(const JsonCursor& c, Scenario& s) {
   c.object({"name", "mass", "feet"});
@@ -312,7 +312,7 @@ inline void read_sequence(const JsonCursor& doc, Scenario& s) {
   s.sequence = (*seq)["timing"].get<StairsTiming>();
 }
 
-}  // namespace scenario_io_detail
+}  // namespace detail
 
 inline void from_json(const JsonCursor& doc, Scenario& s) {
   doc.object({"format", "version", "name", "description", "robot", "contact", "swing", "stairs", "grasp",
@@ -323,10 +323,10 @@ inline void from_json(const JsonCursor& doc, Scenario& s) {
   if (!version.json().is_number_integer() || version.json().get<long long>() != 1) version.fail("expected 1");
   s.name = doc["name"].string();
   doc.read("description", s.description);
-  scenario_io_detail::read_robot(doc["robot"], s);
-  scenario_io_detail::read_plan(doc, s.plan);
+  detail::read_robot(doc["robot"], s);
+  detail::read_plan(doc, s.plan);
   doc.read("stairs", s.stairs);
-  scenario_io_detail::read_sequence(doc, s);
+  detail::read_sequence(doc, s);
 }
 
 inline void to_json(Json& doc, const Scenario& s) {

@@ -122,11 +122,11 @@ struct StairsPlan {
   }
 };
 
-namespace stairs_detail {
+namespace detail {
 struct SoleExtent {
   double xmin = 1e300, xmax = -1e300, ymin = 1e300, ymax = -1e300;
 };
-inline SoleExtent extent(const std::vector<ContactPoint>& pts) {
+inline SoleExtent sole_extent(const std::vector<ContactPoint>& pts) {
   SoleExtent e;
   for (const auto& p : pts) {
     e.xmin = std::min(e.xmin, p.position.x());
@@ -136,7 +136,7 @@ inline SoleExtent extent(const std::vector<ContactPoint>& pts) {
   }
   return e;
 }
-}  // namespace stairs_detail
+}  // namespace detail
 
 /// FieldError (fields "<field>.steps", ...) unless steps >= 1, riser, tread, width and start_distance are
 /// finite and > 0, and the handrail, if any, passes check_handrail.
@@ -183,7 +183,7 @@ inline void check_stairs(const StairsGeometry& g, const StairsTiming& t, const S
   check_friction(p.mu, "contact.mu");
   check_mass(robot.mass);
   for (EndEffector f : {EndEffector::RF, EndEffector::LF}) {
-    const auto e = stairs_detail::extent(foot_contact_points(robot, f));
+    const auto e = detail::sole_extent(foot_contact_points(robot, f));
     const double len = e.xmax - e.xmin;
     PROXIMA_CHECK_FIELD(g.tread >= len + 2 * p.swing.nose_margin, "stairs.tread",
                         g.tread << " m cannot hold the " << len << " m sole of " << to_string(f)
@@ -205,7 +205,7 @@ inline SE3d foot_on_tread(const StairsGeometry& g, const StairsPlan& p, const Co
                           EndEffector foot, int k) {
   const double y = (foot == EndEffector::RF ? -0.5 : 0.5) * p.foot_spacing;
   if (k == 0) return SE3d(Mat3d::Identity(), Vec3d(0, y, 0));
-  const auto e = stairs_detail::extent(foot_contact_points(robot, foot));
+  const auto e = detail::sole_extent(foot_contact_points(robot, foot));
   const double x = g.nose_x(k) + 0.5 * g.tread - 0.5 * (e.xmin + e.xmax);
   return SE3d(Mat3d::Identity(), Vec3d(x, y, g.tread_z(k)));
 }
