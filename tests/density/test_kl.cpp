@@ -187,7 +187,7 @@ TEST(Kl, RejectsInvalidOptions) {
   // the EM streams of K > 75 would be the KL references' ones
   EXPECT_NE(em_seed_for(1, 75), kl_seed_for(1, 0));
   EXPECT_THROW(em_seed_for(1, 76), ValueError);
-  EXPECT_THROW(kl_seed_for(1, 4), ValueError);
+  EXPECT_THROW(kl_seed_for(1, kNumEndEffectors), ValueError);
   const Eigen::Matrix3Xd Y = three_clusters(120, rng);  // kmax = 76 <= N
   o.kmax = 76;
   EXPECT_THROW(select_components(Y, ref, o), ValueError);

@@ -96,7 +96,7 @@ TYPED_TEST(Forward, ComInEndEffectorFrameIsInvariantToTheBase) {
     q.template head<3>() << rng.normal(), rng.normal(), rng.normal();
     q.template segment<4>(3) << quat.x(), quat.y(), quat.z(), quat.w();
     com_in_end_effectors(model, data, q);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumEndEffectors; ++i) {
       EXPECT_LE((data.com_in_end_effector[i] - c0[i]).norm(), 1e-12);
       // and c_i = R_i^T (c - p_i) by its definition
       const auto& M = data.end_effector_placement[i];
@@ -138,7 +138,7 @@ TYPED_TEST(Forward, FloatModelAgreesWithDouble) {
     const Eigen::Matrix<float, TypeParam::Structure::nq, 1> qf = q.template cast<float>();
     com_in_end_effectors(model, data, q);
     com_in_end_effectors(modelf, dataf, qf);
-    for (int i = 0; i < 4; ++i)
+    for (int i = 0; i < kNumEndEffectors; ++i)
       EXPECT_LE((dataf.com_in_end_effector[i].template cast<double>() - data.com_in_end_effector[i]).norm(), 2e-5);
   }
 }

@@ -86,7 +86,7 @@ TYPED_TEST(Jacobians, ComInEndEffectorJacobiansMatchFiniteDifferences) {
     const auto q = random_pose(model, rng);
     com_in_end_effectors(model, data, q);
     com_in_end_effector_jacobians(model, data);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumEndEffectors; ++i) {
       auto f = [&](const VecXd& qa) -> VecXd {
         TreeData<double, St> d(model);
         auto qq = q;

@@ -233,7 +233,7 @@ inline ContactSequence build_stairs_sequence(const StairsGeometry& g, const Stai
     for (int k = 1; k <= g.steps; ++k) moves.push_back({k % 2 == 1 ? lead : trail, k});
     moves.push_back({g.steps % 2 == 1 ? trail : lead, g.steps});
   }
-  int tread[4] = {0, 0, 0, 0};  // current tread of each foot
+  int tread[kNumEndEffectors] = {};  // current tread of each foot (hands unused)
   auto foot_contact = [&](EndEffector f) {
     Contact c;
     c.ee = f;
