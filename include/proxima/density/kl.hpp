@@ -36,7 +36,8 @@
 #include "proxima/core/random.hpp"
 #include "proxima/core/thread_pool.hpp"
 #include "proxima/density/em.hpp"
-#include "proxima/density/gmm.hpp"
+#include "proxima/density/gmm_evaluation.hpp"
+#include "proxima/density/gmm_model.hpp"
 #include "proxima/density/kde.hpp"
 #include "proxima/kinematics/fwd.hpp"
 
