@@ -27,10 +27,25 @@
 
 #include <Eigen/Geometry>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 
 namespace proxima {
+
+namespace detail {
+/// Writes the off-diagonal entries of [v]x into the 3 x 3 block of `out` at (i, j); its diagonal is
+/// left as it is (zero in every caller).
+template <class M, class V>
+PROXIMA_ALWAYS_INLINE void set_skew_block(M& out, Index i, Index j, const V& v) {
+  out(i, j + 1) = -v(2);
+  out(i, j + 2) = v(1);
+  out(i + 1, j) = v(2);
+  out(i + 1, j + 2) = -v(0);
+  out(i + 2, j) = -v(1);
+  out(i + 2, j + 1) = v(0);
+}
+}  // namespace detail
 
 /// Default compile-time bound on the number of contact points of one phase.
 constexpr int kMaxContactPoints = 16;
@@ -145,12 +160,7 @@ struct CentroidalModel {
       const Index j = 3 * k;
       out(3, j) = out(4, j + 1) = out(5, j + 2) = inv_mass;
       const Vec3<S> r = points.col(k) - d.c;
-      out(6, j + 1) = -r(2);
-      out(6, j + 2) = r(1);
-      out(7, j) = r(2);
-      out(7, j + 2) = -r(0);
-      out(8, j) = -r(1);
-      out(8, j + 1) = r(0);
+      detail::set_skew_block(out, 6, j, r);
     }
   }
 
@@ -258,18 +268,8 @@ struct CentroidalTangent {
       dx(3 + i, 3 + i) = A.vv;
       dx(6 + i, 6 + i) = A.LL;
     }
-    dx(6, 1) = -A.pc * F(2);
-    dx(6, 2) = A.pc * F(1);
-    dx(7, 0) = A.pc * F(2);
-    dx(7, 2) = -A.pc * F(0);
-    dx(8, 0) = -A.pc * F(1);
-    dx(8, 1) = A.pc * F(0);
-    dx(6, 4) = -A.pv * F(2);
-    dx(6, 5) = A.pv * F(1);
-    dx(7, 3) = A.pv * F(2);
-    dx(7, 5) = -A.pv * F(0);
-    dx(8, 3) = -A.pv * F(1);
-    dx(8, 4) = A.pv * F(0);
+    detail::set_skew_block(dx, 6, 0, A.pc * F);  // (-A.pc) F(2) = -(A.pc F(2)) exactly
+    detail::set_skew_block(dx, 6, 3, A.pv * F);
     du.setZero();
     const S cu = A.cu * model.inv_mass, vu = A.vu * model.inv_mass;
     for (Index k = 0; k < model.points.cols(); ++k) {
@@ -277,12 +277,7 @@ struct CentroidalTangent {
       const Vec3<S> r = A.rho * model.points.col(k) + A.b;
       du(0, j) = du(1, j + 1) = du(2, j + 2) = cu;
       du(3, j) = du(4, j + 1) = du(5, j + 2) = vu;
-      du(6, j + 1) = -r(2);
-      du(6, j + 2) = r(1);
-      du(7, j) = r(2);
-      du(7, j + 2) = -r(0);
-      du(8, j) = -r(1);
-      du(8, j + 1) = r(0);
+      detail::set_skew_block(du, 6, j, r);
     }
   }
 };

@@ -34,6 +34,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 
@@ -162,6 +163,33 @@ struct Rk4Data {
   }
 };
 
+namespace detail {
+
+/// The RK4 nodes a_i h and weights w_i h of a sub-step of length h.
+template <class S>
+struct Rk4Tableau {
+  S a[4], w[4];
+  explicit Rk4Tableau(const S& h) : a{S(0), h / S(2), h / S(2), h}, w{h / S(6), h / S(3), h / S(3), h / S(6)} {}
+};
+
+/// Stage i of the sub-step from data.xsub: data.k = f(x_i, u) at x_0 = xsub, x_i = xsub + a_i h k_{i-1}
+/// (in data.xs), then data.xnext += w_i h k. Returns x_i.
+template <class Dyn, class Policy>
+PROXIMA_ALWAYS_INLINE const typename Dyn::State& rk4_stage(const Dyn& model, Rk4Data<Dyn, Policy>& data,
+                                                           const typename Dyn::Control& u,
+                                                           const Rk4Tableau<typename Dyn::Scalar>& t, int i) {
+  if (i == 0) {
+    model.calc(data.dyn, data.xsub, u, data.k);
+  } else {
+    data.xs = data.xsub + t.a[i] * data.k;
+    model.calc(data.dyn, data.xs, u, data.k);
+  }
+  data.xnext += t.w[i] * data.k;
+  return i == 0 ? data.xsub : data.xs;
+}
+
+}  // namespace detail
+
 /// xnext = the RK4 flow of f over [0, dt] from x with u constant, by `substeps` equal sub-steps.
 /// Writes data.xnext only.
 template <class Dyn, class Policy>
@@ -169,21 +197,11 @@ void rk4_step(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::
               const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
   detail::check_rk4_step(model, u, dt, substeps, "rk4_step");
-  const S h = dt / S(substeps);
-  const S a[4] = {S(0), h / S(2), h / S(2), h};
-  const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};
+  const detail::Rk4Tableau<S> t(dt / S(substeps));
   data.xnext = x;
   for (int j = 0; j < substeps; ++j) {
     data.xsub = data.xnext;
-    for (int i = 0; i < 4; ++i) {
-      if (i == 0) {
-        model.calc(data.dyn, data.xsub, u, data.k);
-      } else {
-        data.xs = data.xsub + a[i] * data.k;
-        model.calc(data.dyn, data.xs, u, data.k);
-      }
-      data.xnext += w[i] * data.k;
-    }
+    for (int i = 0; i < 4; ++i) detail::rk4_stage(model, data, u, t, i);
   }
 }
 
@@ -195,9 +213,7 @@ void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename 
   using S = typename Dyn::Scalar;
   detail::check_rk4_step(model, u, dt, substeps, "rk4_step_diff");
   if (data.dxnext_du.cols() != model.nu()) data.resize(model);
-  const S h = dt / S(substeps);
-  const S a[4] = {S(0), h / S(2), h / S(2), h};              // a_i h
-  const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};  // RK4 weights times h
+  const detail::Rk4Tableau<S> t(dt / S(substeps));
   data.xnext = x;
   Policy::set_identity(model, data.A);
   for (int j = 0; j < substeps; ++j) {
@@ -206,16 +222,9 @@ void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename 
     if (!first) data.T = data.A;
     for (int i = 0; i < 4; ++i) {
       const int cur = i & 1;
-      if (i == 0) {
-        model.calc(data.dyn, data.xsub, u, data.k);
-      } else {
-        data.xs = data.xsub + a[i] * data.k;
-        model.calc(data.dyn, data.xs, u, data.k);
-      }
-      data.xnext += w[i] * data.k;
-      Policy::stage(model, data.dyn, i == 0 ? data.xsub : data.xs, u, data.T, first, a[i], data.K[cur ^ 1],
-                    data.K[cur], data.work);
-      Policy::axpy(w[i], data.K[cur], data.A);
+      const typename Dyn::State& xi = detail::rk4_stage(model, data, u, t, i);
+      Policy::stage(model, data.dyn, xi, u, data.T, first, t.a[i], data.K[cur ^ 1], data.K[cur], data.work);
+      Policy::axpy(t.w[i], data.K[cur], data.A);
     }
   }
   Policy::expand(model, data.dyn, data.A, data.dxnext_dx, data.dxnext_du);

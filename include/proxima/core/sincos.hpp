@@ -13,9 +13,20 @@
 #include <cstdint>
 #include <cstring>
 
+#include "proxima/core/config.hpp"
+
 namespace proxima {
 
 namespace detail {
+
+/// Horner's rule with the leading coefficient first: horner(x, c_n, c_n-1, ..., c_0) = (c_n x + c_n-1) x
+/// + ... + c_0, one multiplication and one addition per coefficient, in that order (inlined: the
+/// coefficients stay compile-time constants).
+PROXIMA_ALWAYS_INLINE double horner(double, double p) { return p; }
+template <class... C>
+PROXIMA_ALWAYS_INLINE double horner(double x, double p, double c, C... rest) {
+  return horner(x, p * x + c, rest...);
+}
 
 // Without -mavx2, GCC on x86-64 Linux also compiles an AVX2 clone of the kernel and picks it at load
 // time (function multi-versioning): 4 lanes instead of 2 where the CPU has them. The clone has no FMA,
@@ -40,25 +51,26 @@ PROXIMA_SINCOS_CLONES inline void sincos_reduced(const double* x, double* s, dou
     const double r = ((x[i] - kd * p1) - kd * p2) - kd * p3;
     const double r2 = r * r;
     // sin r = r (1 - r^2/3! + r^4/5! - ...), cos r = 1 - r^2/2! + r^4/4! - ...
-    double ps = -1.0 / 121645100408832000.0;  // -1/19!
-    ps = ps * r2 + 1.0 / 355687428096000.0;   // 1/17!
-    ps = ps * r2 - 1.0 / 1307674368000.0;     // 1/15!
-    ps = ps * r2 + 1.0 / 6227020800.0;        // 1/13!
-    ps = ps * r2 - 1.0 / 39916800.0;          // 1/11!
-    ps = ps * r2 + 1.0 / 362880.0;            // 1/9!
-    ps = ps * r2 - 1.0 / 5040.0;              // 1/7!
-    ps = ps * r2 + 1.0 / 120.0;               // 1/5!
-    ps = ps * r2 - 1.0 / 6.0;                 // 1/3!
+    // (p r2 - c is p r2 + (-c) to the bit, so the negative coefficients are written as such.)
+    const double ps = horner(r2, -1.0 / 121645100408832000.0,  // -1/19!
+                             1.0 / 355687428096000.0,          // 1/17!
+                             -1.0 / 1307674368000.0,           // -1/15!
+                             1.0 / 6227020800.0,               // 1/13!
+                             -1.0 / 39916800.0,                // -1/11!
+                             1.0 / 362880.0,                   // 1/9!
+                             -1.0 / 5040.0,                    // -1/7!
+                             1.0 / 120.0,                      // 1/5!
+                             -1.0 / 6.0);                      // -1/3!
     const double sr = r + r * r2 * ps;
-    double pc = 1.0 / 6402373705728000.0;     // 1/18!
-    pc = pc * r2 - 1.0 / 20922789888000.0;    // 1/16!
-    pc = pc * r2 + 1.0 / 87178291200.0;       // 1/14!
-    pc = pc * r2 - 1.0 / 479001600.0;         // 1/12!
-    pc = pc * r2 + 1.0 / 3628800.0;           // 1/10!
-    pc = pc * r2 - 1.0 / 40320.0;             // 1/8!
-    pc = pc * r2 + 1.0 / 720.0;               // 1/6!
-    pc = pc * r2 - 1.0 / 24.0;                // 1/4!
-    pc = pc * r2 + 0.5;                       // 1/2!
+    const double pc = horner(r2, 1.0 / 6402373705728000.0,    // 1/18!
+                             -1.0 / 20922789888000.0,          // -1/16!
+                             1.0 / 87178291200.0,              // 1/14!
+                             -1.0 / 479001600.0,               // -1/12!
+                             1.0 / 3628800.0,                  // 1/10!
+                             -1.0 / 40320.0,                   // -1/8!
+                             1.0 / 720.0,                      // 1/6!
+                             -1.0 / 24.0,                      // -1/4!
+                             0.5);                             // 1/2!
     const double cr = 1.0 - r2 * pc;
     // Quadrant k mod 4 with integer operations on the bit patterns (no branch, no conversion), so
     // that the loop vectorises even on baseline x86-64 (SSE2):
