@@ -91,9 +91,8 @@ void bench_self_collision(benchmark::State& state, const Model& model) {
   state.counters["colliding_fraction"] = colliding / 1024.0;
 }
 
-#define PROXIMA_ROBOT_BENCH(fn, robot)                                         \
-  BENCHMARK_CAPTURE(fn, robot, proxima::robots::robot<double>())               \
-      ->Unit(benchmark::kNanosecond)
+#define PROXIMA_ROBOT_BENCH(fn, robot) \
+  BENCHMARK_CAPTURE(fn, robot, proxima::robots::robot<double>())->Unit(benchmark::kNanosecond)
 
 PROXIMA_ROBOT_BENCH(bench_fk_com_frames, talos);
 PROXIMA_ROBOT_BENCH(bench_fk_com_frames, hrp2);

@@ -8,7 +8,6 @@
 // The synthetic OCP is MsOcp (ms_ocp.hpp), with the centroidal OCP's pattern; its 16 000 friction
 // rows are condensed into the u blocks with the interior-point weights.
 #include <benchmark/benchmark.h>
-
 #include <cholmod.h>
 
 #include <Eigen/SparseCore>
@@ -118,7 +117,11 @@ void BM_KktFactorizeSolve(benchmark::State& st) {
   st.counters["refinement_steps"] = f.kkt->last_refinement_steps();
   add_info(st, *f.kkt);
 }
-BENCHMARK(BM_KktFactorizeSolve)->Args({500, 0})->Args({500, 1})->Args({500, 2})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_KktFactorizeSolve)
+    ->Args({500, 0})
+    ->Args({500, 1})
+    ->Args({500, 2})
+    ->Unit(benchmark::kMillisecond);
 
 // The same with the control blocks eliminated (KktOptions::eliminate_controls). Arg: N, ordering of S.
 void BM_KktCondensedFactorizeSolve(benchmark::State& st) {
@@ -208,8 +211,10 @@ void BM_PenaltyCholesky(benchmark::State& st) {
     if (f.H.rows[std::size_t(k)] != f.H.cols[std::size_t(k)])
       th.emplace_back(f.H.cols[std::size_t(k)], f.H.rows[std::size_t(k)], f.h(k));
   }
-  for (Index k = 0; k < f.Jc.nnz(); ++k) tj.emplace_back(f.Jc.rows[std::size_t(k)], f.Jc.cols[std::size_t(k)], f.jc(k));
-  for (Index k = 0; k < f.Jg.nnz(); ++k) tg.emplace_back(f.Jg.rows[std::size_t(k)], f.Jg.cols[std::size_t(k)], f.jg(k));
+  for (Index k = 0; k < f.Jc.nnz(); ++k)
+    tj.emplace_back(f.Jc.rows[std::size_t(k)], f.Jc.cols[std::size_t(k)], f.jc(k));
+  for (Index k = 0; k < f.Jg.nnz(); ++k)
+    tg.emplace_back(f.Jg.rows[std::size_t(k)], f.Jg.cols[std::size_t(k)], f.jg(k));
   Sp H(n, n), J(m, n), G(f.Jg.nrows, n);
   H.setFromTriplets(th.begin(), th.end());
   J.setFromTriplets(tj.begin(), tj.end());
@@ -302,7 +307,11 @@ void BM_SqpIteration(benchmark::State& st) {
   st.counters["rest_excl_solve_ms"] = 1e3 * (total - fact - solve) / iters;
   st.counters["factorizations"] = double(facts) / iters;
 }
-BENCHMARK(BM_SqpIteration)->Args({500, 0, 0})->Args({500, 1, 0})->Args({500, 0, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SqpIteration)
+    ->Args({500, 0, 0})
+    ->Args({500, 1, 0})
+    ->Args({500, 0, 1})
+    ->Unit(benchmark::kMillisecond);
 
 // A full solve of MsOcp from its starting point.
 void BM_SqpSolve(benchmark::State& st) {

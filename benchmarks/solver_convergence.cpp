@@ -4,9 +4,10 @@
 //   solver,iteration,time_s,objective,inf_pr,inf_du,mu
 //
 // time_s is wall-clock time since the solver was started, its set-up included (for the SQP the
-// construction of SqpSolver, which analyses the KKT pattern; for IPOPT, Initialize and its own set-up). inf_pr and inf_du are each solver's own measures: for the
-// SQP the primal infeasibility in the user's units and the scaled dual infeasibility of its termination
-// test, for IPOPT those of its intermediate callback. examples/plot/solver_figures.py draws
+// construction of SqpSolver, which analyses the KKT pattern; for IPOPT, Initialize and its own
+// set-up). inf_pr and inf_du are each solver's own measures: for the SQP the primal infeasibility in the
+// user's units and the scaled dual infeasibility of its termination test, for IPOPT those of its
+// intermediate callback. examples/plot/solver_figures.py draws
 // docs/figures/solver_convergence.png from this output.
 //
 //   build/benchmarks/solver_convergence [--stages N] > convergence.csv
@@ -31,12 +32,14 @@ int parse_stages(int argc, char** argv) {
       char* end = nullptr;
       const long v = std::strtol(argv[++i], &end, 10);
       if (*end != '\0' || v < 1 || v > 100000) {
-        std::fprintf(stderr, "solver_convergence: --stages '%s': expected an integer in [1, 100000]\n", argv[i]);
+        std::fprintf(stderr, "solver_convergence: --stages '%s': expected an integer in [1, 100000]\n",
+                     argv[i]);
         std::exit(2);
       }
       stages = int(v);
     } else {
-      std::fprintf(stderr, "solver_convergence: unknown argument '%s'\nusage: solver_convergence [--stages N]\n",
+      std::fprintf(stderr,
+                   "solver_convergence: unknown argument '%s'\nusage: solver_convergence [--stages N]\n",
                    a.c_str());
       std::exit(2);
     }
@@ -79,10 +82,10 @@ int main(int argc, char** argv) {
 #ifdef PROXIMA_HAVE_IPOPT
   const proxima::solver::IpoptResult ip = proxima::solver::solve_with_ipopt(ocp, {}, w0);
   for (const proxima::solver::IpoptIteration& it : ip.history)
-    row(it.restoration ? "ipopt-restoration" : "ipopt-mumps", it.iter, it.time, it.objective, it.inf_pr, it.inf_du,
-        it.mu);
-  std::fprintf(stderr, "ipopt-mumps: %s after %d iterations, %.1f ms\n", proxima::to_string(ip.status), ip.iterations,
-               1e3 * ip.time_total);
+    row(it.restoration ? "ipopt-restoration" : "ipopt-mumps", it.iter, it.time, it.objective, it.inf_pr,
+        it.inf_du, it.mu);
+  std::fprintf(stderr, "ipopt-mumps: %s after %d iterations, %.1f ms\n", proxima::to_string(ip.status),
+               ip.iterations, 1e3 * ip.time_total);
 #else
   std::fprintf(stderr, "solver_convergence: built without IPOPT, its history is not written\n");
 #endif

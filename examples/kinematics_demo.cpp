@@ -18,9 +18,10 @@ template <class Model>
 void describe(const Model& model, int samples) {
   TreeData<double, typename Model::Structure> data(model);
   com_in_end_effectors(model, data, model.reference);
-  std::printf("%s: %d joints, nq = %d, nv = %d, %zu frames, mass %.3f kg, %zu capsules, %zu collision pairs\n",
-              model.name.c_str(), Model::nj, Model::nq, Model::nv, model.frames.size(), double(model.mass),
-              model.capsules.size(), model.collision_pairs.size());
+  std::printf(
+      "%s: %d joints, nq = %d, nv = %d, %zu frames, mass %.3f kg, %zu capsules, %zu collision pairs\n",
+      model.name.c_str(), Model::nj, Model::nq, Model::nv, model.frames.size(), double(model.mass),
+      model.capsules.size(), model.collision_pairs.size());
   const double sole_z = 0.5 * (data.end_effector_placement[0].p.z() + data.end_effector_placement[1].p.z());
   std::printf("  reference posture: CoM (%.4f, %.4f, %.4f) m, %.4f m above the soles, self-collision: %s\n",
               data.com.x(), data.com.y(), data.com.z(), data.com.z() - sole_z,
@@ -45,9 +46,10 @@ void describe(const Model& model, int samples) {
     sink += data.com_in_end_effector[0].x();
   }
   const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("  random configurations inside the limits: %.1f %% free of self-collision;\n"
-              "  FK + CoM in 4 frames: %.0f ns per configuration (%d samples; checksum %.3g)\n",
-              100.0 * free_count / qs.size(), 1e9 * dt / samples, samples, sink);
+  std::printf(
+      "  random configurations inside the limits: %.1f %% free of self-collision;\n"
+      "  FK + CoM in 4 frames: %.0f ns per configuration (%d samples; checksum %.3g)\n",
+      100.0 * free_count / qs.size(), 1e9 * dt / samples, samples, sink);
 }
 
 int main(int argc, char** argv) {

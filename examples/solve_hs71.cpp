@@ -75,18 +75,19 @@ class Hs71 : public proxima::solver::Nlp {
   }
   // Lower triangle of sigma H_f + y_eq H_c + y_ineq H_g, in the order of add_lower_block:
   // (0,0) (1,0) (2,0) (3,0) (1,1) (2,1) (3,1) (2,2) (3,2) (3,3).
-  bool hessian(const VecCRef& x, double sigma, const VecCRef& y_eq, const VecCRef& y_ineq, VecRef v) override {
+  bool hessian(const VecCRef& x, double sigma, const VecCRef& y_eq, const VecCRef& y_ineq,
+               VecRef v) override {
     const double s = sigma, e = y_eq(0), q = y_ineq(0);
-    v << 2 * s * x(3) + 2 * e,                                 // (0,0)
-        s * x(3) + q * x(2) * x(3),                            // (1,0)
-        s * x(3) + q * x(1) * x(3),                            // (2,0)
-        s * (2 * x(0) + x(1) + x(2)) + q * x(1) * x(2),        // (3,0)
-        2 * e,                                                 // (1,1)
-        q * x(0) * x(3),                                       // (2,1)
-        s * x(0) + q * x(0) * x(2),                            // (3,1)
-        2 * e,                                                 // (2,2)
-        s * x(0) + q * x(0) * x(1),                            // (3,2)
-        2 * e;                                                 // (3,3)
+    v << 2 * s * x(3) + 2 * e,                           // (0,0)
+        s * x(3) + q * x(2) * x(3),                      // (1,0)
+        s * x(3) + q * x(1) * x(3),                      // (2,0)
+        s * (2 * x(0) + x(1) + x(2)) + q * x(1) * x(2),  // (3,0)
+        2 * e,                                           // (1,1)
+        q * x(0) * x(3),                                 // (2,1)
+        s * x(0) + q * x(0) * x(2),                      // (3,1)
+        2 * e,                                           // (2,2)
+        s * x(0) + q * x(0) * x(1),                      // (3,2)
+        2 * e;                                           // (3,3)
     return true;
   }
 };
@@ -103,7 +104,8 @@ int main(int argc, char** argv) {
   nlp.initial_point(x0);
   y_eq << 0.7;
   y_ineq << -1.3;
-  const proxima::solver::DerivativeErrors err = proxima::solver::check_derivatives(nlp, x0, 1.0, y_eq, y_ineq);
+  const proxima::solver::DerivativeErrors err =
+      proxima::solver::check_derivatives(nlp, x0, 1.0, y_eq, y_ineq);
   std::printf("derivative check (relative errors): gradient %.1e, J_eq %.1e, J_ineq %.1e, Hessian %.1e\n",
               err.gradient, err.jacobian_eq, err.jacobian_ineq, err.hessian);
   if (err.max() > 1e-6) {
@@ -115,9 +117,12 @@ int main(int argc, char** argv) {
   opt.print_level = quiet ? 0 : 1;
   proxima::solver::SqpSolver solver(nlp, opt);
   const proxima::solver::SqpResult r = solver.solve();
-  std::printf("status %s after %d iterations: f = %.7f (published 17.0140173), x = (%.7f, %.7f, %.7f, %.7f)\n",
-              proxima::to_string(r.status), r.stats.iterations, r.objective, r.w(0), r.w(1), r.w(2), r.w(3));
-  std::printf("multipliers (L = f + y_eq c + y_ineq g): y_eq = %.7f, y_ineq = %.7f; bound multipliers z_L(0) = %.7f\n",
-              r.y_eq(0), r.y_ineq(0), r.z_lower(0));
+  std::printf(
+      "status %s after %d iterations: f = %.7f (published 17.0140173), x = (%.7f, %.7f, %.7f, %.7f)\n",
+      proxima::to_string(r.status), r.stats.iterations, r.objective, r.w(0), r.w(1), r.w(2), r.w(3));
+  std::printf(
+      "multipliers (L = f + y_eq c + y_ineq g): y_eq = %.7f, y_ineq = %.7f; bound multipliers z_L(0) = "
+      "%.7f\n",
+      r.y_eq(0), r.y_ineq(0), r.z_lower(0));
   return r.status == proxima::SolveStatus::Converged && std::fabs(r.objective - 17.0140173) < 1e-6 ? 0 : 1;
 }

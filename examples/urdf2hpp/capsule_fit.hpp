@@ -8,13 +8,14 @@
 // cross-sections stick out of such a capsule and its sides bulge past flat faces: it approximates the
 // geometry, it does not bound it.
 //
-// fit_bounding_capsule: the least-volume bounding capsule. For a candidate axis u, the radius r is that of the smallest circle enclosing the points projected
-// on the plane orthogonal to u (Welzl's algorithm, iterative form), centred on the line through that
-// circle's centre along u. The segment [t_lo, t_hi] on that line is the shortest one keeping every
-// point within r of it: a point at axial coordinate t and radial distance rho needs
-// t_lo <= t + sqrt(r^2 - rho^2) and t_hi >= t - sqrt(r^2 - rho^2). When t_lo > t_hi the capsule
-// degenerates to a ball around the midpoint. Candidate axes: the body frame's x, y, z and the three
-// principal axes of the points; the capsule of least volume wins. The result contains every point.
+// fit_bounding_capsule: the least-volume bounding capsule. For a candidate axis u, the radius r is that
+// of the smallest circle enclosing the points projected on the plane orthogonal to u (Welzl's
+// algorithm, iterative form), centred on the line through that circle's centre along u. The segment
+// [t_lo, t_hi] on that line is the shortest one keeping every point within r of it: a point at axial
+// coordinate t and radial distance rho needs t_lo <= t + sqrt(r^2 - rho^2) and
+// t_hi >= t - sqrt(r^2 - rho^2). When t_lo > t_hi the capsule degenerates to a ball around the
+// midpoint. Candidate axes: the body frame's x, y, z and the three principal axes of the points; the
+// capsule of least volume wins. The result contains every point.
 #pragma once
 
 #include <Eigen/Eigenvalues>
@@ -130,7 +131,8 @@ inline FittedCapsule fit_bounding_capsule(const std::vector<Eigen::Vector3d>& pt
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (const auto& p : pts) C += (p - mean) * (p - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                       Eigen::Vector3d::UnitZ()};
   for (int k = 2; k >= 0; --k) {
     Eigen::Vector3d e = es.eigenvectors().col(k);
     // A deterministic sign: largest component positive.
@@ -190,7 +192,8 @@ inline std::vector<Eigen::Vector3d> candidate_axes(const std::vector<SurfaceSamp
   Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
   for (const auto& p : s) C += p.w * (p.x - mean) * (p.x - mean).transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ()};
+  std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                       Eigen::Vector3d::UnitZ()};
   for (int k = 2; k >= 0; --k) {
     Eigen::Vector3d e = es.eigenvectors().col(k);
     Eigen::Index i;
@@ -201,14 +204,16 @@ inline std::vector<Eigen::Vector3d> candidate_axes(const std::vector<SurfaceSamp
   return axes;
 }
 
-inline double point_segment_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+inline double point_segment_distance(const Eigen::Vector3d& x, const Eigen::Vector3d& a,
+                                     const Eigen::Vector3d& b) {
   const Eigen::Vector3d d = b - a;
   const double L2 = d.squaredNorm();
   const double t = L2 > 0 ? std::min(1.0, std::max(0.0, (x - a).dot(d) / L2)) : 0.0;
   return (a + t * d - x).norm();
 }
 
-inline FittedCapsule surface_fit_along(const std::vector<SurfaceSample>& s, const Eigen::Vector3d& u_, double& residual) {
+inline FittedCapsule surface_fit_along(const std::vector<SurfaceSample>& s, const Eigen::Vector3d& u_,
+                                       double& residual) {
   const Eigen::Vector3d u = u_.normalized();
   Eigen::Vector3d v = std::abs(u.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
   v = (v - v.dot(u) * u).normalized();

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <limits>
-
 #include <unsupported/Eigen/AutoDiff>
 
 #include "proxima/centroidal/dynamics.hpp"
@@ -18,9 +17,15 @@ namespace {
 
 using Model = CentroidalModeld;
 
-Model random_model(Rng& rng, int n) { return test::random_centroidal_model(rng, n, 0.5); }
-Model::State random_state(Rng& rng) { return test::random_centroidal_state(rng); }
-Model::Control random_control(Rng& rng, const Model& m) { return test::random_centroidal_control(rng, m); }
+Model random_model(Rng& rng, int n) {
+  return test::random_centroidal_model(rng, n, 0.5);
+}
+Model::State random_state(Rng& rng) {
+  return test::random_centroidal_state(rng);
+}
+Model::Control random_control(Rng& rng, const Model& m) {
+  return test::random_centroidal_control(rng, m);
+}
 
 TEST(CentroidalDynamics, ValueMatchesTheDefinitionPointByPoint) {
   Rng rng(1);
@@ -38,10 +43,12 @@ TEST(CentroidalDynamics, ValueMatchesTheDefinitionPointByPoint) {
       const Vec3d f = u.segment<3>(3 * k);
       const Vec3d r = m.points.col(k) - c;
       F += f;
-      Ldot += Vec3d(r.y() * f.z() - r.z() * f.y(), r.z() * f.x() - r.x() * f.z(), r.x() * f.y() - r.y() * f.x());
+      Ldot +=
+          Vec3d(r.y() * f.z() - r.z() * f.y(), r.z() * f.x() - r.x() * f.z(), r.x() * f.y() - r.y() * f.x());
     }
     EXPECT_LT((xdot.head<3>() - x.segment<3>(3)).norm(), 1e-15);
-    EXPECT_LT((m.mass * xdot.segment<3>(3) - (F + m.mass * Vec3d(0, 0, -9.81))).norm(), 1e-10 * (1 + F.norm()));
+    EXPECT_LT((m.mass * xdot.segment<3>(3) - (F + m.mass * Vec3d(0, 0, -9.81))).norm(),
+              1e-10 * (1 + F.norm()));
     EXPECT_LT((xdot.tail<3>() - Ldot).norm(), 1e-11 * (1 + Ldot.norm())) << "n = " << n;
   }
 }

@@ -6,9 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include <limits>
-
 #include <cmath>
+#include <limits>
 
 #include "proxima/centroidal/dynamics.hpp"
 #include "proxima/centroidal/rk4.hpp"
@@ -56,9 +55,15 @@ struct Logistic {
   }
 };
 
-Model random_model(Rng& rng, int n) { return test::random_centroidal_model(rng, n, 0.3); }
-Model::State random_state(Rng& rng) { return test::random_centroidal_state(rng); }
-Model::Control random_control(Rng& rng, const Model& m) { return test::random_centroidal_control(rng, m); }
+Model random_model(Rng& rng, int n) {
+  return test::random_centroidal_model(rng, n, 0.3);
+}
+Model::State random_state(Rng& rng) {
+  return test::random_centroidal_state(rng);
+}
+Model::Control random_control(Rng& rng, const Model& m) {
+  return test::random_centroidal_control(rng, m);
+}
 
 // Finite-difference Jacobian of (x, u) -> xnext, against the analytic sensitivities of `Policy`.
 template <class Policy>
@@ -184,7 +189,8 @@ TEST(Rk4, IsExactOnTheCentroidalFlowUnderConstantForces) {
   const Vec3d c0 = x.head<3>(), v0 = x.segment<3>(3), L0 = x.tail<3>();
   const Vec3d a = F / m.mass + Vec3d(0, 0, -9.81);
   Model::State exact;
-  exact << c0 + v0 * t + a * t * t / 2, v0 + a * t, L0 + tau * t - (c0 * t + v0 * t * t / 2 + a * t * t * t / 6).cross(F);
+  exact << c0 + v0 * t + a * t * t / 2, v0 + a * t,
+      L0 + tau * t - (c0 * t + v0 * t * t / 2 + a * t * t * t / 6).cross(F);
   Rk4Data<Model> data(m);
   rk4_step(m, data, x, u, t, 1);
   EXPECT_LT((data.xnext - exact).norm(), 1e-12 * (1 + exact.norm()));
@@ -221,10 +227,12 @@ TEST(Rk4, RejectsBadArguments) {
     rk4_step_diff(m, data, x, wrong, 0.1);
     FAIL() << "no throw";
   } catch (const DimensionError& e) {
-    EXPECT_NE(std::string(e.what()).find("u has size 9, expected model.nu() = 12"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("u has size 9, expected model.nu() = 12"), std::string::npos)
+        << e.what();
   }
   EXPECT_THROW(rk4_step(m, data, x, Model::Control::Zero(12), 0.1, 0), ValueError);
-  for (double dt : {0.0, -0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+  for (double dt :
+       {0.0, -0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
     EXPECT_THROW(rk4_step(m, data, x, Model::Control::Zero(12), dt), ValueError) << dt;
     EXPECT_THROW(rk4_step_diff(m, data, x, Model::Control::Zero(12), dt), ValueError) << dt;
   }

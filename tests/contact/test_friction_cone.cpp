@@ -8,9 +8,9 @@
 
 #include "proxima/contact/friction_cone.hpp"
 #include "proxima/core/config.hpp"
-#include "proxima/kinematics/se3.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/core/random.hpp"
+#include "proxima/kinematics/se3.hpp"
 
 namespace proxima {
 namespace {
@@ -20,13 +20,16 @@ Mat3d random_frame(Rng& rng) {
   return exp3(Vec3d(rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-2, 2)));
 }
 
-Vec3d random_force(Rng& rng) { return Vec3d(rng.uniform(-60, 60), rng.uniform(-60, 60), rng.uniform(-20, 200)); }
+Vec3d random_force(Rng& rng) {
+  return Vec3d(rng.uniform(-60, 60), rng.uniform(-60, 60), rng.uniform(-20, 200));
+}
 
 std::vector<FrictionConed> cones(const Mat3d& R) {
   std::vector<FrictionConed> out;
   for (double fmax : {0.0, 150.0}) {
     out.emplace_back(0.3, R.col(2), R.col(0), ConeSpec{ConeModel::Quadratic, 4}, fmax);
-    for (int m : {3, 4, 8, 16}) out.emplace_back(0.3, R.col(2), R.col(0), ConeSpec{ConeModel::Pyramid, m}, fmax);
+    for (int m : {3, 4, 8, 16})
+      out.emplace_back(0.3, R.col(2), R.col(0), ConeSpec{ConeModel::Pyramid, m}, fmax);
   }
   return out;
 }
@@ -66,7 +69,8 @@ TEST(FrictionCone, JacobiansOfBothModelsMatchFiniteDifferences) {
         return g;
       };
       const MatXd Jfd = numdiff::jacobian<double>(g_of, VecXd(f));
-      EXPECT_LT(numdiff::relative_error(J, Jfd), 1e-6) << to_string(cone.spec().model) << " " << cone.spec().facets;
+      EXPECT_LT(numdiff::relative_error(J, Jfd), 1e-6)
+          << to_string(cone.spec().model) << " " << cone.spec().facets;
     }
   }
 }
@@ -85,7 +89,8 @@ TEST(FrictionCone, QuadraticHessianAndSocGradientMatchFiniteDifferences) {
   cone.add_hessian(Eigen::Vector2d(0.0, 1.0), H);
   EXPECT_LT(numdiff::relative_error(MatXd(H), numdiff::jacobian<double>(grad1, VecXd(f))), 1e-6);
   auto margin = [&](const VecXd& ff) { return cone.soc_margin(Vec3d(ff)); };
-  EXPECT_LT(numdiff::relative_error(VecXd(cone.soc_margin_gradient(f)), numdiff::gradient<double>(margin, VecXd(f))),
+  EXPECT_LT(numdiff::relative_error(VecXd(cone.soc_margin_gradient(f)),
+                                    numdiff::gradient<double>(margin, VecXd(f))),
             1e-6);
 }
 

@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "proxima/contact/contact.hpp"
-#include "proxima/core/config.hpp"
 #include "proxima/contact/sequence.hpp"
+#include "proxima/core/config.hpp"
 
 namespace proxima {
 namespace {
@@ -83,7 +83,8 @@ TEST(ContactSequence, WorldPointsAndConesFollowTheContactOrder) {
 TEST(ContactSequence, RejectsBrokenSequencesNamingThePhase) {
   std::vector<Phase> ph = walk();
   ph[1].duration = -1;
-  EXPECT_NE(message_of(ph).find("phases[1].duration: expected > 0, got -1"), std::string::npos) << message_of(ph);
+  EXPECT_NE(message_of(ph).find("phases[1].duration: expected > 0, got -1"), std::string::npos)
+      << message_of(ph);
   ph = walk();
   ph[3].duration = 0;
   EXPECT_NE(message_of(ph).find("phases[3].duration: expected > 0, got 0"), std::string::npos);
@@ -100,7 +101,8 @@ TEST(ContactSequence, RejectsBrokenSequencesNamingThePhase) {
   EXPECT_NE(message_of(ph).find("phases[2].contacts[1] (lf)"), std::string::npos) << message_of(ph);
   ph = walk();
   ph[0].contacts[1].ee = EndEffector::RF;
-  EXPECT_NE(message_of(ph).find("phases[0].contacts[1] (rf): end-effector rf appears twice"), std::string::npos);
+  EXPECT_NE(message_of(ph).find("phases[0].contacts[1] (rf): end-effector rf appears twice"),
+            std::string::npos);
   ph = walk();
   ph[0].contacts[0].placement.R(0, 0) = 2;
   EXPECT_NE(message_of(ph).find("phases[0].contacts[0] (rf).placement"), std::string::npos);
@@ -120,7 +122,7 @@ TEST(Contact, RailGraspPointsLieOnTheRailAndSpanEveryPushAcrossIt) {
       for (const auto& p : pts) {
         EXPECT_NEAR(std::hypot(p.position.y(), p.position.z()), 0.025, 1e-15);  // on the rail's surface
         EXPECT_NEAR(p.normal.norm(), 1.0, 1e-15);
-        EXPECT_EQ(p.normal.x(), 0.0);                                           // across the rail
+        EXPECT_EQ(p.normal.x(), 0.0);  // across the rail
         EXPECT_NEAR((p.position.tail<2>() / 0.025 - p.normal.tail<2>()).norm(), 0.0, 1e-15);  // outward
       }
       // positive spanning of the plane across the rail: no direction d with n_k . d <= 0 for all k

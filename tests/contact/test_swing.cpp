@@ -34,7 +34,8 @@ TEST(Swing, MeetsItsBoundaryConditions) {
   for (double sign : {1.0, -1.0}) {
     const double t = sign > 0 ? 2.0 : 3.4;
     EXPECT_NEAR(sw.at(t + sign * 2 * e).velocity.norm() / sw.at(t + sign * e).velocity.norm(), 4.0, 0.05);
-    EXPECT_NEAR(sw.at(t + sign * 2 * e).acceleration.norm() / sw.at(t + sign * e).acceleration.norm(), 2.0, 0.05);
+    EXPECT_NEAR(sw.at(t + sign * 2 * e).acceleration.norm() / sw.at(t + sign * e).acceleration.norm(), 2.0,
+                0.05);
   }
   EXPECT_NEAR(sw.at(2.7).placement.p.z(), 0.25, 1e-15);  // at the apex mid-swing
 }
@@ -78,7 +79,8 @@ Contact sole_at(EndEffector e, const Vec3d& p) {
   Contact c;
   c.ee = e;
   c.placement.p = p;
-  for (const Vec3d& v : {Vec3d(0.11, 0.07, 0), Vec3d(0.11, -0.07, 0), Vec3d(-0.11, -0.07, 0), Vec3d(-0.11, 0.07, 0)})
+  for (const Vec3d& v :
+       {Vec3d(0.11, 0.07, 0), Vec3d(0.11, -0.07, 0), Vec3d(-0.11, -0.07, 0), Vec3d(-0.11, 0.07, 0)})
     c.points.push_back(ContactPoint{v, Vec3d::UnitZ()});
   return c;
 }
@@ -87,7 +89,8 @@ TEST(Swing, PlanSwingsRaisesTheFootAboveTheNoseAndRefusesFeetOnAnEdge) {
   // one step: riser at x = 0.3, tread at z = 0.15
   const std::vector<Nose> noses = {Nose{0.3, 0.15}};
   auto sequence = [&](double landing_x) {
-    const Contact rf0 = sole_at(EndEffector::RF, Vec3d(0, -0.1, 0)), lf = sole_at(EndEffector::LF, Vec3d(0, 0.1, 0));
+    const Contact rf0 = sole_at(EndEffector::RF, Vec3d(0, -0.1, 0)),
+                  lf = sole_at(EndEffector::LF, Vec3d(0, 0.1, 0));
     const Contact rf1 = sole_at(EndEffector::RF, Vec3d(landing_x, -0.1, 0.15));
     return ContactSequence({Phase{1.0, {rf0, lf}}, Phase{1.4, {lf}}, Phase{1.0, {rf1, lf}}});
   };
@@ -105,7 +108,8 @@ TEST(Swing, PlanSwingsRaisesTheFootAboveTheNoseAndRefusesFeetOnAnEdge) {
     plan_swings(sequence(0.3 + 0.11 + 0.01), opt, noses);
     FAIL() << "no throw";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("swing of rf from phases[0] to phases[2]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("swing of rf from phases[0] to phases[2]"), std::string::npos)
+        << e.what();
   }
   opt.apex_height = 0.01;  // below the margin
   EXPECT_THROW(plan_swings(sequence(0.45), opt, noses), ValueError);

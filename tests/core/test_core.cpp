@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <set>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"

@@ -3,13 +3,13 @@
 // check of error messages.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"

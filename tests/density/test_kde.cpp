@@ -5,10 +5,10 @@
 #include <cmath>
 #include <string>
 
+#include "density_fixtures.hpp"
 #include "proxima/core/config.hpp"
 #include "proxima/core/numdiff.hpp"
 #include "proxima/density/kde.hpp"
-#include "density_fixtures.hpp"
 
 namespace proxima {
 namespace {

@@ -179,7 +179,8 @@ TEST(Kl, RejectsInvalidOptions) {
     select_components(X, ref, o);
     ADD_FAILURE() << "no exception";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= min(N = 10, 75)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= min(N = 10, 75)"),
+              std::string::npos)
         << e.what();
   }
   o.kmax = 0;

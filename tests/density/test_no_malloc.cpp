@@ -87,7 +87,7 @@ TEST(DensityNoMalloc, EmRunAllocatesTheSameForTwoAndForFortyIterations) {
     EmOptions o;
     o.max_iterations = iterations;
     o.tolerance = -std::numeric_limits<double>::infinity();  // never converged: run them all
-    const long before = test::allocation_counter().load();  // counted, not forbidden: the set-up allocates
+    const long before = test::allocation_counter().load();   // counted, not forbidden: the set-up allocates
     const auto run = detail::em_run(w, o, 0, history);
     const long a = test::allocation_counter().load() - before;
     EXPECT_EQ(run.status, SolveStatus::IterationLimit);

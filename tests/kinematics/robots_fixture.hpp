@@ -21,7 +21,9 @@ struct Hrp2 {
   using Structure = robots::Hrp2Structure;
   static const robots::Hrp2Model<double>& model() { return robots::hrp2<double>(); }
   static const RobotDescription& description() { return robots::hrp2_description(); }
-  static std::string urdf() { return std::string(PROXIMA_ROBOTS_DIR) + "/hrp2/derived/hrp2_klampt_derived.urdf"; }
+  static std::string urdf() {
+    return std::string(PROXIMA_ROBOTS_DIR) + "/hrp2/derived/hrp2_klampt_derived.urdf";
+  }
 };
 using Robots = ::testing::Types<Talos, Hrp2>;
 

@@ -36,25 +36,24 @@ RobotDescription toy_description() {
   RobotDescription d;
   d.name = "toy";
   d.root_link = "base";
-  d.links = {{"base", 3, {0.01, 0, 0.02}, {0, 0, 0}, {}},
-             {"l1", 1.5, {0, 0.1, 0}, {0, 0, 0}, {}},
-             {"fl", 0.25, {0.03, 0, -0.01}, {0, 0, 0}, {}},
-             {"l2", 0.75, {0.2, 0.05, 0}, {0, 0, 0}, {}},
-             {"l3", 1.0, {0, 0, -0.2}, {0, 0, 0}, {}},
-             {"tip", 0, {0, 0, 0}, {0, 0, 0}, {}}};
-  d.joints = {{"j1", JointKind::Revolute, "base", "l1", {0.1, 0, 0.2}, {0.3, -0.2, 0.5}, {0, 0, 1}, -2, 2, 1, 1},
-              {"f1", JointKind::Fixed, "l1", "fl", {0, 0.05, 0}, {0, 0, 0.7}, {1, 0, 0}, 0, 0, 0, 0},
-              {"j2", JointKind::Revolute, "fl", "l2", {0.2, 0, 0}, {0, 0, 0}, {0.6, 0, 0.8}, -1, 1.5, 1, 1},
-              {"j3", JointKind::Revolute, "base", "l3", {0, -0.1, 0}, {0, 0, 0}, {0, -1, 0}, -3, 0.5, 1, 1},
-              {"ft", JointKind::Fixed, "l3", "tip", {0, 0, -0.4}, {0.1, 0, 0}, {1, 0, 0}, 0, 0, 0, 0}};
+  d.links = {{"base", 3, {0.01, 0, 0.02}, {0, 0, 0}, {}},   {"l1", 1.5, {0, 0.1, 0}, {0, 0, 0}, {}},
+             {"fl", 0.25, {0.03, 0, -0.01}, {0, 0, 0}, {}}, {"l2", 0.75, {0.2, 0.05, 0}, {0, 0, 0}, {}},
+             {"l3", 1.0, {0, 0, -0.2}, {0, 0, 0}, {}},      {"tip", 0, {0, 0, 0}, {0, 0, 0}, {}}};
+  d.joints = {
+      {"j1", JointKind::Revolute, "base", "l1", {0.1, 0, 0.2}, {0.3, -0.2, 0.5}, {0, 0, 1}, -2, 2, 1, 1},
+      {"f1", JointKind::Fixed, "l1", "fl", {0, 0.05, 0}, {0, 0, 0.7}, {1, 0, 0}, 0, 0, 0, 0},
+      {"j2", JointKind::Revolute, "fl", "l2", {0.2, 0, 0}, {0, 0, 0}, {0.6, 0, 0.8}, -1, 1.5, 1, 1},
+      {"j3", JointKind::Revolute, "base", "l3", {0, -0.1, 0}, {0, 0, 0}, {0, -1, 0}, -3, 0.5, 1, 1},
+      {"ft", JointKind::Fixed, "l3", "tip", {0, 0, -0.4}, {0.1, 0, 0}, {1, 0, 0}, 0, 0, 0, 0}};
   d.joint_order = {"j1", "j2", "j3"};
   d.end_effectors = {"tip", "l2", "fl", "l1"};
   d.reference_joints = {0, 0, 0};
   return d;
 }
 
-using ToyStructure = TreeStructure<Chain<0, Revolute<AxisZ, OriginPlacement>, Revolute<AxisAny, OriginPlacement>>,
-                                   Chain<0, Revolute<AxisAny>>>;
+using ToyStructure =
+    TreeStructure<Chain<0, Revolute<AxisZ, OriginPlacement>, Revolute<AxisAny, OriginPlacement>>,
+                  Chain<0, Revolute<AxisAny>>>;
 
 TEST(Description, StructureConstantsAreRight) {
   static_assert(ToyStructure::nj == 3 && ToyStructure::nq == 10 && ToyStructure::nv == 9, "sizes");
@@ -118,13 +117,15 @@ std::string build_error() {
 }
 
 TEST(Description, MismatchedStructuresAreRejectedNamingTheJoint) {
-  using WrongAxis = TreeStructure<Chain<0, Revolute<AxisX, OriginPlacement>, Revolute<AxisAny, OriginPlacement>>,
-                                  Chain<0, Revolute<AxisAny>>>;
+  using WrongAxis =
+      TreeStructure<Chain<0, Revolute<AxisX, OriginPlacement>, Revolute<AxisAny, OriginPlacement>>,
+                    Chain<0, Revolute<AxisAny>>>;
   using WrongOrigin = TreeStructure<Chain<0, Revolute<AxisZ>, Revolute<AxisAny, OriginPlacement>>,
                                     Chain<0, Revolute<AxisAny>>>;
   using WrongParent = TreeStructure<Chain<0, Revolute<AxisZ, OriginPlacement>>,
                                     Chain<0, Revolute<AxisAny, OriginPlacement>, Revolute<AxisAny>>>;
-  using WrongSize = TreeStructure<Chain<0, Revolute<AxisZ, OriginPlacement>, Revolute<AxisAny, OriginPlacement>>>;
+  using WrongSize =
+      TreeStructure<Chain<0, Revolute<AxisZ, OriginPlacement>, Revolute<AxisAny, OriginPlacement>>>;
   std::string e = build_error<WrongAxis>();
   EXPECT_NE(e.find("joint 'j1'"), std::string::npos) << e;
   EXPECT_NE(e.find("e_0"), std::string::npos) << e;

@@ -68,8 +68,8 @@ TYPED_TEST(Forward, PlacementsAndComMatchUrdfOver1000RandomConfigurations) {
     }
     max_com = std::max(max_com, (data.com - ref.com(T)).cwiseAbs().maxCoeff());
   }
-  std::printf("[ info     ] max |dp| = %.3g m, max |dR| = %.3g, max |dc| = %.3g m over %zu frames x 1000\n", max_p,
-              max_R, max_com, model.frames.size());
+  std::printf("[ info     ] max |dp| = %.3g m, max |dR| = %.3g, max |dc| = %.3g m over %zu frames x 1000\n",
+              max_p, max_R, max_com, model.frames.size());
   EXPECT_LE(max_p, 1e-12) << "link positions";
   EXPECT_LE(max_R, 1e-12) << "link orientations";
   EXPECT_LE(max_com, 1e-12) << "whole-body CoM";
@@ -111,8 +111,8 @@ TYPED_TEST(Forward, HalfSittingHasSolesOnTheGround) {
   com_in_end_effectors(model, data, model.reference);
   for (EndEffector e : {ee::RF, ee::LF}) {
     const auto& M = data.end_effector_placement[index(e)];
-    EXPECT_NEAR(M.p.z(), 0.0, 1e-4) << to_string(e);             // soles on the ground plane
-    EXPECT_NEAR(M.R(2, 2), 1.0, 1e-4) << to_string(e);           // and flat
+    EXPECT_NEAR(M.p.z(), 0.0, 1e-4) << to_string(e);    // soles on the ground plane
+    EXPECT_NEAR(M.R(2, 2), 1.0, 1e-4) << to_string(e);  // and flat
   }
   // Above the soles and between them.
   EXPECT_GT(data.com.z(), 0.6);
@@ -123,7 +123,8 @@ TEST(ForwardTalos, HalfSittingComHeightIs0877) {
   const auto& model = robots::talos();
   TreeData<double, robots::TalosStructure> data(model);
   com_in_end_effectors(model, data, model.reference);
-  const double h = data.com.z() - 0.5 * (data.end_effector_placement[0].p.z() + data.end_effector_placement[1].p.z());
+  const double h =
+      data.com.z() - 0.5 * (data.end_effector_placement[0].p.z() + data.end_effector_placement[1].p.z());
   EXPECT_NEAR(h, 0.877, 1e-3);
 }
 
@@ -139,7 +140,8 @@ TYPED_TEST(Forward, FloatModelAgreesWithDouble) {
     com_in_end_effectors(model, data, q);
     com_in_end_effectors(modelf, dataf, qf);
     for (int i = 0; i < kNumEndEffectors; ++i)
-      EXPECT_LE((dataf.com_in_end_effector[i].template cast<double>() - data.com_in_end_effector[i]).norm(), 2e-5);
+      EXPECT_LE((dataf.com_in_end_effector[i].template cast<double>() - data.com_in_end_effector[i]).norm(),
+                2e-5);
   }
 }
 

@@ -122,7 +122,8 @@ TYPED_TEST(Jacobians, ComInAnyFrameAndItsJacobianMatchFiniteDifferences) {
     // Definition: R_f^T (c - p_f).
     const SE3<double> M = frame_placement(model, data, f);
     EXPECT_LE((M.R * com_in_frame(model, data, f) + M.p - data.com).norm(), 1e-12);
-    EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(cf, VecXd(q.template tail<St::nj>()))), 1e-6)
+    EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(cf, VecXd(q.template tail<St::nj>()))),
+              1e-6)
         << "frame " << model.frames[f].name;
   }
 }

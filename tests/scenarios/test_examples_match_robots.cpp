@@ -21,7 +21,8 @@ void expect_same_robot(const std::string& file, const ContactGeometry& g) {
     const auto& b = g.points[foot];  // RF = 0, LF = 1
     ASSERT_EQ(a.size(), b.size()) << file;
     for (const Vec3d& v : a) {  // the same vertices, in any order
-      const bool found = std::any_of(b.begin(), b.end(), [&](const Vec3d& w) { return (v - w).norm() < 1e-9; });
+      const bool found =
+          std::any_of(b.begin(), b.end(), [&](const Vec3d& w) { return (v - w).norm() < 1e-9; });
       EXPECT_TRUE(found) << file << ": " << to_string(ee::all[foot]) << " vertex " << v.transpose();
     }
   }

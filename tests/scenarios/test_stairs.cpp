@@ -14,10 +14,10 @@ ContactGeometry hrp2() {
   ContactGeometry g;
   g.robot = "hrp2";
   g.mass = 56.037;
-  g.points[index(EndEffector::RF)] = {Vec3d(0.1356, 0.059, 0), Vec3d(0.1356, -0.079, 0), Vec3d(-0.1056, -0.079, 0),
-                                      Vec3d(-0.1056, 0.059, 0)};
-  g.points[index(EndEffector::LF)] = {Vec3d(0.1356, 0.079, 0), Vec3d(0.1356, -0.059, 0), Vec3d(-0.1056, -0.059, 0),
-                                      Vec3d(-0.1056, 0.079, 0)};
+  g.points[index(EndEffector::RF)] = {Vec3d(0.1356, 0.059, 0), Vec3d(0.1356, -0.079, 0),
+                                      Vec3d(-0.1056, -0.079, 0), Vec3d(-0.1056, 0.059, 0)};
+  g.points[index(EndEffector::LF)] = {Vec3d(0.1356, 0.079, 0), Vec3d(0.1356, -0.059, 0),
+                                      Vec3d(-0.1056, -0.059, 0), Vec3d(-0.1056, 0.079, 0)};
   return g;
 }
 
@@ -105,7 +105,10 @@ TEST(Stairs, HandrailClimbAlternatesDoubleSupportsWithTripleSupports) {
     } else {
       ASSERT_EQ(ph.contacts.size(), 2u) << "phase " << s;
       EXPECT_DOUBLE_EQ(ph.duration, 1.8);
-      if (ph.active(EndEffector::RH)) ++foot_hand; else ++two_feet;
+      if (ph.active(EndEffector::RH))
+        ++foot_hand;
+      else
+        ++two_feet;
     }
     // a grasp lies on the rail: its frame origin on the axis, x along the rail, points on the surface
     if (const Contact* h = ph.find(EndEffector::RH)) {

@@ -28,7 +28,8 @@ TEST(IpoptAdapter, BothSolversAgreeOnTheHockSchittkowskiSet) {
     EXPECT_LT((r.w - ip.w).lpNorm<Eigen::Infinity>(), 1e-5 * loose) << p.name;
     // multipliers in the same convention (L = f + y^T c + y_ineq^T g, bound multipliers >= 0)
     if (p.me) {
-      EXPECT_LT((r.y_eq - ip.y_eq).lpNorm<Eigen::Infinity>(), 1e-4 * loose * (1 + ip.y_eq.lpNorm<Eigen::Infinity>()))
+      EXPECT_LT((r.y_eq - ip.y_eq).lpNorm<Eigen::Infinity>(),
+                1e-4 * loose * (1 + ip.y_eq.lpNorm<Eigen::Infinity>()))
           << p.name;
     }
     if (p.mi) {
@@ -66,7 +67,7 @@ TEST(IpoptAdapter, SparseMultipleShootingNonConvexAndInfeasibleProblems) {
   EXPECT_LE(ip.history.back().inf_pr, 1e-8);
   EXPECT_LE(ip.history.back().inf_du, 1e-6);
   EXPECT_GT(ip.history.front().inf_pr, 1e-3);  // x = 0 violates the initial-state constraint
-  test::PendulumOcp pend(150, 15.0, 0.35);  // non-convex
+  test::PendulumOcp pend(150, 15.0, 0.35);     // non-convex
   const Vec z = Vec::Zero(pend.dims().n);
   const solver::IpoptResult ipp = solver::solve_with_ipopt(pend, {}, z);
   ASSERT_EQ(ipp.status, SolveStatus::Converged);

@@ -1,10 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <limits>
 #include <utility>
-
-#include <Eigen/Dense>
 
 #include "proxima/core/random.hpp"
 #include "proxima/solver/derivative_check.hpp"
@@ -58,7 +57,8 @@ struct RandomKkt : KktInstance {
     Jg = SparsityPattern(mi_, n_);
     for (Eigen::Index i = 0; i < n; ++i) H.add(i, i);
     for (Eigen::Index k = 0; k < 2 * n; ++k) {
-      Eigen::Index a = Eigen::Index(rng.index(std::uint64_t(n))), b = Eigen::Index(rng.index(std::uint64_t(n)));
+      Eigen::Index a = Eigen::Index(rng.index(std::uint64_t(n))),
+                   b = Eigen::Index(rng.index(std::uint64_t(n)));
       if (a < b) std::swap(a, b);
       if (a != b || duplicates) H.add(a, b);
     }
@@ -85,7 +85,6 @@ struct RandomKkt : KktInstance {
     stages.resize(std::size_t(n));
     for (Eigen::Index i = 0; i < n; ++i) stages[std::size_t(i)] = i / 5;
   }
-
 };
 
 TEST(Kkt, AssemblyMatchesDenseConstructionAndSolveIsAccurate) {
@@ -193,8 +192,8 @@ TEST(Kkt, StageOrderingIsBandedForMultipleShooting) {
   EXPECT_LT(nnz_band, 50.0 * 60 * 60);
   KktSystem best(H, Jc, Jg, ocp.variable_stages());  // Ordering::Best
   const auto& in = best.info();
-  std::printf("lnz: staged natural %.0f, plain natural %.0f, amd %.0f, metis %.0f\n", nnz_band, plain.info().lnz,
-              in.amd.lnz, in.metis.lnz);
+  std::printf("lnz: staged natural %.0f, plain natural %.0f, amd %.0f, metis %.0f\n", nnz_band,
+              plain.info().lnz, in.amd.lnz, in.metis.lnz);
   // the banded order is as good as the general-purpose orderings on this structure
   EXPECT_LT(nnz_band, 1.5 * in.amd.lnz);
   EXPECT_LT(nnz_band, 1.5 * in.metis.lnz);
@@ -249,7 +248,6 @@ struct NlpKkt : KktInstance {
     for (Eigen::Index i = 0; i < n; ++i) dx(i) = rng.uniform(0, 1);
     dy = Vec::Zero(m);
   }
-
 
   KktSystem make(bool eliminate, Ordering o = Ordering::Best, bool fallback = true) const {
     KktOptions opt;
@@ -456,12 +454,13 @@ TEST(KktCondensed, ReassemblyOverwritesEveryValueOnBothPaths) {
       for (Eigen::Index i = 0; i < p.n; ++i) p.dx(i) = 10.0 + rng.uniform(0, 1);
       for (Eigen::Index r = 0; r < p.m; ++r) p.dy(r) = -rng.uniform(0, 1);
       const bool without_hessian = round % 3 == 2;
-      kkt.assemble(without_hessian ? nullptr : p.h.data(), 1.0, p.jc.data(), p.jg.data(), p.w.data(), p.dx.data(),
-                   p.dy.data());
+      kkt.assemble(without_hessian ? nullptr : p.h.data(), 1.0, p.jc.data(), p.jg.data(), p.w.data(),
+                   p.dx.data(), p.dy.data());
       ASSERT_TRUE(kkt.factorize(0.5, 0.0));
       Mat K = p.dense(0.5, KktOptions().static_reg_dual);
       if (without_hessian) K.topLeftCorner(p.n, p.n) -= solver::dense_from_pattern(p.H, p.h, true);
-      EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12) << "eliminate " << eliminate << " round " << round;
+      EXPECT_LT((kkt.to_dense() - K).cwiseAbs().maxCoeff(), 1e-12)
+          << "eliminate " << eliminate << " round " << round;
       Vec b(p.n + p.m), x(p.n + p.m);
       for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = rng.normal();
       EXPECT_LE(kkt.solve(b, x), 1e-10);
@@ -568,7 +567,8 @@ TEST(KktCondensed, BadBlocksThrow) {
   for (bool eliminate : {true, false}) {
     KktOptions opt;
     opt.eliminate_controls = eliminate;
-    const std::vector<solver::VariableBlock> outside{{p.n - 1, 2}}, negative{{-1, 2}}, overlap{{2, 2}, {3, 2}};
+    const std::vector<solver::VariableBlock> outside{{p.n - 1, 2}}, negative{{-1, 2}},
+        overlap{{2, 2}, {3, 2}};
     EXPECT_THROW(KktSystem(p.H, p.Jc, p.Jg, p.stages, outside, opt), DimensionError);
     EXPECT_THROW(KktSystem(p.H, p.Jc, p.Jg, p.stages, negative, opt), DimensionError);
     EXPECT_THROW(KktSystem(p.H, p.Jc, p.Jg, p.stages, overlap, opt), ValueError);

@@ -134,14 +134,16 @@ TEST(NlpDerivatives, CheckerRefusesBadPatternsAndFailingCallbacks) {
         solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
       },
       ValueError);
-  EXPECT_NE(message(BrokenNlp::HessianAboveDiagonal).find("hessian_pattern: entry 1 = (0, 1)"), std::string::npos);
+  EXPECT_NE(message(BrokenNlp::HessianAboveDiagonal).find("hessian_pattern: entry 1 = (0, 1)"),
+            std::string::npos);
   EXPECT_THROW(
       {
         BrokenNlp nlp(BrokenNlp::JacobianOutOfRange);
         solver::check_derivatives(nlp, w, 1.0, Vec::Ones(1), Vec::Ones(1));
       },
       DimensionError);
-  EXPECT_NE(message(BrokenNlp::JacobianOutOfRange).find("jacobian_eq_pattern: entry 2 = (0, 4)"), std::string::npos);
+  EXPECT_NE(message(BrokenNlp::JacobianOutOfRange).find("jacobian_eq_pattern: entry 2 = (0, 4)"),
+            std::string::npos);
   EXPECT_THROW(
       {
         BrokenNlp nlp(BrokenNlp::JacobianWrongSize);
@@ -245,14 +247,15 @@ TEST(MultipleShootingLayout, OffsetsStagesAndDefectBlocks) {
   try {
     L.u_offset(3);
   } catch (const DimensionError& e) {
-    EXPECT_NE(std::string(e.what()).find("u_offset: interval 3 outside [0, 3)"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("u_offset: interval 3 outside [0, 3)"), std::string::npos)
+        << e.what();
   }
 }
 
 TEST(MultipleShootingLayout, ControlBlocksAreTheControlsAndSkipEmptyIntervals) {
   solver::MultipleShootingLayout L(4, 2, std::vector<Eigen::Index>{1, 0, 3, 2});
   const std::vector<solver::VariableBlock> b = L.control_blocks();
-  ASSERT_EQ(b.size(), 3u);  // interval 1 has no control
+  ASSERT_EQ(b.size(), 3u);                        // interval 1 has no control
   const Eigen::Index expect_off[3] = {2, 7, 12};  // x0 u0 | x1 | x2 u2 | x3 u3 | x4
   const Eigen::Index expect_size[3] = {1, 3, 2};
   for (int i = 0; i < 3; ++i) {

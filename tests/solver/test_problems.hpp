@@ -11,14 +11,13 @@
 // uses its own allocation-free problem.
 #pragma once
 
+#include <Eigen/Core>
+#include <Eigen/SparseCore>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/SparseCore>
 
 #include "proxima/core/config.hpp"
 #include "proxima/core/random.hpp"
@@ -36,7 +35,8 @@ struct DenseProblem {
   Vec x0, xl, xu;
   double f_star = 0;
   Vec x_star;  ///< published optimal point (empty if not used)
-  double x_tol = 1e-6;  ///< tolerance on |x - x_star|_inf (looser only where the problem or the publication says why)
+  double x_tol =
+      1e-6;  ///< tolerance on |x - x_star|_inf (looser only where the problem or the publication says why)
   std::function<double(const Vec&)> f;
   std::function<Vec(const Vec&)> grad;
   std::function<Vec(const Vec&)> c;   ///< me
@@ -112,7 +112,9 @@ inline Vec vec(std::initializer_list<double> l) {
   return v;
 }
 
-inline Vec inf_vec(int n, double sign) { return Vec::Constant(n, sign * std::numeric_limits<double>::infinity()); }
+inline Vec inf_vec(int n, double sign) {
+  return Vec::Constant(n, sign * std::numeric_limits<double>::infinity());
+}
 
 inline DenseProblem make_base(const std::string& name, int n, int me, int mi) {
   DenseProblem p;
@@ -371,7 +373,8 @@ inline DenseProblem hs040() {
   DenseProblem p = make_base("HS40", 4, 3, 0);
   p.x0 = vec({0.8, 0.8, 0.8, 0.8});
   p.f_star = -0.25;
-  p.x_star = vec({std::pow(2.0, -1.0 / 3), std::pow(2.0, -0.5), std::pow(2.0, -11.0 / 12), std::pow(2.0, -0.25)});
+  p.x_star =
+      vec({std::pow(2.0, -1.0 / 3), std::pow(2.0, -0.5), std::pow(2.0, -11.0 / 12), std::pow(2.0, -0.25)});
   p.f = [](const Vec& x) { return -x(0) * x(1) * x(2) * x(3); };
   p.grad = [](const Vec& x) {
     return vec({-x(1) * x(2) * x(3), -x(0) * x(2) * x(3), -x(0) * x(1) * x(3), -x(0) * x(1) * x(2)});
@@ -410,7 +413,8 @@ inline DenseProblem hs043() {  // Rosen-Suzuki
   p.f_star = -44;
   p.x_star = vec({0, 1, 2, -1});
   p.f = [](const Vec& x) {
-    return x(0) * x(0) + x(1) * x(1) + 2 * x(2) * x(2) + x(3) * x(3) - 5 * x(0) - 5 * x(1) - 21 * x(2) + 7 * x(3);
+    return x(0) * x(0) + x(1) * x(1) + 2 * x(2) * x(2) + x(3) * x(3) - 5 * x(0) - 5 * x(1) - 21 * x(2) +
+           7 * x(3);
   };
   p.grad = [](const Vec& x) { return vec({2 * x(0) - 5, 2 * x(1) - 5, 4 * x(2) - 21, 2 * x(3) + 7}); };
   p.g = [](const Vec& x) {
@@ -421,7 +425,7 @@ inline DenseProblem hs043() {  // Rosen-Suzuki
   p.jg = [](const Vec& x) {
     Mat J(3, 4);
     J << -2 * x(0) - 1, -2 * x(1) + 1, -2 * x(2) - 1, -2 * x(3) + 1,  //
-        -2 * x(0) + 1, -4 * x(1), -2 * x(2), -4 * x(3) + 1,            //
+        -2 * x(0) + 1, -4 * x(1), -2 * x(2), -4 * x(3) + 1,           //
         -4 * x(0) - 2, -2 * x(1) + 1, -2 * x(2), 1;
     return J;
   };
@@ -438,9 +442,12 @@ inline DenseProblem hs048() {
   p.x0 = vec({3, 5, -3, 2, -2});
   p.f_star = 0;
   p.x_star = Vec::Ones(5);
-  p.f = [](const Vec& x) { return std::pow(x(0) - 1, 2) + std::pow(x(1) - x(2), 2) + std::pow(x(3) - x(4), 2); };
+  p.f = [](const Vec& x) {
+    return std::pow(x(0) - 1, 2) + std::pow(x(1) - x(2), 2) + std::pow(x(3) - x(4), 2);
+  };
   p.grad = [](const Vec& x) {
-    return vec({2 * (x(0) - 1), 2 * (x(1) - x(2)), -2 * (x(1) - x(2)), 2 * (x(3) - x(4)), -2 * (x(3) - x(4))});
+    return vec(
+        {2 * (x(0) - 1), 2 * (x(1) - x(2)), -2 * (x(1) - x(2)), 2 * (x(3) - x(4)), -2 * (x(3) - x(4))});
   };
   p.c = [](const Vec& x) { return vec({x.sum() - 5, x(2) - 2 * (x(3) + x(4)) + 3}); };
   p.jc = [](const Vec&) {
@@ -532,14 +539,15 @@ inline DenseProblem hs076() {
   p.f_star = -4.681818181;
   p.x_star = vec({3.0 / 11, 23.0 / 11, 0, 6.0 / 11});  // published: 0.2727273, 2.090909, 0, 0.5454545
   p.f = [](const Vec& x) {
-    return x(0) * x(0) + 0.5 * x(1) * x(1) + x(2) * x(2) + 0.5 * x(3) * x(3) - x(0) * x(2) + x(2) * x(3) - x(0) -
-           3 * x(1) + x(2) - x(3);
+    return x(0) * x(0) + 0.5 * x(1) * x(1) + x(2) * x(2) + 0.5 * x(3) * x(3) - x(0) * x(2) + x(2) * x(3) -
+           x(0) - 3 * x(1) + x(2) - x(3);
   };
   p.grad = [](const Vec& x) {
     return vec({2 * x(0) - x(2) - 1, x(1) - 3, 2 * x(2) - x(0) + x(3) + 1, x(3) + x(2) - 1});
   };
   p.g = [](const Vec& x) {
-    return vec({5 - x(0) - 2 * x(1) - x(2) - x(3), 4 - 3 * x(0) - x(1) - 2 * x(2) + x(3), x(1) + 4 * x(2) - 1.5});
+    return vec(
+        {5 - x(0) - 2 * x(1) - x(2) - x(3), 4 - 3 * x(0) - x(1) - 2 * x(2) + x(3), x(1) + 4 * x(2) - 1.5});
   };
   p.jg = [](const Vec&) {
     Mat J(3, 4);
@@ -561,8 +569,8 @@ inline DenseProblem hs079() {
   p.x_star = vec({1.191127, 1.362603, 1.472818, 1.635017, 1.679081});
   const double r2 = std::sqrt(2.0);
   p.f = [](const Vec& x) {
-    return std::pow(x(0) - 1, 2) + std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 2) + std::pow(x(2) - x(3), 4) +
-           std::pow(x(3) - x(4), 4);
+    return std::pow(x(0) - 1, 2) + std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 2) +
+           std::pow(x(2) - x(3), 4) + std::pow(x(3) - x(4), 4);
   };
   p.grad = [](const Vec& x) {
     const double a = x(2) - x(3), b = x(3) - x(4);
@@ -600,7 +608,6 @@ inline DenseProblem hs079() {
   return p;
 }
 
-
 // --- more of the collection ---------------------------------------------------------------------------
 
 inline Vec rosenbrock_grad(const Vec& x) {
@@ -611,7 +618,9 @@ inline Mat rosenbrock_hess(const Vec& x) {
   H << 1200 * x(0) * x(0) - 400 * x(1) + 2, -400 * x(0), -400 * x(0), 200;
   return H;
 }
-inline double rosenbrock(const Vec& x) { return 100 * std::pow(x(1) - x(0) * x(0), 2) + std::pow(1 - x(0), 2); }
+inline double rosenbrock(const Vec& x) {
+  return 100 * std::pow(x(1) - x(0) * x(0), 2) + std::pow(1 - x(0), 2);
+}
 
 /// Two inequalities with constant Hessians Hg0, Hg1 (2 variables), objective Rosenbrock.
 inline void set_rosenbrock(DenseProblem& p) {
@@ -693,7 +702,10 @@ inline Mat mat2(double a, double b, double c, double d) {
 
 inline DenseProblem hs015() {
   DenseProblem p = two_ineq_rosenbrock(
-      "HS15", [](const Vec& x) { return vec({x(0) * x(1) - 1, x(0) + x(1) * x(1)}); },
+      "HS15",
+      [](const Vec& x) {
+        return vec({x(0) * x(1) - 1, x(0) + x(1) * x(1)});
+      },
       [](const Vec& x) { return Mat(mat2(x(1), x(0), 1, 2 * x(1))); }, mat2(0, 1, 1, 0), mat2(0, 0, 0, 2));
   p.x0 = vec({-2, 1});
   p.xu(0) = 0.5;
@@ -704,7 +716,10 @@ inline DenseProblem hs015() {
 
 inline DenseProblem hs016() {
   DenseProblem p = two_ineq_rosenbrock(
-      "HS16", [](const Vec& x) { return vec({x(0) + x(1) * x(1), x(0) * x(0) + x(1)}); },
+      "HS16",
+      [](const Vec& x) {
+        return vec({x(0) + x(1) * x(1), x(0) * x(0) + x(1)});
+      },
       [](const Vec& x) { return Mat(mat2(1, 2 * x(1), 2 * x(0), 1)); }, mat2(0, 0, 0, 2), mat2(2, 0, 0, 0));
   p.x0 = vec({-2, 1});
   p.xl(0) = -0.5;
@@ -716,7 +731,10 @@ inline DenseProblem hs016() {
 
 inline DenseProblem hs017() {
   DenseProblem p = two_ineq_rosenbrock(
-      "HS17", [](const Vec& x) { return vec({x(1) * x(1) - x(0), x(0) * x(0) - x(1)}); },
+      "HS17",
+      [](const Vec& x) {
+        return vec({x(1) * x(1) - x(0), x(0) * x(0) - x(1)});
+      },
       [](const Vec& x) { return Mat(mat2(-1, 2 * x(1), 2 * x(0), -1)); }, mat2(0, 0, 0, 2), mat2(2, 0, 0, 0));
   p.x0 = vec({-2, 1});
   p.xl(0) = -0.5;
@@ -757,11 +775,15 @@ inline DenseProblem hs019() {
   p.f = [](const Vec& x) { return std::pow(x(0) - 10, 3) + std::pow(x(1) - 20, 3); };
   p.grad = [](const Vec& x) { return vec({3 * std::pow(x(0) - 10, 2), 3 * std::pow(x(1) - 20, 2)}); };
   p.g = [](const Vec& x) {
-    return vec({std::pow(x(0) - 5, 2) + std::pow(x(1) - 5, 2) - 100, -std::pow(x(1) - 5, 2) - std::pow(x(0) - 6, 2) + 82.81});
+    return vec({std::pow(x(0) - 5, 2) + std::pow(x(1) - 5, 2) - 100,
+                -std::pow(x(1) - 5, 2) - std::pow(x(0) - 6, 2) + 82.81});
   };
-  p.jg = [](const Vec& x) { return Mat(mat2(2 * (x(0) - 5), 2 * (x(1) - 5), -2 * (x(0) - 6), -2 * (x(1) - 5))); };
+  p.jg = [](const Vec& x) {
+    return Mat(mat2(2 * (x(0) - 5), 2 * (x(1) - 5), -2 * (x(0) - 6), -2 * (x(1) - 5)));
+  };
   p.hess = [](const Vec& x, double s, const Vec&, const Vec& y) {
-    return Mat(s * mat2(6 * (x(0) - 10), 0, 0, 6 * (x(1) - 20)) + y(0) * mat2(2, 0, 0, 2) + y(1) * mat2(-2, 0, 0, -2));
+    return Mat(s * mat2(6 * (x(0) - 10), 0, 0, 6 * (x(1) - 20)) + y(0) * mat2(2, 0, 0, 2) +
+               y(1) * mat2(-2, 0, 0, -2));
   };
   return p;
 }
@@ -800,8 +822,8 @@ inline DenseProblem hs023() {
     return J;
   };
   p.hess = [](const Vec&, double s, const Vec&, const Vec& y) {
-    return Mat(s * mat2(2, 0, 0, 2) + y(1) * mat2(2, 0, 0, 2) + y(2) * mat2(18, 0, 0, 2) + y(3) * mat2(2, 0, 0, 0) +
-               y(4) * mat2(0, 0, 0, 2));
+    return Mat(s * mat2(2, 0, 0, 2) + y(1) * mat2(2, 0, 0, 2) + y(2) * mat2(18, 0, 0, 2) +
+               y(3) * mat2(2, 0, 0, 0) + y(4) * mat2(0, 0, 0, 2));
   };
   return p;
 }
@@ -862,14 +884,17 @@ inline DenseProblem hs050() {
   p.f_star = 0;
   p.x_star = Vec::Ones(5);
   p.f = [](const Vec& x) {
-    return std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 2) + std::pow(x(2) - x(3), 4) + std::pow(x(3) - x(4), 2);
+    return std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 2) + std::pow(x(2) - x(3), 4) +
+           std::pow(x(3) - x(4), 2);
   };
   p.grad = [](const Vec& x) {
-    const double a = 2 * (x(0) - x(1)), b = 2 * (x(1) - x(2)), c = 4 * std::pow(x(2) - x(3), 3), d = 2 * (x(3) - x(4));
+    const double a = 2 * (x(0) - x(1)), b = 2 * (x(1) - x(2)), c = 4 * std::pow(x(2) - x(3), 3),
+                 d = 2 * (x(3) - x(4));
     return vec({a, -a + b, -b + c, -c + d, -d});
   };
   p.c = [](const Vec& x) {
-    return vec({x(0) + 2 * x(1) + 3 * x(2) - 6, x(1) + 2 * x(2) + 3 * x(3) - 6, x(2) + 2 * x(3) + 3 * x(4) - 6});
+    return vec(
+        {x(0) + 2 * x(1) + 3 * x(2) - 6, x(1) + 2 * x(2) + 3 * x(3) - 6, x(2) + 2 * x(3) + 3 * x(4) - 6});
   };
   p.jc = [](const Vec&) {
     Mat J(3, 5);
@@ -899,7 +924,8 @@ inline DenseProblem hs051() {
   p.f_star = 0;
   p.x_star = Vec::Ones(5);
   p.f = [](const Vec& x) {
-    return std::pow(x(0) - x(1), 2) + std::pow(x(1) + x(2) - 2, 2) + std::pow(x(3) - 1, 2) + std::pow(x(4) - 1, 2);
+    return std::pow(x(0) - x(1), 2) + std::pow(x(1) + x(2) - 2, 2) + std::pow(x(3) - 1, 2) +
+           std::pow(x(4) - 1, 2);
   };
   p.grad = [](const Vec& x) {
     const double a = 2 * (x(0) - x(1)), b = 2 * (x(1) + x(2) - 2);
@@ -933,7 +959,9 @@ inline DenseProblem hs060() {
   p.f_star = 0.0325682003;
   p.x_star = vec({1.10485902, 1.19667419, 1.53526226});
   const double r2 = std::sqrt(2.0);
-  p.f = [](const Vec& x) { return std::pow(x(0) - 1, 2) + std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 4); };
+  p.f = [](const Vec& x) {
+    return std::pow(x(0) - 1, 2) + std::pow(x(0) - x(1), 2) + std::pow(x(1) - x(2), 4);
+  };
   p.grad = [](const Vec& x) {
     const double a = 2 * (x(0) - x(1)), c = 4 * std::pow(x(1) - x(2), 3);
     return vec({2 * (x(0) - 1) + a, -a + c, -c});
@@ -999,7 +1027,8 @@ inline DenseProblem hs078_080(bool exp_objective) {
     p.grad = [dprod](const Vec& x) { return dprod(x).first; };
   }
   p.c = [](const Vec& x) {
-    return vec({x.squaredNorm() - 10, x(1) * x(2) - 5 * x(3) * x(4), std::pow(x(0), 3) + std::pow(x(1), 3) + 1});
+    return vec(
+        {x.squaredNorm() - 10, x(1) * x(2) - 5 * x(3) * x(4), std::pow(x(0), 3) + std::pow(x(1), 3) + 1});
   };
   p.jc = [](const Vec& x) {
     Mat J(3, 5);
@@ -1028,10 +1057,10 @@ inline DenseProblem hs078_080(bool exp_objective) {
 /// set: from its standard start this solver stops at the local minimiser (-0.5, sqrt(1/2)) on the bound
 /// (tested separately in test_sqp.cpp), while the published optimum is (0.5, 0.25).
 inline std::vector<DenseProblem> hock_schittkowski_set() {
-  return {hs001(), hs003(), hs004(), hs005(), hs006(), hs007(), hs010(), hs011(), hs012(), hs014(), hs015(),
-          hs017(), hs018(), hs019(), hs021(), hs022(), hs023(), hs027(), hs028(), hs035(), hs039(),
-          hs040(), hs043(), hs048(), hs050(), hs051(), hs060(), hs065(), hs071(), hs076(), hs078_080(false),
-          hs079(), hs078_080(true)};
+  return {hs001(), hs003(), hs004(), hs005(),          hs006(), hs007(),        hs010(), hs011(), hs012(),
+          hs014(), hs015(), hs017(), hs018(),          hs019(), hs021(),        hs022(), hs023(), hs027(),
+          hs028(), hs035(), hs039(), hs040(),          hs043(), hs048(),        hs050(), hs051(), hs060(),
+          hs065(), hs071(), hs076(), hs078_080(false), hs079(), hs078_080(true)};
 }
 
 // ----------------------------------------------------------------------------------------------------
@@ -1074,7 +1103,6 @@ inline DenseProblem infeasible_linear() {
   return p;
 }
 
-
 // ----------------------------------------------------------------------------------------------------
 // Sparse convex QP: min 1/2 x^T P x + q^T x  s.t.  A x = b,  G x >= h,  lo <= x <= hi
 // ----------------------------------------------------------------------------------------------------
@@ -1083,8 +1111,14 @@ using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor>;
 class QpNlp : public solver::Nlp {
  public:
   QpNlp(SpMat P, Vec q, SpMat A, Vec b, SpMat G, Vec h, Vec lo, Vec hi)
-      : P_(std::move(P)), A_(std::move(A)), G_(std::move(G)), q_(std::move(q)), b_(std::move(b)),
-        h_(std::move(h)), lo_(std::move(lo)), hi_(std::move(hi)) {
+      : P_(std::move(P)),
+        A_(std::move(A)),
+        G_(std::move(G)),
+        q_(std::move(q)),
+        b_(std::move(b)),
+        h_(std::move(h)),
+        lo_(std::move(lo)),
+        hi_(std::move(hi)) {
     Pl_ = P_.triangularView<Eigen::Lower>();
   }
   solver::NlpDims dims() const override { return {P_.cols(), A_.rows(), G_.rows()}; }
@@ -1150,7 +1184,8 @@ class QpNlp : public solver::Nlp {
 inline SpMat random_sparse(Eigen::Index rows, Eigen::Index cols, int per_col, Rng& rng) {
   std::vector<Eigen::Triplet<double>> t;
   for (Eigen::Index j = 0; j < cols; ++j)
-    for (int k = 0; k < per_col; ++k) t.emplace_back(Eigen::Index(rng.index(std::uint64_t(rows))), j, rng.normal());
+    for (int k = 0; k < per_col; ++k)
+      t.emplace_back(Eigen::Index(rng.index(std::uint64_t(rows))), j, rng.normal());
   SpMat M(rows, cols);
   M.setFromTriplets(t.begin(), t.end());
   return M;
@@ -1283,8 +1318,10 @@ class LqOcp : public solver::Nlp {
       for (Eigen::Index j = 0; j < len; ++j)
         for (Eigen::Index i = j; i < len; ++i) {
           double val = 0;
-          if (i < nx_ && j < nx_) val = M(i, j);
-          else if (i >= nx_ && j >= nx_) val = R_(i - nx_, j - nx_);
+          if (i < nx_ && j < nx_)
+            val = M(i, j);
+          else if (i >= nx_ && j >= nx_)
+            val = R_(i - nx_, j - nx_);
           v(off++) = s * val;
         }
       (void)r0;
@@ -1510,7 +1547,8 @@ class CoupledOcp : public solver::Nlp {
       ck.noalias() -= B_ * w.segment(layout_.u_offset(k), nu_);
       for (int i = 0; i < nx_; ++i) ck(i) -= eps_ * std::sin(x(i));
     }
-    c(Eigen::Index(nx_) * (N_ + 1)) = w(layout_.x_offset(N_)) + w(layout_.u_offset(N_ - 1) + nu_ - 1) - target_;
+    c(Eigen::Index(nx_) * (N_ + 1)) =
+        w(layout_.x_offset(N_)) + w(layout_.u_offset(N_ - 1) + nu_ - 1) - target_;
     return true;
   }
   bool constraints_ineq(const solver::VecCRef& w, solver::VecRef g) override {

@@ -29,7 +29,9 @@ TEST_P(HockSchittkowski, ReachesPublishedOptimumFromStandardStart) {
   const SqpResult r = solver.solve();
   ASSERT_EQ(r.status, SolveStatus::Converged) << p.name;
   EXPECT_NEAR(r.objective, p.f_star, 1e-6 * std::max(1.0, std::fabs(p.f_star))) << p.name;
-  if (p.x_star.size()) { EXPECT_LT((r.w - p.x_star).lpNorm<Eigen::Infinity>(), p.x_tol) << p.name << "\n" << r.w.transpose(); }
+  if (p.x_star.size()) {
+    EXPECT_LT((r.w - p.x_star).lpNorm<Eigen::Infinity>(), p.x_tol) << p.name << "\n" << r.w.transpose();
+  }
   std::printf("%-5s iterations %3d (restoration %d), f = %.10f\n", p.name.c_str(), r.stats.iterations,
               r.stats.restoration_iterations, r.objective);
 }
@@ -63,7 +65,8 @@ TEST(HockSchittkowskiRobustness, RandomStartingPointsAllConverge) {
     SqpSolver solver(nlp);
     for (int t = 0; t < 10; ++t) {
       solver::Vec x0 = p.x0;
-      for (Eigen::Index i = 0; i < x0.size(); ++i) x0(i) += rng.uniform(-1, 1) * std::max(1.0, std::fabs(x0(i)));
+      for (Eigen::Index i = 0; i < x0.size(); ++i)
+        x0(i) += rng.uniform(-1, 1) * std::max(1.0, std::fabs(x0(i)));
       const SqpResult r = solver.solve(x0);
       EXPECT_EQ(r.status, SolveStatus::Converged) << p.name << " from " << x0.transpose();
       ++runs;
@@ -85,7 +88,8 @@ TEST(SqpRestoration, FeasiblePointRejectedByTheFilterIsNotInfeasibility) {
   EXPECT_NEAR(r.objective, 0.04, 1e-6);
 }
 
-INSTANTIATE_TEST_SUITE_P(Set, HockSchittkowski, ::testing::Range(0, int(test::hock_schittkowski_set().size())),
+INSTANTIATE_TEST_SUITE_P(Set, HockSchittkowski,
+                         ::testing::Range(0, int(test::hock_schittkowski_set().size())),
                          [](const ::testing::TestParamInfo<int>& info) {
                            return test::hock_schittkowski_set()[std::size_t(info.param)].name;
                          });
@@ -124,7 +128,8 @@ TEST(SqpQp, EqualityConstrainedQpMatchesDenseKktSolve) {
     Vec rhs(n + m);
     rhs << -q, b;
     const Vec sol = K.fullPivLu().solve(rhs);
-    test::QpNlp qp(P, q, A, b, test::SpMat(0, n), Vec(0), test::inf_vec(int(n), -1), test::inf_vec(int(n), 1));
+    test::QpNlp qp(P, q, A, b, test::SpMat(0, n), Vec(0), test::inf_vec(int(n), -1),
+                   test::inf_vec(int(n), 1));
     SqpSolver solver(qp);
     const SqpResult r = solver.solve(Vec::Zero(n));
     ASSERT_EQ(r.status, SolveStatus::Converged) << "seed " << seed;
@@ -189,7 +194,8 @@ TEST(SqpQp, LinearProgramWithoutHessian) {
   G.insert(0, 1) = -2;
   G.insert(1, 0) = -3;
   G.insert(1, 1) = -1;
-  test::QpNlp lp(P, test::vec({-1, -1}), A, Vec(0), G, test::vec({-4, -6}), Vec::Zero(2), test::inf_vec(2, 1));
+  test::QpNlp lp(P, test::vec({-1, -1}), A, Vec(0), G, test::vec({-4, -6}), Vec::Zero(2),
+                 test::inf_vec(2, 1));
   SqpSolver solver(lp);
   const SqpResult r = solver.solve(Vec::Zero(2));
   ASSERT_EQ(r.status, SolveStatus::Converged);
@@ -217,7 +223,8 @@ TEST(SqpLqr, MatchesRiccatiSolution) {
   Pk[N] = ocp.Qf();
   for (int k = N - 1; k >= 0; --k) {
     const Mat& Pn = Pk[std::size_t(k + 1)];
-    Kk[std::size_t(k)] = (ocp.R() + ocp.B().transpose() * Pn * ocp.B()).ldlt().solve(ocp.B().transpose() * Pn * ocp.A());
+    Kk[std::size_t(k)] =
+        (ocp.R() + ocp.B().transpose() * Pn * ocp.B()).ldlt().solve(ocp.B().transpose() * Pn * ocp.A());
     Pk[std::size_t(k)] = ocp.Q() + ocp.A().transpose() * Pn * (ocp.A() - ocp.B() * Kk[std::size_t(k)]);
   }
   const auto& L = ocp.layout();
@@ -272,15 +279,18 @@ TEST(SqpLqr, BoundsAndStateInequalitiesAreSatisfiedAtTheSolution) {
       ref = r;
     } else {  // a convex QP: both paths reach the same solution and multipliers
       EXPECT_LT((r.w - ref.w).lpNorm<Eigen::Infinity>(), 1e-7);
-      EXPECT_LT((r.y_eq - ref.y_eq).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + ref.y_eq.lpNorm<Eigen::Infinity>()));
-      EXPECT_LT((r.z_upper - ref.z_upper).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + ref.z_upper.lpNorm<Eigen::Infinity>()));
+      EXPECT_LT((r.y_eq - ref.y_eq).lpNorm<Eigen::Infinity>(),
+                1e-6 * (1 + ref.y_eq.lpNorm<Eigen::Infinity>()));
+      EXPECT_LT((r.z_upper - ref.z_upper).lpNorm<Eigen::Infinity>(),
+                1e-6 * (1 + ref.z_upper.lpNorm<Eigen::Infinity>()));
     }
   }
 }
 
 TEST(SqpPendulum, NonConvexSwingUpConvergesWithInertiaCorrection) {
   // 150 Euler intervals of 0.1 s, torque <= 0.35 (gravity torque 1): the swing-up needs several swings
-  // (the optimal torque stays below the bound, max 0.28; IPOPT finds the same optimum, see test_ipopt_adapter)
+  // (the optimal torque stays below the bound, max 0.28; IPOPT finds the same optimum, see
+  // test_ipopt_adapter)
   test::PendulumOcp ocp(150, 15.0, 0.35);
   for (bool eliminate : {true, false}) {
     SqpSolver solver(ocp, with_elimination(eliminate));
@@ -329,7 +339,8 @@ TEST(SqpCondensed, ControlsCoupledBeyondTheirStageGiveTheFullKktSolution) {
   EXPECT_LT(std::fabs(rc.objective - rf.objective), 1e-9 * (1 + std::fabs(rf.objective)));
   EXPECT_LT((rc.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
   EXPECT_LT((rc.y_eq - rf.y_eq).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + rf.y_eq.lpNorm<Eigen::Infinity>()));
-  EXPECT_LT((rc.y_ineq - rf.y_ineq).lpNorm<Eigen::Infinity>(), 1e-6 * (1 + rf.y_ineq.lpNorm<Eigen::Infinity>()));
+  EXPECT_LT((rc.y_ineq - rf.y_ineq).lpNorm<Eigen::Infinity>(),
+            1e-6 * (1 + rf.y_ineq.lpNorm<Eigen::Infinity>()));
   EXPECT_LT(stationarity(ocp, rc), 1e-6);
   int active = 0;  // the mixed rows bind somewhere: they are exercised
   for (Eigen::Index k = 0; k < 39; ++k) active += rc.y_ineq(k) < -1e-6;
@@ -387,10 +398,11 @@ TEST(SqpCondensed, FallbackTakesTheFullPathsIteratesAcrossNonConvexInstances) {
       EXPECT_GT(rb.stats.full_factorizations, 0);
       EXPECT_TRUE(rr.status == SolveStatus::Converged || rr.status == SolveStatus::Acceptable);
       EXPECT_GE(rr.stats.iterations, rf.stats.iterations);
-      std::printf("beta %.1f umax %.1f: full path %d iterations, fallback %d (%d full factorisations of %d), "
-                  "delta_w policy %d (%s)\n",
-                  beta, umax, rf.stats.iterations, rb.stats.iterations, rb.stats.full_factorizations,
-                  rb.stats.factorizations, rr.stats.iterations, to_string(rr.status));
+      std::printf(
+          "beta %.1f umax %.1f: full path %d iterations, fallback %d (%d full factorisations of %d), "
+          "delta_w policy %d (%s)\n",
+          beta, umax, rf.stats.iterations, rb.stats.iterations, rb.stats.full_factorizations,
+          rb.stats.factorizations, rr.stats.iterations, to_string(rr.status));
     }
 }
 
@@ -412,10 +424,11 @@ TEST(SqpCondensed, NonConvexControlBlocksWithoutFallbackAreConvexifiedByDeltaW) 
   const SqpResult rf = full.solve(Vec::Zero(ocp.dims().n));
   ASSERT_EQ(rf.status, SolveStatus::Converged);
   EXPECT_GT(r.stats.inertia_corrections, rf.stats.inertia_corrections);
-  std::printf("non-convex controls without fallback: %d iterations (%d corrections, f = %.8f); full path %d (%d, "
-              "f = %.8f)\n",
-              r.stats.iterations, r.stats.inertia_corrections, r.objective, rf.stats.iterations,
-              rf.stats.inertia_corrections, rf.objective);
+  std::printf(
+      "non-convex controls without fallback: %d iterations (%d corrections, f = %.8f); full path %d (%d, "
+      "f = %.8f)\n",
+      r.stats.iterations, r.stats.inertia_corrections, r.objective, rf.stats.iterations,
+      rf.stats.inertia_corrections, rf.objective);
 }
 
 // --------------------------------------------------------------------------------------------------
@@ -427,8 +440,8 @@ TEST(SqpStatus, InfeasibleProblemsAreReportedInfeasible) {
   //  circle: 1/2 (x1^2 + x2^2 - 1)^2 + 1/2 (x1 + x2 - 3)^2  ->  x1 = x2 = t, 8 t^3 = 6
   //  linear: 1/2 (x1 + x2 - 1)^2 with x1 >= 2, x2 >= 0      ->  (2, 0)
   const double t = std::cbrt(0.75);
-  const std::vector<std::pair<test::DenseProblem, Vec>> cases = {{test::infeasible_circle(), test::vec({t, t})},
-                                                                 {test::infeasible_linear(), test::vec({2, 0})}};
+  const std::vector<std::pair<test::DenseProblem, Vec>> cases = {
+      {test::infeasible_circle(), test::vec({t, t})}, {test::infeasible_linear(), test::vec({2, 0})}};
   for (const auto& c : cases) {
     DenseNlp nlp(c.first);
     SqpSolver solver(nlp);
@@ -570,7 +583,8 @@ TEST(SqpInput, BadSizesAndBoundsThrow) {
       {"kappa_w_minus", [](SqpOptions& o) { o.kappa_w_minus = 0; }},
       {"kappa_w_minus", [](SqpOptions& o) { o.kappa_w_minus = 1; }},
       {"kkt_singular_residual", [](SqpOptions& o) { o.kkt_singular_residual = 0; }},
-      {"kkt_singular_residual", [](SqpOptions& o) { o.kkt_singular_residual = std::numeric_limits<double>::infinity(); }},
+      {"kkt_singular_residual",
+       [](SqpOptions& o) { o.kkt_singular_residual = std::numeric_limits<double>::infinity(); }},
       {"delta_c_bar", [](SqpOptions& o) { o.delta_c_bar = 0; }},
       {"kappa_c", [](SqpOptions& o) { o.kappa_c = -1; }},
       {"mu_init", [](SqpOptions& o) { o.mu_init = std::numeric_limits<double>::infinity(); }},
@@ -641,7 +655,8 @@ TEST(SqpStatistics, TimesAndCountsAreConsistent) {
     DenseNlp circle(test::infeasible_circle()), hs27(test::hs027());
     SqpSolver s_circle(circle, opt), s_hs27(hs27, opt);
     const SqpResult rc = s_circle.solve();
-    const SqpResult r27 = s_hs27.solve(test::vec({2.4148347743688769, 2.5975529358847678, 0.46722818917094644}));
+    const SqpResult r27 =
+        s_hs27.solve(test::vec({2.4148347743688769, 2.5975529358847678, 0.46722818917094644}));
     ASSERT_EQ(rc.status, SolveStatus::Infeasible);
     ASSERT_EQ(r27.status, SolveStatus::Converged);
     for (const SqpResult* rr : {&rc, &r27}) {

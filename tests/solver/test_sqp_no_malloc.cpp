@@ -4,9 +4,8 @@
 // factorisation and with the delta_w correction of indefinite blocks).
 #include "support/no_malloc.hpp"  // first: replaces operator new/delete, turns Eigen's check on
 
-#include <gtest/gtest.h>
-
 #include <SuiteSparse_config.h>
+#include <gtest/gtest.h>
 
 #include <atomic>
 #include <cmath>
@@ -71,7 +70,8 @@ class Hs71 : public solver::Nlp {
     return true;
   }
   bool gradient(const VecCRef& x, VecRef g) override {
-    g << 2 * x(0) * x(3) + x(1) * x(3) + x(2) * x(3), x(0) * x(3), x(0) * x(3) + 1, x(0) * (x(0) + x(1) + x(2));
+    g << 2 * x(0) * x(3) + x(1) * x(3) + x(2) * x(3), x(0) * x(3), x(0) * x(3) + 1,
+        x(0) * (x(0) + x(1) + x(2));
     return true;
   }
   bool constraints_eq(const VecCRef& x, VecRef c) override {

@@ -11,7 +11,8 @@ namespace test {
 /// A model of mass in [30, 100] kg with n contact points, x and y in [-0.3, 0.3] m, z in [0, z_max] m.
 inline CentroidalModeld random_centroidal_model(Rng& rng, int n, double z_max) {
   CentroidalModeld::Points P(3, n);
-  for (int k = 0; k < n; ++k) P.col(k) << rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0, z_max);
+  for (int k = 0; k < n; ++k)
+    P.col(k) << rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(0, z_max);
   return CentroidalModeld(rng.uniform(30, 100), P);
 }
 

@@ -22,10 +22,9 @@
 // two feet and two grippers of four points each), so that every buffer is fixed-capacity: no heap.
 #pragma once
 
+#include <Eigen/Geometry>
 #include <cassert>
 #include <cmath>
-
-#include <Eigen/Geometry>
 
 #include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
@@ -114,8 +113,9 @@ struct CentroidalModel {
   /// xdot = f(x, u). Stores F, tau and c in data (read by calc_diff and the structured products).
   void calc(Data& d, const State& x, const Control& u, State& xdot) const {
     const Index n = points.cols();
-    PROXIMA_CHECK(u.size() == 3 * n, DimensionError,
-                  "CentroidalModel::calc: u has size " << u.size() << ", expected 3 x " << n << " contact points");
+    PROXIMA_CHECK(
+        u.size() == 3 * n, DimensionError,
+        "CentroidalModel::calc: u has size " << u.size() << ", expected 3 x " << n << " contact points");
     d.F.setZero();
     d.tau.setZero();
     for (Index k = 0; k < n; ++k) {

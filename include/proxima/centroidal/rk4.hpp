@@ -123,7 +123,7 @@ struct own_policy<Dyn, std::void_t<typename Dyn::TangentPolicy>> {
 /// The arguments of rk4_step and rk4_step_diff; `who` names the caller in the message.
 template <class Dyn>
 void check_rk4_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps,
-                const char* who) {
+                    const char* who) {
   using S = typename Dyn::Scalar;
   PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
                 who << ": u has size " << u.size() << ", expected model.nu() = " << model.nu());
@@ -145,10 +145,10 @@ struct Rk4Data {
   using State = typename Dyn::State;
   using Tangent = typename Policy::Tangent;
 
-  typename Dyn::Data dyn;                          ///< the dynamics' data (last stage evaluated)
-  State xnext;                                     ///< output: the state at the end of the step
-  typename Dyn::StateJacobian dxnext_dx;           ///< output: d xnext / d x   (nx x nx)
-  typename Dyn::ControlJacobian dxnext_du;         ///< output: d xnext / d u   (nx x nu)
+  typename Dyn::Data dyn;                   ///< the dynamics' data (last stage evaluated)
+  State xnext;                              ///< output: the state at the end of the step
+  typename Dyn::StateJacobian dxnext_dx;    ///< output: d xnext / d x   (nx x nx)
+  typename Dyn::ControlJacobian dxnext_du;  ///< output: d xnext / d u   (nx x nu)
 
   // work buffers
   State xs, k, xsub;
@@ -169,7 +169,8 @@ namespace detail {
 template <class S>
 struct Rk4Tableau {
   S a[4], w[4];
-  explicit Rk4Tableau(const S& h) : a{S(0), h / S(2), h / S(2), h}, w{h / S(6), h / S(3), h / S(3), h / S(6)} {}
+  explicit Rk4Tableau(const S& h)
+      : a{S(0), h / S(2), h / S(2), h}, w{h / S(6), h / S(3), h / S(3), h / S(6)} {}
 };
 
 /// Stage i of the sub-step from data.xsub: data.k = f(x_i, u) at x_0 = xsub, x_i = xsub + a_i h k_{i-1}

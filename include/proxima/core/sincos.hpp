@@ -22,7 +22,9 @@ namespace detail {
 /// Horner's rule with the leading coefficient first: horner(x, c_n, c_n-1, ..., c_0) = (c_n x + c_n-1) x
 /// + ... + c_0, one multiplication and one addition per coefficient, in that order (inlined: the
 /// coefficients stay compile-time constants).
-PROXIMA_ALWAYS_INLINE double horner(double, double p) { return p; }
+PROXIMA_ALWAYS_INLINE double horner(double, double p) {
+  return p;
+}
 template <class... C>
 PROXIMA_ALWAYS_INLINE double horner(double x, double p, double c, C... rest) {
   return horner(x, p * x + c, rest...);
@@ -31,7 +33,8 @@ PROXIMA_ALWAYS_INLINE double horner(double x, double p, double c, C... rest) {
 // Without -mavx2, GCC on x86-64 Linux also compiles an AVX2 clone of the kernel and picks it at load
 // time (function multi-versioning): 4 lanes instead of 2 where the CPU has them. The clone has no FMA,
 // so both versions perform the same IEEE operations and give the same bits on every x86-64 CPU.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && !defined(__AVX2__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(__AVX2__)
 #define PROXIMA_SINCOS_CLONES __attribute__((target_clones("avx2", "default")))
 #else
 #define PROXIMA_SINCOS_CLONES
@@ -62,15 +65,15 @@ PROXIMA_SINCOS_CLONES inline void sincos_reduced(const double* x, double* s, dou
                              1.0 / 120.0,                      // 1/5!
                              -1.0 / 6.0);                      // -1/3!
     const double sr = r + r * r2 * ps;
-    const double pc = horner(r2, 1.0 / 6402373705728000.0,    // 1/18!
-                             -1.0 / 20922789888000.0,          // -1/16!
-                             1.0 / 87178291200.0,              // 1/14!
-                             -1.0 / 479001600.0,               // -1/12!
-                             1.0 / 3628800.0,                  // 1/10!
-                             -1.0 / 40320.0,                   // -1/8!
-                             1.0 / 720.0,                      // 1/6!
-                             -1.0 / 24.0,                      // -1/4!
-                             0.5);                             // 1/2!
+    const double pc = horner(r2, 1.0 / 6402373705728000.0,  // 1/18!
+                             -1.0 / 20922789888000.0,       // -1/16!
+                             1.0 / 87178291200.0,           // 1/14!
+                             -1.0 / 479001600.0,            // -1/12!
+                             1.0 / 3628800.0,               // 1/10!
+                             -1.0 / 40320.0,                // -1/8!
+                             1.0 / 720.0,                   // 1/6!
+                             -1.0 / 24.0,                   // -1/4!
+                             0.5);                          // 1/2!
     const double cr = 1.0 - r2 * pc;
     // Quadrant k mod 4 with integer operations on the bit patterns (no branch, no conversion), so
     // that the loop vectorises even on baseline x86-64 (SSE2):

@@ -18,18 +18,28 @@ enum class SolveStatus {
 
 inline const char* to_string(SolveStatus s) {
   switch (s) {
-    case SolveStatus::Converged: return "converged";
-    case SolveStatus::Acceptable: return "acceptable";
-    case SolveStatus::IterationLimit: return "iteration limit";
-    case SolveStatus::TimeLimit: return "time limit";
-    case SolveStatus::Infeasible: return "infeasible";
-    case SolveStatus::NumericalFailure: return "numerical failure";
-    case SolveStatus::NonFiniteValue: return "NaN or inf from a callback";
-    case SolveStatus::InvalidProblem: return "invalid problem";
+    case SolveStatus::Converged:
+      return "converged";
+    case SolveStatus::Acceptable:
+      return "acceptable";
+    case SolveStatus::IterationLimit:
+      return "iteration limit";
+    case SolveStatus::TimeLimit:
+      return "time limit";
+    case SolveStatus::Infeasible:
+      return "infeasible";
+    case SolveStatus::NumericalFailure:
+      return "numerical failure";
+    case SolveStatus::NonFiniteValue:
+      return "NaN or inf from a callback";
+    case SolveStatus::InvalidProblem:
+      return "invalid problem";
   }
   return "unknown";
 }
 
-inline std::ostream& operator<<(std::ostream& os, SolveStatus s) { return os << to_string(s); }
+inline std::ostream& operator<<(std::ostream& os, SolveStatus s) {
+  return os << to_string(s);
+}
 
 }  // namespace proxima

@@ -107,7 +107,6 @@ EmRun em_run(EmWorkspace<S, D>& w, const EmOptions& options, std::uint64_t resta
   }
 }
 
-
 }  // namespace detail
 
 /// Fits a K-component mixture to the columns of X (D x N). Throws DimensionError / ValueError for bad

@@ -76,7 +76,7 @@ namespace detail {
 /// The check of every evaluation: inline, with the message built out of line (keeps the hot path small).
 template <class S, int D>
 PROXIMA_ALWAYS_INLINE void check_gmm_data(const GmmModel<S, D>& model, const GmmData<S, D>& data,
-                                       const char* where) {
+                                          const char* where) {
   if (data.num_components != model.num_components() || data.chunks.size() != model.chunks().size())
     throw_gmm_data_mismatch(where, data.num_components, model.num_components());
 }
@@ -86,8 +86,8 @@ PROXIMA_ALWAYS_INLINE void check_gmm_data(const GmmModel<S, D>& model, const Gmm
 /// kernel evaluates one chunk per point and waits for it, and measured slower with it.)
 template <class S>
 PROXIMA_ALWAYS_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
-                                  const Eigen::Array<S, 1, kGmmChunk>& mask,
-                                  Eigen::Array<S, 1, kGmmChunk>& e) {
+                                     const Eigen::Array<S, 1, kGmmChunk>& mask,
+                                     Eigen::Array<S, 1, kGmmChunk>& e) {
   e = l.max(S(exp_clamp<S>())).exp() * mask;
 }
 
@@ -95,8 +95,8 @@ PROXIMA_ALWAYS_INLINE void chunk_exp(const Eigen::Array<S, 1, kGmmChunk>& l,
 /// written once.
 template <class S, int D, class Dx>
 PROXIMA_ALWAYS_INLINE void gmm_chunk_terms(const GmmChunk<S, D>& ch, const Eigen::MatrixBase<Dx>& x,
-                                        Eigen::Array<S, D, kGmmChunk, Eigen::RowMajor>& a_out,
-                                        Eigen::Array<S, 1, kGmmChunk>& l_out) {
+                                           Eigen::Array<S, D, kGmmChunk, Eigen::RowMajor>& a_out,
+                                           Eigen::Array<S, 1, kGmmChunk>& l_out) {
   using Lanes = Eigen::Array<S, 1, kGmmChunk>;
   Lanes diff[D], a[D];
   for (int i = 0; i < D; ++i) diff[i] = S(x(i)) - ch.mean.row(i);

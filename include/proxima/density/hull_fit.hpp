@@ -28,7 +28,8 @@ namespace proxima {
 
 /// The hull of the columns of X (3 x M, M >= 4, finite, not coplanar), with at most max_facets facets.
 template <class DX>
-HullModel fit_hull(const Eigen::MatrixBase<DX>& X, int max_facets = kMaxHullFacets, HullFitInfo* info = nullptr) {
+HullModel fit_hull(const Eigen::MatrixBase<DX>& X, int max_facets = kMaxHullFacets,
+                   HullFitInfo* info = nullptr) {
   PROXIMA_CHECK(X.rows() == 3, DimensionError, "fit_hull: X has " << X.rows() << " rows, expected 3");
   PROXIMA_CHECK(X.cols() >= 4, ValueError, "fit_hull: " << X.cols() << " samples, expected at least 4");
   PROXIMA_CHECK(X.allFinite(), ValueError, "fit_hull: the samples are not finite");
@@ -54,13 +55,16 @@ HullModel fit_hull(const Eigen::MatrixBase<DX>& X, int max_facets = kMaxHullFace
         areas.push_back(qh_facetarea(qh, facet));
       }
       vertexT* vertex;
-      FORALLvertices { vertices.emplace_back(vertex->point[0], vertex->point[1], vertex->point[2]); }
+      FORALLvertices {
+        vertices.emplace_back(vertex->point[0], vertex->point[1], vertex->point[2]);
+      }
       volume = qh->totvol;
     }
     qh_freeqhull(qh, !qh_ALL);
     int curlong = 0, totlong = 0;
     qh_memfreeshort(qh, &curlong, &totlong);
-    PROXIMA_CHECK(rc == 0, ValueError, "fit_hull: qhull failed (exit code " << rc << "; are the samples coplanar?)");
+    PROXIMA_CHECK(rc == 0, ValueError,
+                  "fit_hull: qhull failed (exit code " << rc << "; are the samples coplanar?)");
   }
   const int F = int(normals.size());
   if (info) {
@@ -109,7 +113,8 @@ HullModel fit_hull(const Eigen::MatrixBase<DX>& X, int max_facets = kMaxHullFace
       }
       if (!changed && it > 0) break;
       std::vector<Vec3d> sum(std::size_t(max_facets), Vec3d::Zero());
-      for (int f = 0; f < F; ++f) sum[std::size_t(owner[std::size_t(f)])] += areas[std::size_t(f)] * normals[std::size_t(f)];
+      for (int f = 0; f < F; ++f)
+        sum[std::size_t(owner[std::size_t(f)])] += areas[std::size_t(f)] * normals[std::size_t(f)];
       for (int j = 0; j < max_facets; ++j)
         if (sum[std::size_t(j)].norm() > 0) dirs[std::size_t(j)] = sum[std::size_t(j)].normalized();
     }

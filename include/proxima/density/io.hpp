@@ -53,7 +53,8 @@ inline double log_density_percentile(const GmmFileInfo& info, double v) {
   if (v >= P.back()) return 100;
   const double step = 100.0 / double(P.size() - 1);
   for (std::size_t i = 1; i < P.size(); ++i)
-    if (v < P[i]) return step * (double(i - 1) + (P[i] > P[i - 1] ? (v - P[i - 1]) / (P[i] - P[i - 1]) : 0.0));
+    if (v < P[i])
+      return step * (double(i - 1) + (P[i] > P[i - 1] ? (v - P[i - 1]) / (P[i] - P[i - 1]) : 0.0));
   return 100;
 }
 

@@ -53,7 +53,8 @@ inline void read_proxy_header(const JsonCursor& c, GmmFileInfo& info) {
   if (!n.json().is_number_integer() || n.json().get<std::int64_t>() < 0)
     n.fail("expected an integer >= 0, got " + n.json().dump());
   info.samples = n.json().get<std::int64_t>();
-  if (!seed.json().is_number_unsigned() && !(seed.json().is_number_integer() && seed.json().get<std::int64_t>() >= 0))
+  if (!seed.json().is_number_unsigned() &&
+      !(seed.json().is_number_integer() && seed.json().get<std::int64_t>() >= 0))
     seed.fail("expected an integer >= 0, got " + seed.json().dump());
   info.seed = seed.json().get<std::uint64_t>();
 }
@@ -103,7 +104,9 @@ inline BoxFile parse_box_json(const std::string& text, const std::string& source
   const auto hi = c["upper"].get<Eigen::Matrix<double, 3, 1>>();
   for (int i = 0; i < 3; ++i)
     if (!(lo(i) <= hi(i)))
-      c["upper"].at(std::size_t(i)).fail("expected >= lower[" + std::to_string(i) + "] = " + std::to_string(lo(i)));
+      c["upper"]
+          .at(std::size_t(i))
+          .fail("expected >= lower[" + std::to_string(i) + "] = " + std::to_string(lo(i)));
   out.model = BoxModel<3>(lo, hi);
   return out;
 }
@@ -111,8 +114,8 @@ inline BoxFile parse_box_json(const std::string& text, const std::string& source
 inline HullFile parse_hull_json(const std::string& text, const std::string& source) {
   const Json doc = JsonCursor::parse(text, source);
   const JsonCursor c(doc, source);
-  c.object({"robot", "end_effector", "frame", "samples", "seed", "hull_facets", "hull_vertices", "hull_volume",
-            "normals", "offsets"});
+  c.object({"robot", "end_effector", "frame", "samples", "seed", "hull_facets", "hull_vertices",
+            "hull_volume", "normals", "offsets"});
   HullFile out;
   detail::read_proxy_header(c, out.info);
   out.fit.hull_facets = int(c["hull_facets"].integer());
@@ -123,12 +126,14 @@ inline HullFile parse_hull_json(const std::string& text, const std::string& sour
   if (F < 4 || F > std::size_t(kMaxHullFacets))
     jn.fail("expected 4 to " + std::to_string(kMaxHullFacets) + " facets, got " + std::to_string(F));
   if (jb.array_size() != F)
-    jb.fail("expected " + std::to_string(F) + " offsets (one per normal), got " + std::to_string(jb.array_size()));
+    jb.fail("expected " + std::to_string(F) + " offsets (one per normal), got " +
+            std::to_string(jb.array_size()));
   HullModel::Normals A(Index(F), 3);
   HullModel::Offsets b(static_cast<Index>(F));
   for (std::size_t j = 0; j < F; ++j) {
     const auto n = jn.at(j).get<Eigen::Matrix<double, 3, 1>>();
-    if (std::abs(n.norm() - 1) > 1e-9) jn.at(j).fail("expected a unit normal, got norm " + std::to_string(n.norm()));
+    if (std::abs(n.norm() - 1) > 1e-9)
+      jn.at(j).fail("expected a unit normal, got norm " + std::to_string(n.norm()));
     A.row(Index(j)) = n.transpose();
     b(Index(j)) = jb.at(j).number();
   }

@@ -15,8 +15,8 @@ namespace proxima {
 
 template <class S>
 struct Capsule {
-  std::string name;  ///< the URDF link(s) it covers
-  int body = 0;      ///< body it is attached to
+  std::string name;             ///< the URDF link(s) it covers
+  int body = 0;                 ///< body it is attached to
   Vec3<S> a = Vec3<S>::Zero();  ///< segment end points in the body frame, m
   Vec3<S> b = Vec3<S>::Zero();
   S radius = S(0);  ///< m

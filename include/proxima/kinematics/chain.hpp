@@ -34,13 +34,13 @@ namespace detail {
 /// R, p: body placements (size nb); c, s: cos and sin of the joint angles (size nj).
 template <int Offset, class C, class S, std::size_t NJ, std::size_t NB, std::size_t... I>
 inline void chain_forward(const std::array<JointParams<S>, NJ>& joints, const std::array<S, NJ>& c,
-                          const std::array<S, NJ>& s, std::array<Mat3<S>, NB>& R,
-                          std::array<Vec3<S>, NB>& p, std::index_sequence<I...>) {
+                          const std::array<S, NJ>& s, std::array<Mat3<S>, NB>& R, std::array<Vec3<S>, NB>& p,
+                          std::index_sequence<I...>) {
   // Joint Offset + I moves body Offset + I + 1; its parent is the chain's parent for I = 0 and the
   // body of the previous joint (Offset + I) otherwise.
   (C::template joint<int(I)>::placement(joints[Offset + I], R[I == 0 ? C::parent : Offset + I],
-                                        p[I == 0 ? C::parent : Offset + I], c[Offset + I],
-                                        s[Offset + I], R[Offset + I + 1], p[Offset + I + 1]),
+                                        p[I == 0 ? C::parent : Offset + I], c[Offset + I], s[Offset + I],
+                                        R[Offset + I + 1], p[Offset + I + 1]),
    ...);
 }
 

@@ -85,7 +85,7 @@ namespace detail {
 
 /// The contacts of explicit phases, their unset fields taken from the scenario and the robot.
 inline std::vector<Phase> resolve_phases(const Scenario& s, const ExplicitPhases& specs,
-                                  const ContactGeometry& robot) {
+                                         const ContactGeometry& robot) {
   GraspModel grasp = s.plan.grasp;
   if (s.stairs && s.stairs->has_handrail) grasp.rail_radius = s.stairs->handrail.radius;
   std::vector<Phase> phases;

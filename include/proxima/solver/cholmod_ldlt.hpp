@@ -39,10 +39,14 @@ enum class Ordering {
 
 inline const char* to_string(Ordering o) {
   switch (o) {
-    case Ordering::Natural: return "natural";
-    case Ordering::Amd: return "amd";
-    case Ordering::Metis: return "metis";
-    case Ordering::Best: return "best";
+    case Ordering::Natural:
+      return "natural";
+    case Ordering::Amd:
+      return "amd";
+    case Ordering::Metis:
+      return "metis";
+    case Ordering::Best:
+      return "best";
   }
   return "unknown";
 }
@@ -96,8 +100,9 @@ class CholmodLdlt {
     PROXIMA_CHECK(method != Ordering::Best, ValueError, "compute_ordering: pass a concrete ordering");
     cholmod_sparse* P = make_pattern(n, colptr, rowind, CHOLMOD_PATTERN);
     common_.nmethods = 1;
-    common_.method[0].ordering =
-        method == Ordering::Natural ? CHOLMOD_NATURAL : (method == Ordering::Amd ? CHOLMOD_AMD : CHOLMOD_METIS);
+    common_.method[0].ordering = method == Ordering::Natural
+                                     ? CHOLMOD_NATURAL
+                                     : (method == Ordering::Amd ? CHOLMOD_AMD : CHOLMOD_METIS);
     common_.postorder = method == Ordering::Natural ? 0 : 1;
     cholmod_factor* L = cholmod_analyze(P, &common_);
     OrderingInfo info;
@@ -210,8 +215,8 @@ class CholmodLdlt {
     const std::size_t nz = std::size_t(colptr[std::size_t(n)]);
     PROXIMA_CHECK(rowind.size() >= nz, DimensionError,
                   "CholmodLdlt: rowind has " << rowind.size() << " entries, colptr[n] = " << nz);
-    cholmod_sparse* S = cholmod_allocate_sparse(std::size_t(n), std::size_t(n), nz > 0 ? nz : 1, 1, 1, 1, xtype,
-                                                &common_);
+    cholmod_sparse* S =
+        cholmod_allocate_sparse(std::size_t(n), std::size_t(n), nz > 0 ? nz : 1, 1, 1, 1, xtype, &common_);
     PROXIMA_CHECK(S, Error, "CholmodLdlt: cholmod_allocate_sparse failed for n = " << n << ", nnz = " << nz);
     std::memcpy(S->p, colptr.data(), sizeof(int) * std::size_t(n + 1));
     if (nz > 0) std::memcpy(S->i, rowind.data(), sizeof(int) * nz);

@@ -9,13 +9,12 @@
 #pragma once
 
 #ifndef PROXIMA_HAVE_IPOPT
-#error "proxima/solver/ipopt_adapter.hpp needs IPOPT: link proxima::ipopt (or define PROXIMA_HAVE_IPOPT and link ipopt)"
+#error "proxima/solver/ipopt_adapter.hpp needs IPOPT: link proxima::ipopt (or define PROXIMA_HAVE_IPOPT)"
 #endif
 
 #include <IpIpoptApplication.hpp>
 #include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
-
 #include <chrono>
 #include <limits>
 #include <string>
@@ -62,22 +61,30 @@ struct IpoptResult {
   Vec w, y_eq, y_ineq, z_lower, z_upper;
   double objective = 0;
   int iterations = 0;
-  double time_total = 0;  ///< seconds
+  double time_total = 0;                ///< seconds
   std::vector<IpoptIteration> history;  ///< iterations 0 (the starting point) to `iterations`
 };
 
 inline SolveStatus to_solve_status(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return SolveStatus::Converged;
-    case Ipopt::Solved_To_Acceptable_Level: return SolveStatus::Acceptable;
-    case Ipopt::Infeasible_Problem_Detected: return SolveStatus::Infeasible;
-    case Ipopt::Maximum_Iterations_Exceeded: return SolveStatus::IterationLimit;
-    case Ipopt::Maximum_CpuTime_Exceeded: return SolveStatus::TimeLimit;
-    case Ipopt::Invalid_Number_Detected: return SolveStatus::NonFiniteValue;
+    case Ipopt::Solve_Succeeded:
+      return SolveStatus::Converged;
+    case Ipopt::Solved_To_Acceptable_Level:
+      return SolveStatus::Acceptable;
+    case Ipopt::Infeasible_Problem_Detected:
+      return SolveStatus::Infeasible;
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return SolveStatus::IterationLimit;
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return SolveStatus::TimeLimit;
+    case Ipopt::Invalid_Number_Detected:
+      return SolveStatus::NonFiniteValue;
     case Ipopt::Invalid_Problem_Definition:
     case Ipopt::Invalid_Option:
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return SolveStatus::InvalidProblem;
-    default: return SolveStatus::NumericalFailure;
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return SolveStatus::InvalidProblem;
+    default:
+      return SolveStatus::NumericalFailure;
   }
 }
 
@@ -108,8 +115,8 @@ class IpoptTnlp : public Ipopt::TNLP {
     style = C_STYLE;
     return true;
   }
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
-                       Ipopt::Number* gu) override {
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m,
+                       Ipopt::Number* gl, Ipopt::Number* gu) override {
     Eigen::Map<Vec> l(xl, n), u(xu, n);
     nlp_.bounds(l, u);
     const double inf = 2e19;  // IPOPT's default nlp_upper_bound_inf is 1e19
@@ -140,8 +147,8 @@ class IpoptTnlp : public Ipopt::TNLP {
     Eigen::Map<Vec> c(g, me_), gi(g + me_, mi_);
     return nlp_.constraints_eq(xm, c) && nlp_.constraints_ineq(xm, gi);
   }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index, Ipopt::Index* irow,
-                  Ipopt::Index* jcol, Ipopt::Number* values) override {
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index,
+                  Ipopt::Index* irow, Ipopt::Index* jcol, Ipopt::Number* values) override {
     if (!values) {
       Index k = 0;
       for (Index t = 0; t < jcp_.nnz(); ++t, ++k) {
@@ -174,9 +181,10 @@ class IpoptTnlp : public Ipopt::TNLP {
     return nlp_.hessian(Eigen::Map<const Vec>(x, n), sigma, ye_, yi_, v);
   }
   bool intermediate_callback(Ipopt::AlgorithmMode mode, Ipopt::Index iter, Ipopt::Number obj_value,
-                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu, Ipopt::Number d_norm,
-                             Ipopt::Number, Ipopt::Number alpha_du, Ipopt::Number alpha_pr, Ipopt::Index,
-                             const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                             Ipopt::Number inf_pr, Ipopt::Number inf_du, Ipopt::Number mu,
+                             Ipopt::Number d_norm, Ipopt::Number, Ipopt::Number alpha_du,
+                             Ipopt::Number alpha_pr, Ipopt::Index, const Ipopt::IpoptData*,
+                             Ipopt::IpoptCalculatedQuantities*) override {
     IpoptIteration it;
     it.iter = int(iter);
     it.objective = obj_value;
@@ -193,8 +201,9 @@ class IpoptTnlp : public Ipopt::TNLP {
   }
   void set_start(std::chrono::steady_clock::time_point t) { start_ = t; }
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number* zl,
-                         const Ipopt::Number* zu, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number* lambda,
-                         Ipopt::Number f, const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+                         const Ipopt::Number* zu, Ipopt::Index, const Ipopt::Number*,
+                         const Ipopt::Number* lambda, Ipopt::Number f, const Ipopt::IpoptData*,
+                         Ipopt::IpoptCalculatedQuantities*) override {
     out_.w = Eigen::Map<const Vec>(x, n);
     out_.z_lower = Eigen::Map<const Vec>(zl, n);
     out_.z_upper = Eigen::Map<const Vec>(zu, n);
@@ -216,7 +225,8 @@ class IpoptTnlp : public Ipopt::TNLP {
 }  // namespace detail
 
 /// Solves `nlp` with IPOPT from w0 (Nlp::initial_point() if w0 is empty).
-inline IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& opt = IpoptOptions(), const Vec& w0 = Vec()) {
+inline IpoptResult solve_with_ipopt(Nlp& nlp, const IpoptOptions& opt = IpoptOptions(),
+                                    const Vec& w0 = Vec()) {
   IpoptResult res;
   Vec start = w0;
   if (start.size() == 0) {

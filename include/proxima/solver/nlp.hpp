@@ -32,11 +32,10 @@
 // so the NLP interface is not templated on the scalar (a documented exception to STYLE.md (3)).
 #pragma once
 
+#include <Eigen/Core>
 #include <limits>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
@@ -107,8 +106,8 @@ struct SparsityPattern {
                        << " x " << expected_cols);
     for (std::size_t k = 0; k < rows.size(); ++k) {
       PROXIMA_CHECK(rows[k] >= 0 && rows[k] < nrows && cols[k] >= 0 && cols[k] < ncols, DimensionError,
-                    what << ": entry " << k << " = (" << rows[k] << ", " << cols[k]
-                         << ") is outside the " << nrows << " x " << ncols << " matrix");
+                    what << ": entry " << k << " = (" << rows[k] << ", " << cols[k] << ") is outside the "
+                         << nrows << " x " << ncols << " matrix");
       PROXIMA_CHECK(!lower || rows[k] >= cols[k], ValueError,
                     what << ": entry " << k << " = (" << rows[k] << ", " << cols[k]
                          << ") is above the diagonal; Hessian patterns hold the lower triangle");
@@ -119,8 +118,8 @@ struct SparsityPattern {
 /// Writes a dense block (column-major, as laid out by SparsityPattern::add_block) at `offset`.
 template <class D>
 void write_block(VecRef values, Index offset, const Eigen::MatrixBase<D>& block) {
-  Eigen::Map<Eigen::Matrix<double, D::RowsAtCompileTime, D::ColsAtCompileTime>> m(
-      values.data() + offset, block.rows(), block.cols());
+  Eigen::Map<Eigen::Matrix<double, D::RowsAtCompileTime, D::ColsAtCompileTime>> m(values.data() + offset,
+                                                                                  block.rows(), block.cols());
   m = block;
 }
 
@@ -230,8 +229,8 @@ class MultipleShootingLayout {
                   "MultipleShootingLayout: num_intervals = " << num_intervals << ", expected >= 1");
     PROXIMA_CHECK(nx >= 1, ValueError, "MultipleShootingLayout: nx = " << nx << ", expected >= 1");
     PROXIMA_CHECK(Index(nu.size()) == num_intervals, DimensionError,
-                  "MultipleShootingLayout: nu has " << nu.size() << " entries, expected num_intervals = "
-                                                    << num_intervals);
+                  "MultipleShootingLayout: nu has "
+                      << nu.size() << " entries, expected num_intervals = " << num_intervals);
     x_off_.resize(std::size_t(N_ + 1));
     u_off_.resize(std::size_t(N_));
     Index off = 0;
@@ -256,7 +255,8 @@ class MultipleShootingLayout {
   Index nx() const { return nx_; }
   /// Controls of interval k, k in [0, N).
   Index nu(Index k) const {
-    PROXIMA_CHECK(k >= 0 && k < N_, DimensionError, "MultipleShootingLayout::nu: interval " << k << " outside [0, " << N_ << ")");
+    PROXIMA_CHECK(k >= 0 && k < N_, DimensionError,
+                  "MultipleShootingLayout::nu: interval " << k << " outside [0, " << N_ << ")");
     return nu_[std::size_t(k)];
   }
   Index num_variables() const { return n_; }
