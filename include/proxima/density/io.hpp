@@ -143,13 +143,17 @@ void from_json(const JsonCursor& c, GmmModel<double, D>& model) {
   c.check([&] { model = GmmModel<double, D>(weights, means, covariances); });
 }
 
-/// A file's provenance fields.
-inline void from_json(const JsonCursor& c, GmmFileInfo& info) {
+namespace detail {
+
+/// The provenance fields "robot", "end_effector" and "frame" (GMM, box and hull files).
+inline void read_source_fields(const JsonCursor& c, GmmFileInfo& info) {
   info.robot = c["robot"].string();
   info.end_effector = c["end_effector"].string();
   info.frame = c["frame"].string();
-  const JsonCursor mll = c["mean_log_likelihood"];
-  info.mean_log_likelihood = mll.json().is_null() ? std::numeric_limits<double>::quiet_NaN() : mll.number();
+}
+
+/// The provenance fields "samples" and "seed" (GMM, box and hull files).
+inline void read_sample_fields(const JsonCursor& c, GmmFileInfo& info) {
   const JsonCursor n = c["samples"], seed = c["seed"];
   if (!n.json().is_number_integer() || n.json().get<std::int64_t>() < 0)
     n.fail("expected an integer >= 0, got " + n.json().dump());
@@ -158,6 +162,16 @@ inline void from_json(const JsonCursor& c, GmmFileInfo& info) {
       !(seed.json().is_number_integer() && seed.json().get<std::int64_t>() >= 0))
     seed.fail("expected an integer >= 0, got " + seed.json().dump());
   info.seed = seed.json().get<std::uint64_t>();
+}
+
+}  // namespace detail
+
+/// A file's provenance fields.
+inline void from_json(const JsonCursor& c, GmmFileInfo& info) {
+  detail::read_source_fields(c, info);
+  const JsonCursor mll = c["mean_log_likelihood"];
+  info.mean_log_likelihood = mll.json().is_null() ? std::numeric_limits<double>::quiet_NaN() : mll.number();
+  detail::read_sample_fields(c, info);
   info.log_density_percentiles.clear();
   if (auto p = c.find("log_density_percentiles")) {
     info.log_density_percentiles = p->get<std::vector<double>>();

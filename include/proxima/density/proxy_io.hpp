@@ -46,17 +46,8 @@ inline nlohmann::ordered_json proxy_header(const GmmFileInfo& info) {
 }
 
 inline void read_proxy_header(const JsonCursor& c, GmmFileInfo& info) {
-  info.robot = c["robot"].string();
-  info.end_effector = c["end_effector"].string();
-  info.frame = c["frame"].string();
-  const JsonCursor n = c["samples"], seed = c["seed"];
-  if (!n.json().is_number_integer() || n.json().get<std::int64_t>() < 0)
-    n.fail("expected an integer >= 0, got " + n.json().dump());
-  info.samples = n.json().get<std::int64_t>();
-  if (!seed.json().is_number_unsigned() &&
-      !(seed.json().is_number_integer() && seed.json().get<std::int64_t>() >= 0))
-    seed.fail("expected an integer >= 0, got " + seed.json().dump());
-  info.seed = seed.json().get<std::uint64_t>();
+  read_source_fields(c, info);
+  read_sample_fields(c, info);
 }
 
 inline std::string read_text(const std::string& path, const char* who) {
