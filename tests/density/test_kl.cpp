@@ -179,7 +179,8 @@ TEST(Kl, RejectsInvalidOptions) {
     select_components(X, ref, o);
     ADD_FAILURE() << "no exception";
   } catch (const ValueError& e) {
-    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= min(N = 10, 75)"), std::string::npos)
+    EXPECT_NE(std::string(e.what()).find("kmax = 11, expected 1 <= kmax <= min(N = 10, 75)"),
+              std::string::npos)
         << e.what();
   }
   o.kmax = 0;
@@ -187,7 +188,7 @@ TEST(Kl, RejectsInvalidOptions) {
   // the EM streams of K > 75 would be the KL references' ones
   EXPECT_NE(em_seed_for(1, 75), kl_seed_for(1, 0));
   EXPECT_THROW(em_seed_for(1, 76), ValueError);
-  EXPECT_THROW(kl_seed_for(1, 4), ValueError);
+  EXPECT_THROW(kl_seed_for(1, kNumEndEffectors), ValueError);
   const Eigen::Matrix3Xd Y = three_clusters(120, rng);  // kmax = 76 <= N
   o.kmax = 76;
   EXPECT_THROW(select_components(Y, ref, o), ValueError);

@@ -86,7 +86,7 @@ TYPED_TEST(Jacobians, ComInEndEffectorJacobiansMatchFiniteDifferences) {
     const auto q = random_pose(model, rng);
     com_in_end_effectors(model, data, q);
     com_in_end_effector_jacobians(model, data);
-    for (int i = 0; i < 4; ++i) {
+    for (int i = 0; i < kNumEndEffectors; ++i) {
       auto f = [&](const VecXd& qa) -> VecXd {
         TreeData<double, St> d(model);
         auto qq = q;
@@ -122,7 +122,8 @@ TYPED_TEST(Jacobians, ComInAnyFrameAndItsJacobianMatchFiniteDifferences) {
     // Definition: R_f^T (c - p_f).
     const SE3<double> M = frame_placement(model, data, f);
     EXPECT_LE((M.R * com_in_frame(model, data, f) + M.p - data.com).norm(), 1e-12);
-    EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(cf, VecXd(q.template tail<St::nj>()))), 1e-6)
+    EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(cf, VecXd(q.template tail<St::nj>()))),
+              1e-6)
         << "frame " << model.frames[f].name;
   }
 }

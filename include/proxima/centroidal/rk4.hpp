@@ -34,6 +34,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/core/fwd.hpp"
 
@@ -105,7 +106,7 @@ struct StructuredTangent : DenseTangent<Dyn> {
   }
 };
 
-namespace rk4_detail {
+namespace detail {
 template <class Dyn, class = void>
 struct is_structured : std::false_type {};
 template <class Dyn>
@@ -121,8 +122,8 @@ struct own_policy<Dyn, std::void_t<typename Dyn::TangentPolicy>> {
 
 /// The arguments of rk4_step and rk4_step_diff; `who` names the caller in the message.
 template <class Dyn>
-void check_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps,
-                const char* who) {
+void check_rk4_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps,
+                    const char* who) {
   using S = typename Dyn::Scalar;
   PROXIMA_CHECK(u.size() == model.nu(), DimensionError,
                 who << ": u has size " << u.size() << ", expected model.nu() = " << model.nu());
@@ -130,12 +131,12 @@ void check_step(const Dyn& model, const typename Dyn::Control& u, typename Dyn::
   PROXIMA_CHECK(dt > S(0) && std::isfinite(scalar_value(dt)), ValueError,
                 who << ": dt = " << dt << ", expected a finite step > 0");
 }
-}  // namespace rk4_detail
+}  // namespace detail
 
 /// The policy rk4_step_diff uses for Dyn unless told otherwise: Dyn::TangentPolicy if declared, else
 /// StructuredTangent if Dyn::structured_tangent, else DenseTangent.
 template <class Dyn>
-using DefaultTangent = typename rk4_detail::own_policy<Dyn>::type;
+using DefaultTangent = typename detail::own_policy<Dyn>::type;
 
 /// Buffers of rk4_step / rk4_step_diff for one dynamics model; build once, reuse at every step.
 template <class Dyn, class Policy = DefaultTangent<Dyn>>
@@ -144,10 +145,10 @@ struct Rk4Data {
   using State = typename Dyn::State;
   using Tangent = typename Policy::Tangent;
 
-  typename Dyn::Data dyn;                          ///< the dynamics' data (last stage evaluated)
-  State xnext;                                     ///< output: the state at the end of the step
-  typename Dyn::StateJacobian dxnext_dx;           ///< output: d xnext / d x   (nx x nx)
-  typename Dyn::ControlJacobian dxnext_du;         ///< output: d xnext / d u   (nx x nu)
+  typename Dyn::Data dyn;                   ///< the dynamics' data (last stage evaluated)
+  State xnext;                              ///< output: the state at the end of the step
+  typename Dyn::StateJacobian dxnext_dx;    ///< output: d xnext / d x   (nx x nx)
+  typename Dyn::ControlJacobian dxnext_du;  ///< output: d xnext / d u   (nx x nu)
 
   // work buffers
   State xs, k, xsub;
@@ -162,28 +163,46 @@ struct Rk4Data {
   }
 };
 
+namespace detail {
+
+/// The RK4 nodes a_i h and weights w_i h of a sub-step of length h.
+template <class S>
+struct Rk4Tableau {
+  S a[4], w[4];
+  explicit Rk4Tableau(const S& h)
+      : a{S(0), h / S(2), h / S(2), h}, w{h / S(6), h / S(3), h / S(3), h / S(6)} {}
+};
+
+/// Stage i of the sub-step from data.xsub: data.k = f(x_i, u) at x_0 = xsub, x_i = xsub + a_i h k_{i-1}
+/// (in data.xs), then data.xnext += w_i h k. Returns x_i.
+template <class Dyn, class Policy>
+PROXIMA_ALWAYS_INLINE const typename Dyn::State& rk4_stage(const Dyn& model, Rk4Data<Dyn, Policy>& data,
+                                                           const typename Dyn::Control& u,
+                                                           const Rk4Tableau<typename Dyn::Scalar>& t, int i) {
+  if (i == 0) {
+    model.calc(data.dyn, data.xsub, u, data.k);
+  } else {
+    data.xs = data.xsub + t.a[i] * data.k;
+    model.calc(data.dyn, data.xs, u, data.k);
+  }
+  data.xnext += t.w[i] * data.k;
+  return i == 0 ? data.xsub : data.xs;
+}
+
+}  // namespace detail
+
 /// xnext = the RK4 flow of f over [0, dt] from x with u constant, by `substeps` equal sub-steps.
 /// Writes data.xnext only.
 template <class Dyn, class Policy>
 void rk4_step(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::State& x,
               const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
-  rk4_detail::check_step(model, u, dt, substeps, "rk4_step");
-  const S h = dt / S(substeps);
-  const S a[4] = {S(0), h / S(2), h / S(2), h};
-  const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};
+  detail::check_rk4_step(model, u, dt, substeps, "rk4_step");
+  const detail::Rk4Tableau<S> t(dt / S(substeps));
   data.xnext = x;
   for (int j = 0; j < substeps; ++j) {
     data.xsub = data.xnext;
-    for (int i = 0; i < 4; ++i) {
-      if (i == 0) {
-        model.calc(data.dyn, data.xsub, u, data.k);
-      } else {
-        data.xs = data.xsub + a[i] * data.k;
-        model.calc(data.dyn, data.xs, u, data.k);
-      }
-      data.xnext += w[i] * data.k;
-    }
+    for (int i = 0; i < 4; ++i) detail::rk4_stage(model, data, u, t, i);
   }
 }
 
@@ -193,11 +212,9 @@ template <class Dyn, class Policy>
 void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename Dyn::State& x,
                    const typename Dyn::Control& u, typename Dyn::Scalar dt, int substeps = 1) {
   using S = typename Dyn::Scalar;
-  rk4_detail::check_step(model, u, dt, substeps, "rk4_step_diff");
+  detail::check_rk4_step(model, u, dt, substeps, "rk4_step_diff");
   if (data.dxnext_du.cols() != model.nu()) data.resize(model);
-  const S h = dt / S(substeps);
-  const S a[4] = {S(0), h / S(2), h / S(2), h};              // a_i h
-  const S w[4] = {h / S(6), h / S(3), h / S(3), h / S(6)};  // RK4 weights times h
+  const detail::Rk4Tableau<S> t(dt / S(substeps));
   data.xnext = x;
   Policy::set_identity(model, data.A);
   for (int j = 0; j < substeps; ++j) {
@@ -206,16 +223,9 @@ void rk4_step_diff(const Dyn& model, Rk4Data<Dyn, Policy>& data, const typename 
     if (!first) data.T = data.A;
     for (int i = 0; i < 4; ++i) {
       const int cur = i & 1;
-      if (i == 0) {
-        model.calc(data.dyn, data.xsub, u, data.k);
-      } else {
-        data.xs = data.xsub + a[i] * data.k;
-        model.calc(data.dyn, data.xs, u, data.k);
-      }
-      data.xnext += w[i] * data.k;
-      Policy::stage(model, data.dyn, i == 0 ? data.xsub : data.xs, u, data.T, first, a[i], data.K[cur ^ 1],
-                    data.K[cur], data.work);
-      Policy::axpy(w[i], data.K[cur], data.A);
+      const typename Dyn::State& xi = detail::rk4_stage(model, data, u, t, i);
+      Policy::stage(model, data.dyn, xi, u, data.T, first, t.a[i], data.K[cur ^ 1], data.K[cur], data.work);
+      Policy::axpy(t.w[i], data.K[cur], data.A);
     }
   }
   Policy::expand(model, data.dyn, data.A, data.dxnext_dx, data.dxnext_du);

@@ -15,6 +15,8 @@ using Index = Eigen::Index;
 template <class S, int R, int C = 1>
 using Mat = Eigen::Matrix<S, R, C>;
 
+// One alias a line:
+// clang-format off
 template <class S> using Vec2 = Eigen::Matrix<S, 2, 1>;
 template <class S> using Vec3 = Eigen::Matrix<S, 3, 1>;
 template <class S> using Vec4 = Eigen::Matrix<S, 4, 1>;
@@ -27,6 +29,7 @@ template <class S> using VecX = Eigen::Matrix<S, Eigen::Dynamic, 1>;
 template <class S> using MatX = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
 template <class S> using Mat3X = Eigen::Matrix<S, 3, Eigen::Dynamic>;
 template <class S> using Quat = Eigen::Quaternion<S>;
+// clang-format on
 
 using Vec3d = Vec3<double>;
 using Mat3d = Mat3<double>;
