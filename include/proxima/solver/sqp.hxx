@@ -78,22 +78,34 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* warm) {
   ws.line_search.tiny_step = false;
   ws.line_search.filter.clear();
 
-  // primal point pushed into the (relaxed) bounds
   detail::PrimalDual& it = ws.iterate;
   it.x = w0;
   if (!detail::all_finite(it.x)) return finish(SolveStatus::NonFiniteValue);
   const double push = warm ? opt_.warm_start_bound_push : opt_.bound_push;
   const double frac = warm ? opt_.warm_start_bound_push : opt_.bound_frac;
-  detail::push_into_bounds(ws.bounds, push, frac, it.x);
 
-  // scaling from the unscaled derivatives at the start
+  // Gradient-based scaling from the unscaled derivatives at the user's start, as IPOPT computes it
+  // (not at the point pushed into the bounds, which can change the gradients' magnitudes many times
+  // over: HS109); at the pushed point when the derivatives cannot be evaluated at the user's.
   ws.problem.reset_scaling();
   auto evaluate = [&] {
     return ws.problem.values(it.x, ws.values, ws.stats) &&
            ws.problem.derivatives(it.x, ws.derivatives, ws.stats);
   };
+  Vec& pushed = ws.scratch_x;
+  pushed = it.x;
+  detail::push_into_bounds(ws.bounds, push, frac, pushed);
+  bool scaled = false;
+  if (opt_.gradient_scaling && pushed != it.x) {
+    if (ws.problem.derivatives(it.x, ws.derivatives, ws.stats)) {
+      ws.problem.compute_scaling(ws.derivatives, opt_.scaling_max_gradient, opt_.scaling_min_value);
+      scaled = true;
+    }
+  }
+  // the primal point pushed into the (relaxed) bounds
+  it.x = pushed;
   if (!evaluate()) return finish(SolveStatus::NonFiniteValue);
-  if (opt_.gradient_scaling) {
+  if (opt_.gradient_scaling && !scaled) {
     ws.problem.compute_scaling(ws.derivatives, opt_.scaling_max_gradient, opt_.scaling_min_value);
     if (!evaluate()) return finish(SolveStatus::NonFiniteValue);
   }
@@ -165,7 +177,7 @@ inline SqpResult SqpSolver::result() const {
   const double sigma = p.objective_scale();
   SqpResult r;
   r.status = status_;
-  r.w = it.x;
+  r.w = ws_.result_x;
   r.y_eq.resize(ws_.m_eq);
   r.y_ineq.resize(ws_.m_ineq);
   r.z_lower = Vec::Zero(ws_.n);
@@ -174,7 +186,7 @@ inline SqpResult SqpSolver::result() const {
   for (Index j = 0; j < ws_.m_ineq; ++j) r.y_ineq(j) = p.row_scale_ineq()(j) * it.y_ineq(j) / sigma;
   for (int i : ws_.bounds.lower_index) r.z_lower(i) = it.z_lower(i) / sigma;
   for (int i : ws_.bounds.upper_index) r.z_upper(i) = it.z_upper(i) / sigma;
-  r.objective = ws_.values.f / sigma;
+  r.objective = ws_.result_objective;
   r.primal_infeasibility = ws_.errors.primal_user;
   r.dual_infeasibility = ws_.errors.dual_scaled;
   r.complementarity = ws_.errors.complementarity_scaled;
@@ -220,6 +232,21 @@ inline bool SqpSolver::check_termination() {
 inline bool SqpSolver::finish(SolveStatus s) {
   status_ = s;
   finished_ = true;
+  // The iterate moves within the relaxed bounds: return it projected onto the user's, with the
+  // objective evaluated there (as IPOPT does); where the projection moves nothing, f is the iterate's.
+  detail::SqpWorkspace& ws = ws_;
+  const detail::PrimalDual& it = ws.iterate;
+  ws.result_x = it.x.cwiseMax(ws.bounds.lower_user).cwiseMin(ws.bounds.upper_user);
+  ws.result_objective = ws.values.f / ws.problem.objective_scale();
+  if (detail::all_finite(it.x) && ws.result_x != it.x) {
+    double f = 0;
+    if (ws.problem.nlp().objective(ws.result_x, f) && std::isfinite(f)) {
+      ++ws.stats.objective_evaluations;
+      ws.result_objective = f;
+    } else {  // the objective cannot be evaluated on the bounds: the iterate is returned as it is
+      ws.result_x = it.x;
+    }
+  }
   ws_.stats.time_total = ws_.clock.now() - ws_.stat_start_time;
   ws_.stats.iterations = ws_.iteration;
   if (opt_.print_level >= 1) detail::print_finish(opt_, ws_, s);

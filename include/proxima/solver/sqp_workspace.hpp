@@ -92,6 +92,10 @@ struct SqpWorkspace {
   double phi = 0;           ///< barrier objective phi_mu
   OptimalityErrors errors;
   int acceptable_count = 0;  ///< consecutive iterates meeting the acceptable tolerances
+  /// The point returned (SqpSolver::finish): the iterate projected onto the user's bounds (the iterate
+  /// may lie up to bound_relax max(1, |bound|) outside them), and the objective there, user's units.
+  Vec result_x;
+  double result_objective = 0;
 
   // --- the step, the line search and the restoration ---
   PrimalDual step;
@@ -159,7 +163,7 @@ struct SqpWorkspace {
     step.set_zero(n, m_eq, m_ineq);
     values.set_zero(m_eq, m_ineq);
     trial.values.set_zero(m_eq, m_ineq);
-    set_zero(n, {&derivatives.gradient, &grad_lagrangian, &errors.stationarity_x, &k.primal_diag,
+    set_zero(n, {&result_x, &derivatives.gradient, &grad_lagrangian, &errors.stationarity_x, &k.primal_diag,
                  &k.residual_x, &trial.x, &soc.dx, &restoration.reference, &restoration.weight, &scratch_x});
     set_zero(m_eq, {&k.dual_diag, &soc.residual_eq, &soc.dy_eq});
     set_zero(m_ineq, {&errors.stationarity_s, &k.ineq_weight, &k.residual_s, &trial.s, &soc.ds,
