@@ -1,6 +1,7 @@
 proxima_add_test(test_nlp test_nlp.cpp)
 proxima_add_test(test_kkt test_kkt.cpp)
 proxima_add_test(test_sqp test_sqp.cpp)
+proxima_add_test(test_sqp_regressions test_sqp_regressions.cpp)
 # The no-malloc test hooks SuiteSparse's allocator (SuiteSparse_config), defined in libsuitesparseconfig.
 find_library(PROXIMA_SUITESPARSECONFIG_LIBRARY NAMES suitesparseconfig)
 if(PROXIMA_SUITESPARSECONFIG_LIBRARY)

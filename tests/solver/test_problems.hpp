@@ -7,7 +7,7 @@
 // test_nlp.cpp).
 //
 // A DenseProblem holds dense callbacks; DenseNlp exposes it through the sparse Nlp interface with
-// dense patterns (these problems have at most 5 variables). Evaluations allocate: the no-malloc test
+// dense patterns (these problems have at most 9 variables). Evaluations allocate: the no-malloc test
 // uses its own allocation-free problem.
 #pragma once
 
@@ -1032,6 +1032,165 @@ inline std::vector<DenseProblem> hock_schittkowski_set() {
           hs017(), hs018(), hs019(), hs021(), hs022(), hs023(), hs027(), hs028(), hs035(), hs039(),
           hs040(), hs043(), hs048(), hs050(), hs051(), hs060(), hs065(), hs071(), hs076(), hs078_080(false),
           hs079(), hs078_080(true)};
+}
+
+// --- HS109, kept out of hock_schittkowski_set() ---------------------------------------------------------
+// HS109 (9 variables, 4 inequalities, 6 equalities, bounds): a cubic cost, and six equalities whose terms are
+// products x_i x_j of two of x5, x6, x7 times the sine or cosine of an angle linear in (x3, x4):
+//
+//   f   = 3 x1 + 1e-6 x1^3 + 2 x2 + 0.522074e-6 x2^3
+//   g1  = x4 - x3 + 0.55 >= 0,   g2 = x3 - x4 + 0.55 >= 0,
+//   g3  = 2250000 - x1^2 - x8^2 >= 0,   g4 = 2250000 - x2^2 - x9^2 >= 0,
+//   c1  = x5 x6 sin(-x3 - 1/4) + x5 x7 sin(-x4 - 1/4) + 2 b x5^2 - a x1 + 400 a
+//   c2  = x5 x6 sin(x3 - 1/4) + x6 x7 sin(x3 - x4 - 1/4) + 2 b x6^2 - a x2 + 400 a
+//   c3  = x5 x7 sin(x4 - 1/4) + x6 x7 sin(x4 - x3 - 1/4) + 2 b x7^2 + 881.779 a
+//   c4  = a x8 + x5 x6 cos(-x3 - 1/4) + x5 x7 cos(-x4 - 1/4) - 200 a + (0.7533e-3 a - 2 c) x5^2
+//   c5  = a x9 + x5 x6 cos(x3 - 1/4) + x6 x7 cos(x3 - x4 - 1/4) - 200 a + (0.7533e-3 a - 2 c) x6^2
+//   c6  = x5 x7 cos(x4 - 1/4) + x6 x7 cos(x4 - x3 - 1/4) - 22.938 a + (0.7533e-3 a - 2 c) x7^2
+//
+// a = 50.176, b = sin(1/4), c = cos(1/4); 0 <= x1, x2; |x3|, |x4| <= 0.55; 196 <= x5, x6, x7 <= 252;
+// -400 <= x8, x9 <= 800; start x0 = 0 (outside the bounds of x5, x6, x7); f* = 5362.06928.
+// Transcriptions differ in the constant of c6: CUTEst's HS109.SIF (ralna/SIF) and
+// OptimizationProblems.jl (src/PureJuMP/hs109.jl) write -22.938 a, as above, and the SIF gives the
+// published f* = 5362.06928; the HS109 test of the old JuMP test suite writes +22.938 a and expects
+// f = 5326.85131 (another problem). The published x* is not asserted (only f*).
+//
+// Not in the set: the set's iteration counts are relied on elsewhere, and HS109 is a regression test
+// of the scaling at the user's start (test_sqp_regressions.cpp).
+
+/// One term x_i x_j phi(k3 x3 + k4 x4 - 1/4) of an HS109 equality, phi = sin or cos (0-based indices).
+struct Hs109Term {
+  int i, j;
+  double k3, k4;
+  bool cosine;
+};
+
+/// One HS109 equality: two terms, q x_v^2, lin x_l (l < 0: none), and a constant.
+struct Hs109Row {
+  Hs109Term t[2];
+  int v;
+  double q;
+  int l;
+  double lin, constant;
+};
+
+inline std::vector<Hs109Row> hs109_rows() {
+  const double a = 50.176, b = std::sin(0.25), c = std::cos(0.25), qc = 0.7533e-3 * a - 2 * c;
+  const Hs109Term s56m{4, 5, -1, 0, false}, s57m{4, 6, 0, -1, false}, s56p{4, 5, 1, 0, false},
+      s67p{5, 6, 1, -1, false}, s57p{4, 6, 0, 1, false}, s67m{5, 6, -1, 1, false};
+  auto cos_of = [](Hs109Term t) {
+    t.cosine = true;
+    return t;
+  };
+  return {{{s56m, s57m}, 4, 2 * b, 0, -a, 400 * a},
+          {{s56p, s67p}, 5, 2 * b, 1, -a, 400 * a},
+          {{s57p, s67m}, 6, 2 * b, -1, 0, 881.779 * a},
+          {{cos_of(s56m), cos_of(s57m)}, 4, qc, 7, a, -200 * a},
+          {{cos_of(s56p), cos_of(s67p)}, 5, qc, 8, a, -200 * a},
+          {{cos_of(s57p), cos_of(s67m)}, 6, qc, -1, 0, -22.938 * a}};
+}
+
+/// phi, phi' and phi'' at the term's angle.
+inline void hs109_phi(const Hs109Term& t, const Vec& x, double& p0, double& p1, double& p2) {
+  const double theta = t.k3 * x(2) + t.k4 * x(3) - 0.25, s = std::sin(theta), co = std::cos(theta);
+  if (t.cosine) {
+    p0 = co, p1 = -s, p2 = -co;
+  } else {
+    p0 = s, p1 = co, p2 = -s;
+  }
+}
+
+inline DenseProblem hs109() {
+  DenseProblem p = make_base("HS109", 9, 6, 4);
+  p.x0 = Vec::Zero(9);
+  p.xl = vec({0, 0, -0.55, -0.55, 196, 196, 196, -400, -400});
+  const double inf = std::numeric_limits<double>::infinity();
+  p.xu = vec({inf, inf, 0.55, 0.55, 252, 252, 252, 800, 800});
+  p.f_star = 5362.06928;
+  const double k2 = 0.522074e-6;
+  p.f = [k2](const Vec& x) { return 3 * x(0) + 1e-6 * std::pow(x(0), 3) + 2 * x(1) + k2 * std::pow(x(1), 3); };
+  p.grad = [k2](const Vec& x) {
+    Vec gr = Vec::Zero(9);
+    gr(0) = 3 + 3e-6 * x(0) * x(0);
+    gr(1) = 2 + 3 * k2 * x(1) * x(1);
+    return gr;
+  };
+  p.g = [](const Vec& x) {
+    return vec({x(3) - x(2) + 0.55, x(2) - x(3) + 0.55, 2250000 - x(0) * x(0) - x(7) * x(7),
+                2250000 - x(1) * x(1) - x(8) * x(8)});
+  };
+  p.jg = [](const Vec& x) {
+    Mat J = Mat::Zero(4, 9);
+    J(0, 3) = 1, J(0, 2) = -1;
+    J(1, 2) = 1, J(1, 3) = -1;
+    J(2, 0) = -2 * x(0), J(2, 7) = -2 * x(7);
+    J(3, 1) = -2 * x(1), J(3, 8) = -2 * x(8);
+    return J;
+  };
+  const std::vector<Hs109Row> rows = hs109_rows();
+  p.c = [rows](const Vec& x) {
+    Vec c(6);
+    for (int r = 0; r < 6; ++r) {
+      const Hs109Row& row = rows[std::size_t(r)];
+      double v = row.q * x(row.v) * x(row.v) + row.constant + (row.l >= 0 ? row.lin * x(row.l) : 0.0);
+      for (const Hs109Term& t : row.t) {
+        double p0, p1, p2;
+        hs109_phi(t, x, p0, p1, p2);
+        v += x(t.i) * x(t.j) * p0;
+      }
+      c(r) = v;
+    }
+    return c;
+  };
+  p.jc = [rows](const Vec& x) {
+    Mat J = Mat::Zero(6, 9);
+    for (int r = 0; r < 6; ++r) {
+      const Hs109Row& row = rows[std::size_t(r)];
+      J(r, row.v) += 2 * row.q * x(row.v);
+      if (row.l >= 0) J(r, row.l) += row.lin;
+      for (const Hs109Term& t : row.t) {
+        double p0, p1, p2;
+        hs109_phi(t, x, p0, p1, p2);
+        const double xij = x(t.i) * x(t.j);
+        J(r, t.i) += x(t.j) * p0;
+        J(r, t.j) += x(t.i) * p0;
+        J(r, 2) += t.k3 * xij * p1;
+        J(r, 3) += t.k4 * xij * p1;
+      }
+    }
+    return J;
+  };
+  p.hess = [rows, k2](const Vec& x, double s, const Vec& ye, const Vec& yi) {
+    Mat H = Mat::Zero(9, 9);
+    H(0, 0) = s * 6e-6 * x(0) - 2 * yi(2);
+    H(1, 1) = s * 6 * k2 * x(1) - 2 * yi(3);
+    H(7, 7) = -2 * yi(2);
+    H(8, 8) = -2 * yi(3);
+    auto add_sym = [&H](int i, int j, double v) {
+      H(i, j) += v;
+      if (i != j) H(j, i) += v;
+    };
+    for (int r = 0; r < 6; ++r) {
+      const Hs109Row& row = rows[std::size_t(r)];
+      const double y = ye(r);
+      H(row.v, row.v) += 2 * row.q * y;
+      for (const Hs109Term& t : row.t) {
+        double p0, p1, p2;
+        hs109_phi(t, x, p0, p1, p2);
+        const double xij = x(t.i) * x(t.j);
+        add_sym(t.i, t.j, y * p0);  // i != j in every term
+        add_sym(t.i, 2, y * t.k3 * x(t.j) * p1);
+        add_sym(t.i, 3, y * t.k4 * x(t.j) * p1);
+        add_sym(t.j, 2, y * t.k3 * x(t.i) * p1);
+        add_sym(t.j, 3, y * t.k4 * x(t.i) * p1);
+        add_sym(2, 2, y * t.k3 * t.k3 * xij * p2);
+        add_sym(2, 3, y * t.k3 * t.k4 * xij * p2);
+        add_sym(3, 3, y * t.k4 * t.k4 * xij * p2);
+      }
+    }
+    return H;
+  };
+  return p;
 }
 
 // ----------------------------------------------------------------------------------------------------
