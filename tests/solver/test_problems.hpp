@@ -724,8 +724,8 @@ inline DenseProblem hs017() {
   p.f_star = 1;
   p.x_star = vec({0, 0});
   // degenerate: x1^2 - x2 >= 0 is active with a zero multiplier (no strict complementarity), so x2 is
-  // only determined to ~sqrt(mu) by an interior-point method
-  p.x_tol = 1e-5;
+  // only determined to ~sqrt(mu) by an interior-point method (mu ends near 1e-9: ~3e-5)
+  p.x_tol = 5e-5;
   return p;
 }
 

@@ -35,21 +35,19 @@ TEST_P(HockSchittkowski, ReachesPublishedOptimumFromStandardStart) {
 }
 
 // HS16 has a second KKT point, the local minimiser (-0.5, sqrt(1/2)) with f = 2.25 + 100 (sqrt(1/2) -
-// 1/4)^2 = 23.1447 (x1 on its lower bound, x1 + x2^2 >= 0 active). From the standard start (-2, 1) this
-// solver converges there (IPOPT 3.11 reaches the published optimum); from a start in the published
-// optimum's basin it finds (0.5, 0.25), f = 0.25.
-TEST(HockSchittkowski16, StandardStartLocalMinimiserAndPublishedOptimumFromItsBasin) {
+// 1/4)^2 = 23.1447 (x1 on its lower bound, x1 + x2^2 >= 0 active). From the standard start (-2, 1),
+// with the gradient-based scaling computed there (as IPOPT does, not at the start pushed into the
+// bounds), the solver reaches the published optimum (0.5, 0.25), f = 0.25, as IPOPT 3.11 does; and from
+// a start in that optimum's basin too.
+TEST(HockSchittkowski16, StandardStartAndBasinReachThePublishedOptimum) {
   DenseNlp nlp(test::hs016());
   SqpSolver solver(nlp);
-  const SqpResult r = solver.solve();
-  ASSERT_EQ(r.status, SolveStatus::Converged);
-  const double x2 = std::sqrt(0.5);
-  EXPECT_LT((r.w - test::vec({-0.5, x2})).lpNorm<Eigen::Infinity>(), 1e-6) << r.w.transpose();
-  EXPECT_NEAR(r.objective, 2.25 + 100 * std::pow(x2 - 0.25, 2), 1e-6);
-  const SqpResult r2 = solver.solve(test::vec({0.3, 0.3}));
-  ASSERT_EQ(r2.status, SolveStatus::Converged);
-  EXPECT_NEAR(r2.objective, 0.25, 1e-6);
-  EXPECT_LT((r2.w - test::vec({0.5, 0.25})).lpNorm<Eigen::Infinity>(), 1e-6);
+  for (const Vec& x0 : {nlp.problem().x0, test::vec({0.3, 0.3})}) {
+    const SqpResult r = solver.solve(x0);
+    ASSERT_EQ(r.status, SolveStatus::Converged) << x0.transpose();
+    EXPECT_NEAR(r.objective, 0.25, 1e-6) << x0.transpose();
+    EXPECT_LT((r.w - test::vec({0.5, 0.25})).lpNorm<Eigen::Infinity>(), 1e-6) << r.w.transpose();
+  }
 }
 
 // Robustness: every problem of the set from 10 random starting points around the standard one

@@ -231,5 +231,20 @@ TEST(SqpResultPoint, ActiveBoundOf2000IsReturnedOnTheBound) {
   EXPECT_EQ(r.objective, 2e6);
 }
 
+// Before the solve has finished, result() is the current iterate with its objective (the iteration
+// histories of solver_convergence read it every iteration); the projection is for the point returned.
+TEST(SqpResultPoint, DuringTheSolveTheCurrentIterate) {
+  const test::DenseProblem p = test::hs071();
+  DenseNlp nlp(p);
+  SqpSolver solver(nlp);
+  ASSERT_TRUE(solver.start(p.x0, nullptr));
+  for (int k = 0; k < 3; ++k) ASSERT_TRUE(solver.iterate());
+  const SqpResult r = solver.result();
+  double f = 0;
+  ASSERT_TRUE(nlp.objective(r.w, f));
+  EXPECT_GT(r.w.minCoeff(), 0.9) << r.w.transpose();  // HS71's bounds are [1, 5]: never the zero vector
+  EXPECT_NEAR(r.objective, f, 1e-12 * std::fabs(f));
+}
+
 }  // namespace
 }  // namespace proxima

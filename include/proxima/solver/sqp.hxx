@@ -97,7 +97,8 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* warm) {
   detail::push_into_bounds(ws.bounds, push, frac, pushed);
   bool scaled = false;
   if (opt_.gradient_scaling && pushed != it.x) {
-    if (ws.problem.derivatives(it.x, ws.derivatives, ws.stats)) {
+    // (values first: an Nlp may compute its derivatives from what its value callbacks stored, nlp.hpp)
+    if (ws.problem.values(it.x, ws.values, ws.stats) && ws.problem.derivatives(it.x, ws.derivatives, ws.stats)) {
       ws.problem.compute_scaling(ws.derivatives, opt_.scaling_max_gradient, opt_.scaling_min_value);
       scaled = true;
     }
@@ -177,7 +178,8 @@ inline SqpResult SqpSolver::result() const {
   const double sigma = p.objective_scale();
   SqpResult r;
   r.status = status_;
-  r.w = ws_.result_x;
+  // once finished, the point returned (finish: projected onto the user's bounds); before, the iterate
+  r.w = finished_ ? ws_.result_x : it.x;
   r.y_eq.resize(ws_.m_eq);
   r.y_ineq.resize(ws_.m_ineq);
   r.z_lower = Vec::Zero(ws_.n);
@@ -186,7 +188,7 @@ inline SqpResult SqpSolver::result() const {
   for (Index j = 0; j < ws_.m_ineq; ++j) r.y_ineq(j) = p.row_scale_ineq()(j) * it.y_ineq(j) / sigma;
   for (int i : ws_.bounds.lower_index) r.z_lower(i) = it.z_lower(i) / sigma;
   for (int i : ws_.bounds.upper_index) r.z_upper(i) = it.z_upper(i) / sigma;
-  r.objective = ws_.result_objective;
+  r.objective = finished_ ? ws_.result_objective : ws_.values.f / sigma;
   r.primal_infeasibility = ws_.errors.primal_user;
   r.dual_infeasibility = ws_.errors.dual_scaled;
   r.complementarity = ws_.errors.complementarity_scaled;
