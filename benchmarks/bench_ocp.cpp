@@ -21,7 +21,8 @@ namespace {
 using namespace proxima;
 
 const char* kScenarios[] = {"hrp2_stairs_10cm.json", "hrp2_handrail_15cm.json", "talos_handrail_15cm.json"};
-const ocp::ProxyKind kProxies[] = {ocp::ProxyKind::None, ocp::ProxyKind::Gmm, ocp::ProxyKind::Box, ocp::ProxyKind::Hull};
+const ocp::ProxyKind kProxies[] = {ocp::ProxyKind::None, ocp::ProxyKind::Gmm, ocp::ProxyKind::Box,
+                                   ocp::ProxyKind::Hull};
 
 ocp::PlanRequest request(const benchmark::State& st) {
   ocp::PlanRequest r;

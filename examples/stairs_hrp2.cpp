@@ -2,4 +2,6 @@
 // Options and outputs: examples/stairs/stairs_main.cpp; the formulation: docs/ocp.md.
 #include "stairs/stairs_main.hpp"
 
-int main(int argc, char** argv) { return proxima::examples::stairs_main(argc, argv, "stairs_hrp2", "hrp2_stairs_10cm.json"); }
+int main(int argc, char** argv) {
+  return proxima::examples::stairs_main(argc, argv, "stairs_hrp2", "hrp2_stairs_10cm.json");
+}

@@ -2,4 +2,6 @@
 // Options and outputs: examples/stairs/stairs_main.cpp; the formulation: docs/ocp.md.
 #include "stairs/stairs_main.hpp"
 
-int main(int argc, char** argv) { return proxima::examples::stairs_main(argc, argv, "stairs_hrp2_handrail", "hrp2_handrail_15cm.json"); }
+int main(int argc, char** argv) {
+  return proxima::examples::stairs_main(argc, argv, "stairs_hrp2_handrail", "hrp2_handrail_15cm.json");
+}

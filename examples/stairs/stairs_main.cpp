@@ -3,6 +3,7 @@
 // once, into the stairs_cli library the three mains link (stairs_main.hpp declares it).
 //
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
+//       [--min-normal-force N]
 //       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only] [--quiet]
 //
 // Writes DIR/solution.json and DIR/report.json (default DIR: out/<example>); the exit code is 0 when
@@ -30,8 +31,15 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--proxy", proxy, "feasibility proxy: gmm (-log p cost), none, box or hull")
       ->check(CLI::IsMember({"gmm", "none", "box", "hull"}))
       ->capture_default_str();
-  app.add_option("--dt", req.ocp.dt, "longest shooting interval, s")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--wx", req.ocp.wx, "weight of |xdot|^2")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--dt", req.ocp.dt, "longest shooting interval, s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--wx", req.ocp.wx, "weight of |xdot|^2")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--min-normal-force", req.ocp.min_normal_force, "lower bound on every normal force, N")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_option("--out", out, "output directory")->capture_default_str();
   app.add_option("--data", req.data_dir, "folder of the learned proxies (<robot>/gmm_<ee>.json, ...)")
       ->capture_default_str();
@@ -44,37 +52,44 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_flag("--quiet", quiet, "no iteration log");
   CLI11_PARSE(app, argc, argv);
   req.proxy = ocp::proxy_kind_from_string(proxy);
-  if (cone != "scenario") req.cone = ConeSpec{cone == "quadratic" ? ConeModel::Quadratic : ConeModel::Pyramid, 4};
+  if (cone != "scenario")
+    req.cone = ConeSpec{cone == "quadratic" ? ConeModel::Quadratic : ConeModel::Pyramid, 4};
   req.ocp.hessian = hessian == "exact" ? ocp::HessianMode::Exact : ocp::HessianMode::CostOnly;
   req.sqp.print_level = quiet ? 0 : 1;
   try {
     ocp::Plan plan = ocp::prepare_plan(req);
     const auto& p = *plan.problem;
     if (!quiet)
-      std::printf("%s: %s, %ld phases, %.2f s, %ld intervals; %ld variables, %ld equality and %ld inequality rows; "
-                  "proxy %s\n",
-                  name.c_str(), plan.scenario.name.c_str(), long(plan.sequence.size()), plan.sequence.duration(),
-                  long(p.num_intervals()), long(p.dims().n), long(p.dims().m_eq), long(p.dims().m_ineq), proxy.c_str());
+      std::printf(
+          "%s: %s, %ld phases, %.2f s, %ld intervals; %ld variables, %ld equality and %ld inequality rows; "
+          "proxy %s\n",
+          name.c_str(), plan.scenario.name.c_str(), long(plan.sequence.size()), plan.sequence.duration(),
+          long(p.num_intervals()), long(p.dims().n), long(p.dims().m_eq), long(p.dims().m_ineq),
+          proxy.c_str());
     ocp::solve_plan(plan);
     const ocp::PlanReport r = ocp::write_plan(plan, out);
     const auto& st = plan.result.stats;
     std::printf("%s: %s after %d iterations, objective %.10g\n", name.c_str(), to_string(plan.result.status),
                 st.iterations, plan.result.objective);
-    std::printf("  time: %.1f ms in all = read %.1f + set-up %.1f + solve %.1f (%.2f ms per iteration) + write %.1f\n",
-                1e3 * plan.times.total(), 1e3 * plan.times.read, 1e3 * plan.times.setup, 1e3 * plan.times.solve,
-                1e3 * plan.times.solve / std::max(1, st.iterations), 1e3 * plan.times.write);
+    std::printf(
+        "  time: %.1f ms in all = read %.1f + set-up %.1f + solve %.1f (%.2f ms per iteration) + write "
+        "%.1f\n",
+        1e3 * plan.times.total(), 1e3 * plan.times.read, 1e3 * plan.times.setup, 1e3 * plan.times.solve,
+        1e3 * plan.times.solve / std::max(1, st.iterations), 1e3 * plan.times.write);
     std::printf("  largest dynamics defect %.2e, largest cone violation %.2e N\n", r.max_dynamics_defect,
                 r.max_cone_violation);
     for (EndEffector e : ee::all) {
       const auto& er = r.end_effectors[std::size_t(index(e))];
       if (er.contact_nodes == 0) continue;
-      std::printf("  %s: min log p(c_%s) = %.3f over %d contact nodes (percentile %.1f of the training samples; "
-                  "%d nodes below the 5th)\n",
-                  to_string(e), to_string(e), er.min_log_density, er.contact_nodes, er.min_log_density_percentile,
-                  er.nodes_below_p5);
+      std::printf(
+          "  %s: min log p(c_%s) = %.3f over %d contact nodes (percentile %.1f of the training samples; "
+          "%d nodes below the 5th)\n",
+          to_string(e), to_string(e), er.min_log_density, er.contact_nodes, er.min_log_density_percentile,
+          er.nodes_below_p5);
     }
     std::printf("  wrote %s/solution.json and %s/report.json\n", out.c_str(), out.c_str());
-    const bool ok = plan.result.status == SolveStatus::Converged || plan.result.status == SolveStatus::Acceptable;
+    const bool ok =
+        plan.result.status == SolveStatus::Converged || plan.result.status == SolveStatus::Acceptable;
     return ok ? 0 : 1;
   } catch (const Error& e) {
     std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());

@@ -23,7 +23,9 @@ Json read_json(const std::string& path) {
   return Json::parse(f);
 }
 
-Vec3d vec3(const Json& j) { return Vec3d(j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>()); }
+Vec3d vec3(const Json& j) {
+  return Vec3d(j.at(0).get<double>(), j.at(1).get<double>(), j.at(2).get<double>());
+}
 
 struct Case {
   std::string example, proxy;
@@ -31,13 +33,15 @@ struct Case {
 
 class SolutionFiles : public ::testing::TestWithParam<Case> {
  protected:
-  std::string dir() const { return std::string(PROXIMA_E2E_DIR) + "/" + GetParam().example + "/" + GetParam().proxy; }
+  std::string dir() const {
+    return std::string(PROXIMA_E2E_DIR) + "/" + GetParam().example + "/" + GetParam().proxy;
+  }
 };
 
 TEST_P(SolutionFiles, SatisfyDynamicsAndConesFromTheirOwnNumbers) {
   const Json s = read_json(dir() + "/solution.json");
-  for (const char* key : {"robot", "scenario", "proxy", "mass", "gravity", "rk4_substeps", "status", "iterations",
-                          "solve_time_s", "setup_time_s", "objective", "nodes"})
+  for (const char* key : {"robot", "scenario", "proxy", "mass", "gravity", "rk4_substeps", "status",
+                          "iterations", "solve_time_s", "setup_time_s", "objective", "nodes"})
     EXPECT_TRUE(s.contains(key)) << key;
   EXPECT_EQ(s["proxy"], GetParam().proxy);
   EXPECT_EQ(s["status"], "converged");
@@ -60,7 +64,8 @@ TEST_P(SolutionFiles, SatisfyDynamicsAndConesFromTheirOwnNumbers) {
         tau += pt.cross(f);
         const double fn = n.dot(f);
         worst_cone = std::max({worst_cone, (f - fn * n).norm() - mu * fn, -fn});
-        if (c.contains("max_normal_force")) worst_cone = std::max(worst_cone, fn - c["max_normal_force"].get<double>());
+        if (c.contains("max_normal_force"))
+          worst_cone = std::max(worst_cone, fn - c["max_normal_force"].get<double>());
       }
     }
     Eigen::Matrix<double, 9, 1> x, next;
@@ -71,9 +76,10 @@ TEST_P(SolutionFiles, SatisfyDynamicsAndConesFromTheirOwnNumbers) {
     // exact flow: c(s) = c + s v + s^2/2 acc, L' = tau - c(s) x F
     const Vec3d c = x.head<3>(), v = x.segment<3>(3), L = x.tail<3>(), acc = F / m + g;
     const Vec3d c_int = h * c + h * h / 2 * v + h * h * h / 6 * acc;
-    worst_defect = std::max({worst_defect, (next.head<3>() - (c + h * v + h * h / 2 * acc)).cwiseAbs().maxCoeff(),
-                             (next.segment<3>(3) - (v + h * acc)).cwiseAbs().maxCoeff(),
-                             (next.tail<3>() - (L + h * tau - c_int.cross(F))).cwiseAbs().maxCoeff()});
+    worst_defect =
+        std::max({worst_defect, (next.head<3>() - (c + h * v + h * h / 2 * acc)).cwiseAbs().maxCoeff(),
+                  (next.segment<3>(3) - (v + h * acc)).cwiseAbs().maxCoeff(),
+                  (next.tail<3>() - (L + h * tau - c_int.cross(F))).cwiseAbs().maxCoeff()});
   }
   EXPECT_LE(worst_defect, 1e-8);
   EXPECT_LE(worst_cone, 1e-8);
@@ -86,7 +92,8 @@ TEST_P(SolutionFiles, WithTheGmmTheComStaysAboveTheFifthPercentile) {
   int checked = 0, below = 0;
   double worst_percentile = 100;
   for (EndEffector e : ee::all) {
-    const std::string path = std::string(PROXIMA_SOURCE_DIR) + "/data/" + robot + "/gmm_" + to_string(e) + ".json";
+    const std::string path =
+        std::string(PROXIMA_SOURCE_DIR) + "/data/" + robot + "/gmm_" + to_string(e) + ".json";
     const auto file = read_gmm_json<3>(path);
     ASSERT_EQ(file.info.log_density_percentiles.size(), 101u) << path;
     GmmData<double, 3> data(file.model);
@@ -119,7 +126,9 @@ std::vector<Case> cases() {
 }
 
 INSTANTIATE_TEST_SUITE_P(Examples, SolutionFiles, ::testing::ValuesIn(cases()),
-                         [](const ::testing::TestParamInfo<Case>& i) { return i.param.example + "_" + i.param.proxy; });
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return i.param.example + "_" + i.param.proxy;
+                         });
 
 }  // namespace
 }  // namespace proxima

@@ -18,10 +18,13 @@ struct Experiment {
   const char* scenario;  ///< file in examples/scenarios
   const char* robot;
 };
-inline const Experiment kExperiments[] = {
-    {"hrp2_stairs_10cm.json", "hrp2"}, {"hrp2_handrail_15cm.json", "hrp2"}, {"talos_handrail_15cm.json", "talos"}};
+inline const Experiment kExperiments[] = {{"hrp2_stairs_10cm.json", "hrp2"},
+                                          {"hrp2_handrail_15cm.json", "hrp2"},
+                                          {"talos_handrail_15cm.json", "talos"}};
 
-inline std::string source_path(const std::string& rel) { return std::string(PROXIMA_SOURCE_DIR) + "/" + rel; }
+inline std::string source_path(const std::string& rel) {
+  return std::string(PROXIMA_SOURCE_DIR) + "/" + rel;
+}
 
 inline const ContactGeometry& geometry_of(const std::string& robot) {
   return robot == "hrp2" ? robots::hrp2_contact_geometry() : robots::talos_contact_geometry();
@@ -45,15 +48,22 @@ inline ocp::Proxy proxy_of(const std::string& robot, ocp::ProxyKind kind) {
   for (EndEffector e : ee::all) {
     const std::string base = source_path("data/" + robot + "/");
     const std::size_t i = std::size_t(index(e));
-    if (kind == ocp::ProxyKind::Gmm) g.models[i] = read_gmm_json<3>(base + "gmm_" + to_string(e) + ".json").model;
-    if (kind == ocp::ProxyKind::Box) b.models[i] = read_box_json(base + "box_" + to_string(e) + ".json").model;
-    if (kind == ocp::ProxyKind::Hull) h.models[i] = read_hull_json(base + "hull_" + to_string(e) + ".json").model;
+    if (kind == ocp::ProxyKind::Gmm)
+      g.models[i] = read_gmm_json<3>(base + "gmm_" + to_string(e) + ".json").model;
+    if (kind == ocp::ProxyKind::Box)
+      b.models[i] = read_box_json(base + "box_" + to_string(e) + ".json").model;
+    if (kind == ocp::ProxyKind::Hull)
+      h.models[i] = read_hull_json(base + "hull_" + to_string(e) + ".json").model;
   }
   switch (kind) {
-    case ocp::ProxyKind::Gmm: return ocp::Proxy(g);
-    case ocp::ProxyKind::Box: return ocp::Proxy(b);
-    case ocp::ProxyKind::Hull: return ocp::Proxy(h);
-    default: return ocp::Proxy(ocp::NoProxy{});
+    case ocp::ProxyKind::Gmm:
+      return ocp::Proxy(g);
+    case ocp::ProxyKind::Box:
+      return ocp::Proxy(b);
+    case ocp::ProxyKind::Hull:
+      return ocp::Proxy(h);
+    default:
+      return ocp::Proxy(ocp::NoProxy{});
   }
 }
 

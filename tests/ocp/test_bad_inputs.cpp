@@ -21,7 +21,8 @@ namespace fs = std::filesystem;
 struct TempDir {
   fs::path path;
   TempDir() {
-    path = fs::temp_directory_path() / ("proxima_ocp_bad_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
+    path = fs::temp_directory_path() /
+           ("proxima_ocp_bad_" + std::to_string(::getpid()) + "_" + std::to_string(counter()++));
     fs::create_directories(path);
   }
   ~TempDir() { fs::remove_all(path); }
@@ -50,12 +51,14 @@ std::string edited_scenario(const TempDir& dir, F&& edit) {
 
 // An explicit two-foot scenario of HRP-2 (rest, right step, rest), `rf_x` the landing abscissa.
 std::string explicit_scenario(const TempDir& dir, double rf_x, double step_duration = 1.4) {
-  const std::string text = R"({"format": "proxima.scenario", "version": 1, "name": "explicit", "robot": {"name": "hrp2"},
+  const std::string text =
+      R"({"format": "proxima.scenario", "version": 1, "name": "explicit", "robot": {"name": "hrp2"},
     "phases": [
       {"duration": 1.0, "contacts": [{"ee": "rf", "position": [0, -0.095, 0]}, {"ee": "lf", "position": [0, 0.095, 0]}]},
-      {"duration": )" + std::to_string(step_duration) + R"(, "contacts": [{"ee": "lf", "position": [0, 0.095, 0]}]},
-      {"duration": 1.0, "contacts": [{"ee": "rf", "position": [)" + std::to_string(rf_x) +
-                           R"(, -0.095, 0]}, {"ee": "lf", "position": [0, 0.095, 0]}]}]})";
+      {"duration": )" +
+      std::to_string(step_duration) + R"(, "contacts": [{"ee": "lf", "position": [0, 0.095, 0]}]},
+      {"duration": 1.0, "contacts": [{"ee": "rf", "position": [)" +
+      std::to_string(rf_x) + R"(, -0.095, 0]}, {"ee": "lf", "position": [0, 0.095, 0]}]}]})";
   return dir.write("explicit.json", text);
 }
 
@@ -89,7 +92,8 @@ void expect_status_and_clean_files(const ocp::PlanRequest& r, const TempDir& dir
     // nlohmann-json writes a NaN or an infinity as null: no null but where the report allows one
     std::function<void(const Json&, const std::string&)> walk = [&](const Json& j, const std::string& key) {
       if (j.is_null()) {
-        EXPECT_TRUE(key == "min_log_density_percentile" || key == "training_log_density_p5") << f << ": " << key;
+        EXPECT_TRUE(key == "min_log_density_percentile" || key == "training_log_density_p5")
+            << f << ": " << key;
       }
       if (j.is_number()) {
         EXPECT_TRUE(std::isfinite(j.get<double>())) << f << ": " << key;
@@ -138,8 +142,9 @@ TEST(BadInputs, AMissingGmmFileIsAnIoErrorNamingIt) {
   TempDir dir;
   fs::create_directories(dir.path / "data" / "hrp2");
   fs::copy_file(test::source_path("data/hrp2/gmm_lf.json"), dir.path / "data" / "hrp2" / "gmm_lf.json");
-  expect_error(request(test::source_path("examples/scenarios/hrp2_stairs_10cm.json"), (dir.path / "data").string()),
-               "IoError.*gmm_rf\\.json");
+  expect_error(
+      request(test::source_path("examples/scenarios/hrp2_stairs_10cm.json"), (dir.path / "data").string()),
+      "IoError.*gmm_rf\\.json");
 }
 
 TEST(BadInputs, AGmmOfAnotherRobotOrEndEffectorIsRefused) {
@@ -148,10 +153,12 @@ TEST(BadInputs, AGmmOfAnotherRobotOrEndEffectorIsRefused) {
   fs::copy_file(test::source_path("data/talos/gmm_rf.json"), dir.path / "data" / "hrp2" / "gmm_rf.json");
   fs::copy_file(test::source_path("data/hrp2/gmm_lf.json"), dir.path / "data" / "hrp2" / "gmm_lf.json");
   const std::string scenario = test::source_path("examples/scenarios/hrp2_stairs_10cm.json");
-  expect_error(request(scenario, (dir.path / "data").string()), "gmm_rf\\.json.*robot 'talos'.*expected robot 'hrp2'");
+  expect_error(request(scenario, (dir.path / "data").string()),
+               "gmm_rf\\.json.*robot 'talos'.*expected robot 'hrp2'");
   fs::copy_file(test::source_path("data/hrp2/gmm_lf.json"), dir.path / "data" / "hrp2" / "gmm_rf.json",
                 fs::copy_options::overwrite_existing);
-  expect_error(request(scenario, (dir.path / "data").string()), "gmm_rf\\.json.*end-effector 'lf'.*end-effector 'rf'");
+  expect_error(request(scenario, (dir.path / "data").string()),
+               "gmm_rf\\.json.*end-effector 'lf'.*end-effector 'rf'");
 }
 
 }  // namespace

@@ -23,8 +23,10 @@ using ocp::ProxyKind;
 
 std::vector<ProxyKind> kinds_with_files(const std::string& robot) {
   std::vector<ProxyKind> k = {ProxyKind::None, ProxyKind::Gmm};
-  if (std::filesystem::exists(test::source_path("data/" + robot + "/box_rf.json"))) k.push_back(ProxyKind::Box);
-  if (std::filesystem::exists(test::source_path("data/" + robot + "/hull_rf.json"))) k.push_back(ProxyKind::Hull);
+  if (std::filesystem::exists(test::source_path("data/" + robot + "/box_rf.json")))
+    k.push_back(ProxyKind::Box);
+  if (std::filesystem::exists(test::source_path("data/" + robot + "/hull_rf.json")))
+    k.push_back(ProxyKind::Hull);
   return k;
 }
 
@@ -98,7 +100,8 @@ TEST(CentroidalOcp, BoundaryStatesAreTheReferencePostureOnTheSupports) {
     const ContactSequence seq = test::sequence_of(e);
     const auto bc = test::boundary_of(e, seq);
     const bool hrp2 = std::string(e.robot) == "hrp2";
-    const Vec3d c0 = hrp2 ? com_standing_on(robots::hrp2(), seq.phase(0)) : com_standing_on(robots::talos(), seq.phase(0));
+    const Vec3d c0 =
+        hrp2 ? com_standing_on(robots::hrp2(), seq.phase(0)) : com_standing_on(robots::talos(), seq.phase(0));
     const Vec3d c1 = hrp2 ? com_standing_on(robots::hrp2(), seq.phase(seq.size() - 1))
                           : com_standing_on(robots::talos(), seq.phase(seq.size() - 1));
     EXPECT_LT((bc.c_initial - c0).norm(), 1e-12) << e.scenario;
@@ -115,7 +118,8 @@ TEST(CentroidalOcp, SolvesACoarseExperimentOne) {
   ocp::OcpOptions opt;
   opt.dt = 0.2;
   opt.min_normal_force = 5;
-  ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::Gmm), bc, opt);
+  ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::Gmm), bc,
+                       opt);
   solver::Vec w0(p.dims().n), c(p.dims().m_eq);
   p.initial_guess(w0);
   ASSERT_TRUE(p.constraints_eq(w0, c));

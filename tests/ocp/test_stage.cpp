@@ -50,7 +50,8 @@ TEST(Stage, Rk4IsTheExactFlow) {
     for (int M : {1, 4}) {
       Rk4Data<Dynamics> d(s.dynamics);
       rk4_step(s.dynamics, d, x, u, s.h, M);
-      EXPECT_LT((d.xnext - ref).cwiseAbs().maxCoeff(), 1e-12 * (1 + ref.cwiseAbs().maxCoeff())) << "M = " << M;
+      EXPECT_LT((d.xnext - ref).cwiseAbs().maxCoeff(), 1e-12 * (1 + ref.cwiseAbs().maxCoeff()))
+          << "M = " << M;
     }
   }
 }
@@ -98,7 +99,8 @@ TEST(Stage, CostGradientAndHessianMatchFiniteDifferences) {
     s.wu = trial % 2 ? 1e-6 : 0;
     s.force_scale = trial % 3 ? 550 : 1;
     s.dynamics = Dynamics(56.0, seq.world_points(trial % seq.size()));
-    for (const auto& c : ph.contacts) s.frames.push_back(ocp::ContactFrame{c.ee, c.placement.R, c.placement.p});
+    for (const auto& c : ph.contacts)
+      s.frames.push_back(ocp::ContactFrame{c.ee, c.placement.R, c.placement.p});
     ocp::StageData d(s, proxy);
     const Index nu = s.nu(), nz = 9 + nu;
     VecXd z(nz);

@@ -1137,7 +1137,9 @@ inline DenseProblem hs109() {
   p.xu = vec({inf, inf, 0.55, 0.55, 252, 252, 252, 800, 800});
   p.f_star = 5362.06928;
   const double k2 = 0.522074e-6;
-  p.f = [k2](const Vec& x) { return 3 * x(0) + 1e-6 * std::pow(x(0), 3) + 2 * x(1) + k2 * std::pow(x(1), 3); };
+  p.f = [k2](const Vec& x) {
+    return 3 * x(0) + 1e-6 * std::pow(x(0), 3) + 2 * x(1) + k2 * std::pow(x(1), 3);
+  };
   p.grad = [k2](const Vec& x) {
     Vec gr = Vec::Zero(9);
     gr(0) = 3 + 3e-6 * x(0) * x(0);

@@ -85,7 +85,8 @@ TEST(Hs109, ConvergesFromTheStandardStartWithDefaultOptions) {
 // of the objective's evaluations. Below `domain_min` the callbacks fail (false).
 class ScaleProbe : public solver::Nlp {
  public:
-  explicit ScaleProbe(double domain_min = -std::numeric_limits<double>::infinity()) : domain_min_(domain_min) {}
+  explicit ScaleProbe(double domain_min = -std::numeric_limits<double>::infinity())
+      : domain_min_(domain_min) {}
 
   std::vector<double> sigmas, objective_points;
 
@@ -183,13 +184,16 @@ inline test::DenseProblem bounds_2000() {
   p.x_star = test::vec({2000, -2000});
   p.f = [](const Vec& x) { return std::pow(x(0) - 3000, 2) + std::pow(x(1) + 3000, 2); };
   p.grad = [](const Vec& x) { return test::vec({2 * (x(0) - 3000), 2 * (x(1) + 3000)}); };
-  p.hess = [](const Vec&, double s, const Vec&, const Vec&) { return test::Mat(2 * s * test::Mat::Identity(2, 2)); };
+  p.hess = [](const Vec&, double s, const Vec&, const Vec&) {
+    return test::Mat(2 * s * test::Mat::Identity(2, 2));
+  };
   return p;
 }
 
 /// Expects r.w within p's bounds exactly and r.objective = f(r.w) to 1e-15 relative; counts the
 /// objectives equal to the last bit.
-void expect_within_bounds_with_its_objective(const test::DenseProblem& p, const SqpResult& r, int& bit_equal) {
+void expect_within_bounds_with_its_objective(const test::DenseProblem& p, const SqpResult& r,
+                                             int& bit_equal) {
   ASSERT_EQ(r.w.size(), p.n) << p.name;
   for (Eigen::Index i = 0; i < r.w.size(); ++i) {
     EXPECT_LE(p.xl(i), r.w(i)) << p.name << " w(" << i << ") below its lower bound";

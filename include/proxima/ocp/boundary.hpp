@@ -24,11 +24,13 @@ Vec3d reference_com(const TreeModel<S, St>& model, const Phase& phase, const cha
   int feet = 0;
   for (const Contact& c : phase.contacts)
     if (is_foot(c.ee)) {
-      sum += c.placement.act(Vec3d(data.com_in_end_effector[std::size_t(index(c.ee))].template cast<double>()));
+      sum +=
+          c.placement.act(Vec3d(data.com_in_end_effector[std::size_t(index(c.ee))].template cast<double>()));
       ++feet;
     }
-  PROXIMA_CHECK(feet > 0, ValueError,
-                "reference_com: the " << which << " has no foot in contact (the reference CoM stands on the feet)");
+  PROXIMA_CHECK(
+      feet > 0, ValueError,
+      "reference_com: the " << which << " has no foot in contact (the reference CoM stands on the feet)");
   return sum / double(feet);
 }
 

@@ -25,7 +25,8 @@ enum class ConeForm { Concave, Quadratic };
 class PointCone {
  public:
   PointCone(const FrictionConed& cone, ConeForm form, double min_normal_force)
-      : cone_(cone), concave_(form == ConeForm::Concave && cone.spec().model == ConeModel::Quadratic),
+      : cone_(cone),
+        concave_(form == ConeForm::Concave && cone.spec().model == ConeModel::Quadratic),
         fmin_(min_normal_force) {}
 
   const FrictionConed& cone() const { return cone_; }
@@ -83,7 +84,8 @@ class PointCone {
       const double q = ft.squaredNorm();
       Mat3d P = -n * n.transpose();
       P.diagonal().array() += 1;
-      const Mat3d D = P / fn - (ft * n.transpose() + n * ft.transpose()) / (fn * fn) + (q / (fn * fn * fn)) * n * n.transpose();
+      const Mat3d D = P / fn - (ft * n.transpose() + n * ft.transpose()) / (fn * fn) +
+                      (q / (fn * fn * fn)) * n * n.transpose();
       H += (-2 * y(1) / mu) * D;
       return;
     }

@@ -60,10 +60,12 @@ inline double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-inline void check_provenance(const GmmFileInfo& info, const std::string& path, const std::string& robot, EndEffector e) {
+inline void check_provenance(const GmmFileInfo& info, const std::string& path, const std::string& robot,
+                             EndEffector e) {
   PROXIMA_CHECK(info.robot == robot && info.end_effector == to_string(e), ValueError,
-                "'" << path << "' is the proxy of robot '" << info.robot << "', end-effector '" << info.end_effector
-                    << "'; expected robot '" << robot << "', end-effector '" << to_string(e) << "'");
+                "'" << path << "' is the proxy of robot '" << info.robot << "', end-effector '"
+                    << info.end_effector << "'; expected robot '" << robot << "', end-effector '"
+                    << to_string(e) << "'");
 }
 
 }  // namespace detail
@@ -123,10 +125,18 @@ inline Plan prepare_plan(const PlanRequest& req) {
     }
   }
   switch (req.proxy) {
-    case ProxyKind::None: proxy = Proxy(NoProxy{}); break;
-    case ProxyKind::Gmm: proxy = Proxy(gp); break;
-    case ProxyKind::Box: proxy = Proxy(bp); break;
-    case ProxyKind::Hull: proxy = Proxy(hp); break;
+    case ProxyKind::None:
+      proxy = Proxy(NoProxy{});
+      break;
+    case ProxyKind::Gmm:
+      proxy = Proxy(gp);
+      break;
+    case ProxyKind::Box:
+      proxy = Proxy(bp);
+      break;
+    case ProxyKind::Hull:
+      proxy = Proxy(hp);
+      break;
   }
   plan.times.read = detail::seconds_since(t);
 

@@ -27,21 +27,24 @@ namespace proxima {
 namespace ocp {
 
 enum class HessianMode {
-  Exact,    ///< the Lagrangian Hessian with the curvature of the defects and of the cones
-  CostOnly,  ///< the cost's Hessian only (the constraint curvature dropped)
+  Exact,       ///< the Lagrangian Hessian with the curvature of the defects and of the cones
+  CostOnly,    ///< the cost's Hessian only (the constraint curvature dropped)
   GaussNewton  ///< CostOnly with the Gauss-Newton part of w_x |xdot|^2 (2 w_x J^T J)
 };
 
 struct OcpOptions {
-  double dt = 0.05;       ///< longest interval, s
-  int rk4_substeps = 1;   ///< RK4 is exact for these dynamics: more sub-steps change nothing but rounding
-  double wx = 10;         ///< weight of |xdot|^2 (the paper's w_x)
-  double wu = 0;          ///< weight of |f|^2, a force regularisation
-  double wl = 1;          ///< relative weight of |Ldot|^2 in |xdot|^2
+  double dt = 0.05;      ///< longest interval, s
+  int rk4_substeps = 1;  ///< RK4 is exact for these dynamics: more sub-steps change nothing but rounding
+  double wx = 10;        ///< weight of |xdot|^2 (the paper's w_x)
+  double wu = 0;         ///< weight of |f|^2, a force regularisation
+  double wl = 1;         ///< relative weight of |Ldot|^2 in |xdot|^2
   /// N; the NLP's controls are the forces divided by it (0: the robot's weight m |g|), so that they
   /// are O(1) like the states (the inertia correction delta_w I is not invariant to variable scaling).
   double force_scale = 0;
-  double min_normal_force = 0;  ///< N, a lower bound on every normal force
+  /// N, a lower bound on every normal force. Positive by default: the concave cone row is undefined at
+  /// f_n <= 0, and the solver relaxes bounds by 1e-8 max(1, |bound|), so a bound of 0 lets its iterates
+  /// reach f_n < 0 (experiment 1 then fails in restoration; 1 N: 84 iterations, 5 N: 60; docs/ocp.md).
+  double min_normal_force = 5;
   ConeForm cone_form = ConeForm::Concave;  ///< how the exact cone is written (ocp/cone.hpp)
   HessianMode hessian = HessianMode::Exact;
   bool gmm_convex = false;  ///< the positive definite part of -log p's Hessian (sum_k r_k P_k)
@@ -109,9 +112,9 @@ class CentroidalOcp : public solver::Nlp {
  private:
   struct StageOffsets {
     solver::MultipleShootingLayout::DefectOffsets defect;
-    Index hessian = 0;               ///< lower triangle of the (x_k, u_k) block
-    std::vector<Index> cone_jac;     ///< per point: nr x 3 block on f_j
-    std::vector<Index> proxy_jac;    ///< per frame: nr x 3 block on c_k
+    Index hessian = 0;             ///< lower triangle of the (x_k, u_k) block
+    std::vector<Index> cone_jac;   ///< per point: nr x 3 block on f_j
+    std::vector<Index> proxy_jac;  ///< per frame: nr x 3 block on c_k
   };
   Eigen::Map<const Vec9d> x_of(const VecCRef& w, Index k) const {
     return Eigen::Map<const Vec9d>(w.data() + layout_->x_offset(k));

@@ -13,7 +13,8 @@ inline CentroidalOcp::CentroidalOcp(const ContactSequence& seq, double mass, Pro
   force_scale_ = opt.force_scale > 0 ? opt.force_scale : mass * opt.gravity.norm();
   PROXIMA_CHECK(std::isfinite(force_scale_) && force_scale_ > 0, ValueError,
                 "CentroidalOcp: force_scale: expected a finite value > 0, got " << force_scale_);
-  PROXIMA_CHECK(std::isfinite(mass) && mass > 0, ValueError, "CentroidalOcp: mass: expected > 0, got " << mass);
+  PROXIMA_CHECK(std::isfinite(mass) && mass > 0, ValueError,
+                "CentroidalOcp: mass: expected > 0, got " << mass);
   PROXIMA_CHECK(std::isfinite(opt.wx) && opt.wx >= 0, ValueError,
                 "CentroidalOcp: wx: expected a finite value >= 0, got " << opt.wx);
   PROXIMA_CHECK(opt.rk4_substeps >= 1, ValueError,
@@ -92,7 +93,8 @@ inline void CentroidalOcp::build_patterns() {
     StageOffsets& o = off_[std::size_t(k)];
     const StageModel& m = stages_[std::size_t(k)];
     o.defect = layout_->add_defect_pattern(jac_eq_, defect_row(k), k);
-    if (k == N - 1) terminal_acc_jac_ = jac_eq_.add_block(terminal_acceleration_row(), layout_->u_offset(k), 6, m.nu());
+    if (k == N - 1)
+      terminal_acc_jac_ = jac_eq_.add_block(terminal_acceleration_row(), layout_->u_offset(k), 6, m.nu());
     o.hessian = layout_->add_stage_hessian_pattern(hess_, k);
     Index r = ineq_row(k);
     for (Index j = 0; j < m.num_points(); ++j) {
@@ -101,7 +103,8 @@ inline void CentroidalOcp::build_patterns() {
       r += nr;
     }
     for (std::size_t i = 0; i < m.frames.size(); ++i) {
-      o.proxy_jac.push_back(m.proxy_rows[i] ? jac_in_.add_block(r, layout_->x_offset(k), m.proxy_rows[i], 3) : 0);
+      o.proxy_jac.push_back(m.proxy_rows[i] ? jac_in_.add_block(r, layout_->x_offset(k), m.proxy_rows[i], 3)
+                                            : 0);
       r += m.proxy_rows[i];
     }
   }
@@ -119,7 +122,8 @@ inline void CentroidalOcp::initial_guess(VecRef w) const {
     Index cnt = 0;
     const Phase& ph = seq_.phase(s);
     Index col = 0;
-    const bool has_foot = std::any_of(ph.contacts.begin(), ph.contacts.end(), [](const Contact& c) { return is_foot(c.ee); });
+    const bool has_foot =
+        std::any_of(ph.contacts.begin(), ph.contacts.end(), [](const Contact& c) { return is_foot(c.ee); });
     for (const auto& c : ph.contacts)
       for (Index j = 0; j < c.num_points(); ++j, ++col)
         if (!has_foot || is_foot(c.ee)) {
@@ -151,7 +155,8 @@ inline void CentroidalOcp::initial_guess(VecRef w) const {
     // rail: their normals sum to zero)
     const Phase& ph = seq_.phase(m.phase);
     Index carriers = 0;
-    const bool feet = std::any_of(ph.contacts.begin(), ph.contacts.end(), [](const Contact& c) { return is_foot(c.ee); });
+    const bool feet =
+        std::any_of(ph.contacts.begin(), ph.contacts.end(), [](const Contact& c) { return is_foot(c.ee); });
     for (const auto& c : ph.contacts)
       if (!feet || is_foot(c.ee)) carriers += c.num_points();
     const double weight = mass_ * opt_.gravity.norm() / force_scale_;

@@ -30,10 +30,14 @@ enum class ProxyKind { None, Gmm, Box, Hull };
 
 inline const char* to_string(ProxyKind k) {
   switch (k) {
-    case ProxyKind::None: return "none";
-    case ProxyKind::Gmm: return "gmm";
-    case ProxyKind::Box: return "box";
-    case ProxyKind::Hull: return "hull";
+    case ProxyKind::None:
+      return "none";
+    case ProxyKind::Gmm:
+      return "gmm";
+    case ProxyKind::Box:
+      return "box";
+    case ProxyKind::Hull:
+      return "hull";
   }
   return "?";
 }

@@ -52,7 +52,8 @@ inline PlanReport make_report(const Plan& plan) {
           er.min_log_density = std::min(er.min_log_density, lp);
           if (P.size() == 101 && !(lp > P[5])) ++er.nodes_below_p5;
         }
-    if (er.contact_nodes > 0) er.min_log_density_percentile = log_density_percentile(file->info, er.min_log_density);
+    if (er.contact_nodes > 0)
+      er.min_log_density_percentile = log_density_percentile(file->info, er.min_log_density);
   }
   return r;
 }
@@ -104,7 +105,9 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
   o["dt"] = p.options().dt;
   o["wx"] = p.options().wx;
   o["rk4_substeps"] = p.options().rk4_substeps;
-  o["hessian"] = p.options().hessian == HessianMode::Exact ? "exact" : p.options().hessian == HessianMode::CostOnly ? "cost_only" : "gauss_newton";
+  o["hessian"] = p.options().hessian == HessianMode::Exact      ? "exact"
+                 : p.options().hessian == HessianMode::CostOnly ? "cost_only"
+                                                                : "gauss_newton";
   o["min_normal_force"] = p.options().min_normal_force;
   o["force_scale"] = p.force_scale();
   j["options"] = o;

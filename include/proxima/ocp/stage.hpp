@@ -5,10 +5,12 @@
 // x = (c, cdot, L), u = (f_1, ..., f_n) (world forces, constant on the interval).
 //
 // Cost (the paper's eq. 5 by the rectangle rule: the integrand at the start of the interval, weight h):
-//   l_k = h [ w_x |e|^2 - sum_i log p_i(R_i^T (c - p_i)) ],   e = xdot = f(x, u) = (cdot, F/m + g, tau - c x F)
+//   l_k = h [ w_x |e|^2 - sum_i log p_i(R_i^T (c - p_i)) ],
+//   e = xdot = f(x, u) = (cdot, F/m + g, tau - c x F)
 // with F = sum f_j, tau = sum p_j x f_j (the log-density only with the gmm proxy). With r_j = p_j - c,
 // J = de/dz and [a]x the cross-product matrix, the exact Hessian of w_x |e|^2 is 2 w_x (J^T J + S) with
-//   (c, c): [F]x^T [F]x   (cdot, cdot): I   (c, f_j): [F]x^T [r_j]x + [e_L]x   (f_i, f_j): I/m^2 + [r_i]x^T [r_j]x
+//   (c, c): [F]x^T [F]x   (cdot, cdot): I   (c, f_j): [F]x^T [r_j]x + [e_L]x
+//   (f_i, f_j): I/m^2 + [r_i]x^T [r_j]x
 // (S, the curvature of e_L = tau - c x F weighted by e_L itself, only in (c, f_j)).
 // Defect: x_{k+1} - Phi(x_k, u_k), Phi the RK4 step of centroidal/rk4.hpp (value and first derivatives).
 // For these dynamics RK4 is exact: with F and tau constant, xdot = A(F) x + b(u) with A nilpotent
@@ -37,17 +39,17 @@ using Vec9d = Vec9<double>;
 struct StageModel {
   Index interval = 0;
   Index phase = 0;
-  double h = 0;                     ///< s
-  double wx = 10;                   ///< weight of |xdot|^2
-  double wu = 0;                    ///< weight of |u|^2 (force regularisation)
-  double wl = 1;                    ///< relative weight of |Ldot|^2 in |xdot|^2
-  int substeps = 1;                 ///< RK4 sub-steps
-  double force_scale = 1;           ///< N: the controls are the forces divided by this (u = f / s_f)
-  Dynamics dynamics{1.0};           ///< mass, gravity, the contact points (3 x n)
-  std::vector<PointCone> cones;     ///< one per contact point, in units of u
-  std::vector<int> cone_rows;       ///< rows of each cone
+  double h = 0;                      ///< s
+  double wx = 10;                    ///< weight of |xdot|^2
+  double wu = 0;                     ///< weight of |u|^2 (force regularisation)
+  double wl = 1;                     ///< relative weight of |Ldot|^2 in |xdot|^2
+  int substeps = 1;                  ///< RK4 sub-steps
+  double force_scale = 1;            ///< N: the controls are the forces divided by this (u = f / s_f)
+  Dynamics dynamics{1.0};            ///< mass, gravity, the contact points (3 x n)
+  std::vector<PointCone> cones;      ///< one per contact point, in units of u
+  std::vector<int> cone_rows;        ///< rows of each cone
   std::vector<ContactFrame> frames;  ///< end-effectors in contact
-  std::vector<int> proxy_rows;      ///< rows of each frame's proxy
+  std::vector<int> proxy_rows;       ///< rows of each frame's proxy
   int num_cone_rows = 0;
   int num_proxy_rows = 0;
 
@@ -85,8 +87,9 @@ inline void stage_xdot(const StageModel& m, StageData& d, const Eigen::Ref<const
 }
 
 /// l_k; with the gradient, also dl_dx (9) and dl_du (nu).
-inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy, const Eigen::Ref<const Vec9d>& x,
-                         const Eigen::Ref<const VecXd>& u, Vec9d* dl_dx = nullptr, Dynamics::Control* dl_du = nullptr) {
+inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy,
+                         const Eigen::Ref<const Vec9d>& x, const Eigen::Ref<const VecXd>& u,
+                         Vec9d* dl_dx = nullptr, Dynamics::Control* dl_du = nullptr) {
   stage_xdot(m, d, x, u);
   const Vec3d c = x.head<3>();
   double l = m.wx * (d.xdot.head<6>().squaredNorm() + m.wl * d.xdot.tail<3>().squaredNorm()) +
@@ -102,7 +105,8 @@ inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy, 
     for (Index j = 0; j < m.num_points(); ++j) {
       const Vec3d r = m.dynamics.points.col(j) - c;
       // [r]x^T e_L = e_L x r
-      dl_du->segment<3>(3 * j) = m.force_scale * (s * (ev + eL.cross(r)) + (2 * m.wu * m.h) * d.u.segment<3>(3 * j));
+      dl_du->segment<3>(3 * j) =
+          m.force_scale * (s * (ev + eL.cross(r)) + (2 * m.wu * m.h) * d.u.segment<3>(3 * j));
     }
   }
   std::size_t g = 0;
@@ -118,9 +122,9 @@ inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy, 
 
 /// H += sigma d2 l_k / dz2 (dense, (9 + nu) square; both triangles written).
 template <class DH>
-void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy, const Eigen::Ref<const Vec9d>& x,
-                        const Eigen::Ref<const VecXd>& u, double sigma, Eigen::MatrixBase<DH>& H,
-                        bool gauss_newton = false, bool gmm_convex = false) {
+void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy,
+                        const Eigen::Ref<const Vec9d>& x, const Eigen::Ref<const VecXd>& u, double sigma,
+                        Eigen::MatrixBase<DH>& H, bool gauss_newton = false, bool gmm_convex = false) {
   if (sigma == 0) return;
   stage_xdot(m, d, x, u);
   const Vec3d c = x.head<3>();
@@ -182,8 +186,8 @@ void stage_defect_hessian(const StageModel& m, const Eigen::Ref<const Vec9d>& y,
 
 /// H += sum of the cone rows' curvatures weighted by their multipliers y (the stage's cone rows first).
 template <class DH>
-void stage_cone_hessian(const StageModel& m, const Eigen::Ref<const VecXd>& u, const Eigen::Ref<const VecXd>& y,
-                        Eigen::MatrixBase<DH>& H) {
+void stage_cone_hessian(const StageModel& m, const Eigen::Ref<const VecXd>& u,
+                        const Eigen::Ref<const VecXd>& y, Eigen::MatrixBase<DH>& H) {
   Index r = 0;
   for (Index j = 0; j < m.num_points(); ++j) {
     const int nr = m.cone_rows[std::size_t(j)];

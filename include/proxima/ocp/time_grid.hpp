@@ -36,8 +36,8 @@ class TimeGrid {
       const double d = seq.phase(s).duration;
       const double ratio = d / dt_max;
       PROXIMA_CHECK(ratio <= double(max_intervals), ValueError,
-                    "TimeGrid: phases[" << s << "] (" << d << " s) needs " << ratio << " intervals of dt = " << dt_max
-                                        << " s, more than " << max_intervals);
+                    "TimeGrid: phases[" << s << "] (" << d << " s) needs " << ratio << " intervals of dt = "
+                                        << dt_max << " s, more than " << max_intervals);
       Index n = Index(std::ceil(ratio * (1 - 1e-9)));
       if (n < 1) n = 1;
       first_[std::size_t(s)] = Index(intervals_.size());

@@ -27,7 +27,7 @@ struct ContactState {
   EndEffector ee = EndEffector::RF;
   SE3d placement;
   double mu = 0;
-  double max_normal_force = 0;  ///< N per point, 0 = unbounded
+  double max_normal_force = 0;                 ///< N per point, 0 = unbounded
   std::vector<Vec3d> points, normals, forces;  ///< world frame; forces empty at the last node
 };
 
@@ -144,7 +144,8 @@ inline double max_dynamics_defect(const Trajectory& tr) {
     Vec9d next;
     next.head<3>() = c0 + h * v0 + 0.5 * h * h * acc;
     next.segment<3>(3) = v0 + h * acc;
-    next.tail<3>() = L0 + h * tau - (h * c0 + 0.5 * h * h * v0).cross(F) - (h * h * h / 6) * tr.gravity.cross(F);
+    next.tail<3>() =
+        L0 + h * tau - (h * c0 + 0.5 * h * h * v0).cross(F) - (h * h * h / 6) * tr.gravity.cross(F);
     worst = std::max(worst, (tr.nodes[k + 1].x - next).cwiseAbs().maxCoeff());
   }
   return worst;

@@ -39,9 +39,9 @@ inline void set_zero(Index size, std::initializer_list<Vec*> vectors) {
 
 /// The bounds of the barrier problem.
 struct Bounds {
-  Vec lower, upper;        ///< x_L, x_U relaxed by bound_relax max(1, |bound|) (+-inf where absent)
+  Vec lower, upper;            ///< x_L, x_U relaxed by bound_relax max(1, |bound|) (+-inf where absent)
   Vec lower_user, upper_user;  ///< the user's bounds, unrelaxed (the result is returned within them)
-  double slack_lower = 0;  ///< s_L = -bound_relax (the slacks' bound 0, relaxed)
+  double slack_lower = 0;      ///< s_L = -bound_relax (the slacks' bound 0, relaxed)
   std::vector<int> lower_index, upper_index;  ///< the variables with a finite lower (upper) bound
   std::vector<char> lower_only, upper_only;   ///< bounded below (above) only: damped by kappa_d
 

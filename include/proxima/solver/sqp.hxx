@@ -98,7 +98,8 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* warm) {
   bool scaled = false;
   if (opt_.gradient_scaling && pushed != it.x) {
     // (values first: an Nlp may compute its derivatives from what its value callbacks stored, nlp.hpp)
-    if (ws.problem.values(it.x, ws.values, ws.stats) && ws.problem.derivatives(it.x, ws.derivatives, ws.stats)) {
+    if (ws.problem.values(it.x, ws.values, ws.stats) &&
+        ws.problem.derivatives(it.x, ws.derivatives, ws.stats)) {
       ws.problem.compute_scaling(ws.derivatives, opt_.scaling_max_gradient, opt_.scaling_min_value);
       scaled = true;
     }
