@@ -37,7 +37,11 @@ struct OcpOptions {
   int rk4_substeps = 1;  ///< RK4 is exact for these dynamics: more sub-steps change nothing but rounding
   double wx = 10;        ///< weight of |xdot|^2 (the paper's w_x)
   double wu = 0;         ///< weight of |f|^2, a force regularisation
-  double wl = 1;         ///< relative weight of |Ldot|^2 in |xdot|^2
+  /// Relative weight of the angular term: |xdot|^2 = |cdot|^2 + |cddot|^2 + wl |Ldot / m|^2 (Ldot / m,
+  /// m^2/s^2, is an acceleration per metre of lever arm, comparable with cddot). With the raw |Ldot|^2
+  /// ((N m)^2, m^2 times larger) experiment 1 took 60 iterations and dipped below the GMM's 5th
+  /// percentile at 2 nodes; normalised, 24-27 iterations and above its 30th (docs/ocp.md#results).
+  double wl = 1;
   /// N; the NLP's controls are the forces divided by it (0: the robot's weight m |g|), so that they
   /// are O(1) like the states (the inertia correction delta_w I is not invariant to variable scaling).
   double force_scale = 0;

@@ -47,7 +47,7 @@ inline void CentroidalOcp::build_stages() {
     m.h = iv.h;
     m.wx = opt_.wx;
     m.wu = opt_.wu;
-    m.wl = opt_.wl;
+    m.wl = opt_.wl / (mass_ * mass_);  // |Ldot / m|^2 (OcpOptions::wl)
     m.substeps = opt_.rk4_substeps;
     m.dynamics = Dynamics(mass_, seq_.world_points(iv.phase), opt_.gravity);
     m.force_scale = force_scale_;

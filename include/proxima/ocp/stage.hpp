@@ -42,7 +42,7 @@ struct StageModel {
   double h = 0;                      ///< s
   double wx = 10;                    ///< weight of |xdot|^2
   double wu = 0;                     ///< weight of |u|^2 (force regularisation)
-  double wl = 1;                     ///< relative weight of |Ldot|^2 in |xdot|^2
+  double wl = 1;                     ///< weight of |Ldot|^2 in |xdot|^2 (OcpOptions::wl / m^2)
   int substeps = 1;                  ///< RK4 sub-steps
   double force_scale = 1;            ///< N: the controls are the forces divided by this (u = f / s_f)
   Dynamics dynamics{1.0};            ///< mass, gravity, the contact points (3 x n)
