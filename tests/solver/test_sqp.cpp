@@ -44,7 +44,7 @@ TEST_P(HockSchittkowski, ReachesPublishedOptimumFromStandardStart) {
 TEST(HockSchittkowski16, StandardStartAndBasinReachThePublishedOptimum) {
   DenseNlp nlp(test::hs016());
   SqpSolver solver(nlp);
-  for (const Vec& x0 : {nlp.problem().x0, test::vec({0.3, 0.3})}) {
+  for (const Eigen::VectorXd& x0 : {nlp.problem().x0, test::vec({0.3, 0.3})}) {
     const SqpResult r = solver.solve(x0);
     ASSERT_EQ(r.status, SolveStatus::Converged) << x0.transpose();
     EXPECT_NEAR(r.objective, 0.25, 1e-6) << x0.transpose();
