@@ -5,13 +5,13 @@ if(NOT TARGET stairs_hrp2 OR NOT TARGET stairs_hrp2_handrail OR NOT TARGET stair
   return()
 endif()
 set(_e2e_out "${CMAKE_BINARY_DIR}/e2e")
-set(_fixtures)
 foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   foreach(_proxy gmm none box hull)
     add_test(NAME e2e.${_example}.${_proxy}
              COMMAND ${_example} --quiet --proxy ${_proxy} --out ${_e2e_out}/${_example}/${_proxy})
-    set_tests_properties(e2e.${_example}.${_proxy} PROPERTIES FIXTURES_SETUP e2e_${_example}_${_proxy} TIMEOUT 300)
-    list(APPEND _fixtures e2e_${_example}_${_proxy})
+    # one fixture for the twelve runs: a list of fixture names would not survive gtest_discover_tests'
+    # PROPERTIES (it splits them into arguments, and only the first would be required)
+    set_tests_properties(e2e.${_example}.${_proxy} PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 300)
   endforeach()
 endforeach()
 add_executable(test_solution_files test_solution_files.cpp)
@@ -20,4 +20,4 @@ target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/te
 target_compile_definitions(test_solution_files PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        PROXIMA_E2E_DIR="${_e2e_out}")
 gtest_discover_tests(test_solution_files DISCOVERY_TIMEOUT 60
-                     PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED "${_fixtures}")
+                     PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED e2e_runs)

@@ -130,7 +130,10 @@ TEST(SqpScaling, ObjectiveScaleIsComputedAtTheUsersStart) {
     ASSERT_EQ(r.status, SolveStatus::Converged);
     ASSERT_FALSE(nlp.sigmas.empty());
     ASSERT_FALSE(nlp.objective_points.empty());
-    const double pushed = nlp.objective_points.front();  // the first evaluation is at the pushed point
+    // the values first at the user's start (the call order of nlp.hpp), then at the pushed point
+    ASSERT_GE(nlp.objective_points.size(), 2u);
+    EXPECT_EQ(nlp.objective_points[0], 1.0);
+    const double pushed = nlp.objective_points[1];
     EXPECT_GT(pushed, 2.0);
     const double at_user_start = opt.scaling_max_gradient / (1000 * 1.0);
     const double at_pushed = opt.scaling_max_gradient / (1000 * pushed);
@@ -154,7 +157,9 @@ TEST(SqpScaling, ObjectiveScaleIsComputedAtTheUsersStart) {
     SqpSolver solver(nlp, opt);
     const SqpResult r = solver.solve(test::vec({1.0}));
     ASSERT_EQ(r.status, SolveStatus::Converged);
-    const double pushed = nlp.objective_points.front();
+    ASSERT_GE(nlp.objective_points.size(), 2u);
+    EXPECT_EQ(nlp.objective_points[0], 1.0);  // tried there first, and failed
+    const double pushed = nlp.objective_points[1];
     EXPECT_GT(pushed, 2.0);
     for (double s : nlp.sigmas) EXPECT_EQ(s, opt.scaling_max_gradient / (1000 * pushed));
   }
