@@ -16,6 +16,7 @@
 
 #include "proxima/core/exception.hpp"
 #include "proxima/core/numdiff.hpp"
+#include "proxima/solver/column_runs.hpp"
 #include "proxima/solver/nlp.hpp"
 
 namespace proxima {
@@ -77,15 +78,13 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
   const auto jg_values = vector_of(&Nlp::jacobian_ineq, jgp.nnz(), "jacobian_ineq");
   auto jc = [&](const Vec& x) { return dense_from_pattern(jcp, jc_values(x), false); };
   auto jg = [&](const Vec& x) { return dense_from_pattern(jgp, jg_values(x), false); };
-  // J^T y from the triplets (a dense J per finite-difference step would cost O(m n) each, minutes on
-  // the OCP's NLPs)
-  auto add_transpose_times = [](const SparsityPattern& p, const Vec& values, const Vec& y, Vec& out) {
-    for (Index k = 0; k < p.nnz(); ++k) out(p.cols[std::size_t(k)]) += values(k) * y(p.rows[std::size_t(k)]);
-  };
+  // J^T y with the solver's own product (a dense J per finite-difference step would cost O(m n) each,
+  // minutes on the OCP's NLPs)
+  const detail::ColumnRuns jc_runs(jcp), jg_runs(jgp);
   auto grad_lagrangian = [&](const Vec& x) {
     Vec gl = sigma * grad(x);
-    if (d.m_eq) add_transpose_times(jcp, jc_values(x), y_eq, gl);
-    if (d.m_ineq) add_transpose_times(jgp, jg_values(x), y_ineq, gl);
+    if (d.m_eq) detail::add_transpose_product(jc_runs, jc_values(x), y_eq, gl);
+    if (d.m_ineq) detail::add_transpose_product(jg_runs, jg_values(x), y_ineq, gl);
     return gl;
   };
   DerivativeErrors e;
