@@ -192,11 +192,17 @@ TEST(Kkt, StageOrderingIsBandedForMultipleShooting) {
   EXPECT_LT(nnz_band, 50.0 * 60 * 60);
   KktSystem best(H, Jc, Jg, ocp.variable_stages());  // Ordering::Best
   const auto& in = best.info();
+  KktOptions met;
+  met.ordering = Ordering::Metis;
+  KktSystem metis(H, Jc, Jg, ocp.variable_stages(), met);
   std::printf("lnz: staged natural %.0f, plain natural %.0f, amd %.0f, metis %.0f\n", nnz_band,
-              plain.info().lnz, in.amd.lnz, in.metis.lnz);
-  // the banded order is as good as the general-purpose orderings on this structure
+              plain.info().lnz, in.amd.lnz, metis.info().metis.lnz);
+  // the banded order is as good as the general-purpose orderings on this structure, which is why Best
+  // does not run METIS on a staged NLP
   EXPECT_LT(nnz_band, 1.5 * in.amd.lnz);
-  EXPECT_LT(nnz_band, 1.5 * in.metis.lnz);
+  EXPECT_LT(nnz_band, 1.5 * metis.info().metis.lnz);
+  EXPECT_LE(in.natural.flops, 1.05 * metis.info().metis.flops);
+  EXPECT_FALSE(in.metis.available);
   double fl_min = 1e300;
   for (const auto* o : {&in.natural, &in.amd, &in.metis})
     if (o->available) fl_min = std::min(fl_min, o->flops);
@@ -249,11 +255,13 @@ struct NlpKkt : KktInstance {
     dy = Vec::Zero(m);
   }
 
-  KktSystem make(bool eliminate, Ordering o = Ordering::Best, bool fallback = true) const {
+  KktSystem make(bool eliminate, Ordering o = Ordering::Best, bool fallback = true,
+                 double signed_tol = KktOptions().signed_block_pivot_tol) const {
     KktOptions opt;
     opt.ordering = o;
     opt.eliminate_controls = eliminate;
     opt.full_factorization_fallback = fallback;
+    opt.signed_block_pivot_tol = signed_tol;
     return KktSystem(H, Jc, Jg, stages, blocks, opt);
   }
 };
@@ -349,9 +357,10 @@ TEST(KktCondensed, IndefiniteControlBlockFallsBackToTheFullFactorisation) {
   IndefiniteBlocks t;
   const NlpKkt& p = t.p;
   ASSERT_EQ(t.first_indefinite(0.0), 1);
-  KktSystem kkt = p.make(true);  // full_factorization_fallback = true (the default)
+  // full_factorization_fallback = true (the default), the signed factorisation of the blocks off
+  KktSystem kkt = p.make(true, Ordering::Best, true, -1.0);
   KktSystem full = p.make(false);
-  EXPECT_GT(kkt.info().full_flops, 0.0);
+  EXPECT_EQ(kkt.info().full_flops, 0.0);  // analysed when first needed
   p.assemble(kkt);
   p.assemble(full);
   Vec b(p.n + p.m), x(p.n + p.m), xf(p.n + p.m);
@@ -376,6 +385,63 @@ TEST(KktCondensed, IndefiniteControlBlockFallsBackToTheFullFactorisation) {
   }
   EXPECT_EQ(t.first_indefinite(10.0), -1);
   EXPECT_EQ(kkt.num_full_factorizations(), 2);
+  EXPECT_GT(kkt.info().full_flops, 0.0);
+}
+
+TEST(KktCondensed, IndefiniteControlBlocksAreEliminatedByTheirSignedFactorisation) {
+  // the default: an indefinite K_b = L_b Sigma_b L_b^T; Haynsworth counts Sigma_b's -1s, so the
+  // inertia is still K's, and the solve is K's, without the full factorisation
+  IndefiniteBlocks t;
+  const NlpKkt& p = t.p;
+  KktSystem kkt = p.make(true);
+  KktSystem full = p.make(false);
+  p.assemble(kkt);
+  p.assemble(full);
+  Vec b(p.n + p.m), x(p.n + p.m), xf(p.n + p.m);
+  for (Eigen::Index i = 0; i < b.size(); ++i) b(i) = t.rng.normal();
+  int indefinite_cases = 0;
+  for (double dw : {0.0, 1e-3, 0.3, 10.0}) {
+    const bool indefinite = t.first_indefinite(dw) >= 0;
+    indefinite_cases += indefinite;
+    ASSERT_TRUE(kkt.factorize(dw, 0.0)) << "delta_w " << dw;
+    ASSERT_TRUE(full.factorize(dw, 0.0));
+    EXPECT_EQ(kkt.failed_block(), -1) << "delta_w " << dw;
+    EXPECT_FALSE(kkt.used_full_factorization());
+    const Mat K = p.dense(dw, KktOptions().static_reg_dual);
+    const auto signs = eigen_signs(K);
+    EXPECT_EQ(kkt.inertia().positive, signs.first) << "delta_w " << dw;
+    EXPECT_EQ(kkt.inertia().negative, signs.second) << "delta_w " << dw;
+    EXPECT_EQ(kkt.inertia().positive, full.inertia().positive);
+    EXPECT_LE(kkt.solve(b, x), 1e-10);
+    EXPECT_LE(full.solve(b, xf), 1e-10);
+    EXPECT_LT((K * x - b).lpNorm<Eigen::Infinity>(), 1e-10 * b.lpNorm<Eigen::Infinity>());
+    EXPECT_LT((x - xf).lpNorm<Eigen::Infinity>(), 1e-9 * xf.lpNorm<Eigen::Infinity>());
+  }
+  EXPECT_GE(indefinite_cases, 2);
+  EXPECT_EQ(kkt.num_full_factorizations(), 0);
+  EXPECT_EQ(kkt.info().full_flops, 0.0);  // never needed, never analysed
+}
+
+TEST(KktCondensed, SingularControlBlockFallsBackToTheFullFactorisation) {
+  // a block with a zero pivot cannot be eliminated (Haynsworth needs K_b nonsingular): the fallback
+  // factorises K, whose own inertia is then reported
+  IndefiniteBlocks t;
+  NlpKkt p = t.p;
+  const auto& L = t.ocp.layout();
+  // make u_1's first control free of curvature: zero its rows and columns in H and the bound diagonal
+  const Eigen::Index u = L.u_offset(1);
+  for (Eigen::Index k = 0; k < p.H.nnz(); ++k)
+    if (p.H.rows[std::size_t(k)] == u || p.H.cols[std::size_t(k)] == u) p.h(k) = 0;
+  for (Eigen::Index k = 0; k < p.Jg.nnz(); ++k)
+    if (p.Jg.cols[std::size_t(k)] == u) p.jg(k) = 0;
+  p.dx(u) = 0;
+  KktSystem kkt = p.make(true);
+  p.assemble(kkt);
+  EXPECT_TRUE(kkt.factorize(0.0, 0.0));
+  EXPECT_EQ(kkt.failed_block(), 1);
+  EXPECT_TRUE(kkt.used_full_factorization());
+  EXPECT_FALSE(kkt.eliminated_block_indefinite());
+  EXPECT_EQ(kkt.num_full_factorizations(), 1);
 }
 
 TEST(KktCondensed, IndefiniteControlBlockIsDetectedAndCorrectedByDeltaW) {
@@ -386,7 +452,7 @@ TEST(KktCondensed, IndefiniteControlBlockIsDetectedAndCorrectedByDeltaW) {
   Rng& rng = t.rng;
   auto first_indefinite = [&](double dw) { return t.first_indefinite(dw); };
   const double dc = KktOptions().static_reg_dual;
-  KktSystem kkt = p.make(true, Ordering::Best, false);
+  KktSystem kkt = p.make(true, Ordering::Best, false, -1.0);
   KktSystem full = p.make(false);
   EXPECT_EQ(kkt.info().full_flops, 0.0);  // no fallback analysed
   p.assemble(kkt);

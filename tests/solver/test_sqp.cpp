@@ -377,16 +377,21 @@ TEST(SqpCondensed, NonConvexControlBlocksFallBackAndTakeTheFullPathsSteps) {
 }
 
 TEST(SqpCondensed, FallbackTakesTheFullPathsIteratesAcrossNonConvexInstances) {
-  // the two policies for indefinite control blocks over concave control costs (1 - beta)/2 |u|^2 and
-  // two bounds: the fallback reproduces the full path; the delta_w policy may convexify more
-  // (docs/solver.md quotes the printed counts)
+  // the three policies for indefinite control blocks over concave control costs (1 - beta)/2 |u|^2
+  // and two bounds: the signed factorisation of the blocks (default) and the fallback to the full
+  // factorisation both reproduce the full path; the delta_w policy may convexify more (docs/solver.md
+  // quotes the printed counts)
   for (double beta : {1.2, 1.5, 2.0, 3.0})
     for (double umax : {0.5, 1.0}) {
       test::CoupledOcp ocp(30, 3, 2, 17, beta, umax);
-      SqpOptions raise;
+      SqpOptions raise, fall_back;
       raise.kkt.full_factorization_fallback = false;
-      SqpSolver fallback(ocp), no_fallback(ocp, raise), full(ocp, with_elimination(false));
+      raise.kkt.signed_block_pivot_tol = -1;
+      fall_back.kkt.signed_block_pivot_tol = -1;
+      SqpSolver signed_blocks(ocp), fallback(ocp, fall_back), no_fallback(ocp, raise),
+          full(ocp, with_elimination(false));
       const SqpResult rf = full.solve(Vec::Zero(ocp.dims().n));
+      const SqpResult rs = signed_blocks.solve(Vec::Zero(ocp.dims().n));
       const SqpResult rb = fallback.solve(Vec::Zero(ocp.dims().n));
       const SqpResult rr = no_fallback.solve(Vec::Zero(ocp.dims().n));
       ASSERT_EQ(rf.status, SolveStatus::Converged) << "beta " << beta << " umax " << umax;
@@ -394,13 +399,18 @@ TEST(SqpCondensed, FallbackTakesTheFullPathsIteratesAcrossNonConvexInstances) {
       EXPECT_EQ(rb.stats.iterations, rf.stats.iterations) << "beta " << beta << " umax " << umax;
       EXPECT_LT((rb.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
       EXPECT_GT(rb.stats.full_factorizations, 0);
+      EXPECT_EQ(rs.status, SolveStatus::Converged);
+      EXPECT_EQ(rs.stats.iterations, rf.stats.iterations) << "beta " << beta << " umax " << umax;
+      EXPECT_LT((rs.w - rf.w).lpNorm<Eigen::Infinity>(), 1e-7);
+      EXPECT_LT(rs.stats.full_factorizations, rb.stats.full_factorizations);
       EXPECT_TRUE(rr.status == SolveStatus::Converged || rr.status == SolveStatus::Acceptable);
       EXPECT_GE(rr.stats.iterations, rf.stats.iterations);
       std::printf(
-          "beta %.1f umax %.1f: full path %d iterations, fallback %d (%d full factorisations of %d), "
-          "delta_w policy %d (%s)\n",
-          beta, umax, rf.stats.iterations, rb.stats.iterations, rb.stats.full_factorizations,
-          rb.stats.factorizations, rr.stats.iterations, to_string(rr.status));
+          "beta %.1f umax %.1f: full path %d iterations, signed blocks %d (%d full factorisations), "
+          "fallback %d (%d full factorisations of %d), delta_w policy %d (%s)\n",
+          beta, umax, rf.stats.iterations, rs.stats.iterations, rs.stats.full_factorizations,
+          rb.stats.iterations, rb.stats.full_factorizations, rb.stats.factorizations, rr.stats.iterations,
+          to_string(rr.status));
     }
 }
 
@@ -411,6 +421,7 @@ TEST(SqpCondensed, NonConvexControlBlocksWithoutFallbackAreConvexifiedByDeltaW) 
   test::CoupledOcp ocp(N, 3, 2, 17, 1.5, 0.5);
   SqpOptions opt;
   opt.kkt.full_factorization_fallback = false;
+  opt.kkt.signed_block_pivot_tol = -1;
   SqpSolver solver(ocp, opt);
   ASSERT_TRUE(solver.kkt().eliminates());
   const SqpResult r = solver.solve(Vec::Zero(ocp.dims().n));

@@ -1,7 +1,8 @@
 // No heap allocation inside SQP iterations once the solver is set up: neither through operator new,
 // nor through Eigen, nor through CHOLMOD (SuiteSparse's allocator hooks are counted too); on the full
-// KKT path and on the condensed one (control blocks eliminated, with the fallback to the full
-// factorisation and with the delta_w correction of indefinite blocks).
+// KKT path and on the condensed one (control blocks eliminated; indefinite blocks by their signed
+// factorisation, by the fallback to the full factorisation analysed at set-up, and by the delta_w
+// correction). The fallback's analysis deferred to its first use allocates then, once.
 #include "support/no_malloc.hpp"  // first: replaces operator new/delete, turns Eigen's check on
 
 #include <SuiteSparse_config.h>
@@ -241,20 +242,51 @@ TEST(SqpNoMalloc, CondensedControlsWithTerminalAndMixedRowsAllocateNothing) {
 }
 
 TEST(SqpNoMalloc, IndefiniteControlBlocksAllocateNothing) {
-  // the fallback to the full factorisation (default), and the delta_w correction without it
+  // the signed factorisation of the blocks (default; the fallback for its singular blocks), the
+  // fallback to the full factorisation alone, both analysed at set-up, and the delta_w correction
   test::CoupledOcp ocp(30, 3, 2, 17, 1.5, 0.5);
-  for (bool fallback : {true, false}) {
+  for (int policy : {0, 1, 2}) {
     solver::SqpOptions opt;
-    opt.kkt.full_factorization_fallback = fallback;
+    if (policy > 0) opt.kkt.signed_block_pivot_tol = -1;
+    opt.kkt.analyse_fallback_at_setup = true;
+    opt.kkt.full_factorization_fallback = policy < 2;
     Counts c;
     const solver::SqpResult r = solve_counting(ocp, c, opt);
     EXPECT_TRUE(c.eliminates);
-    EXPECT_EQ(r.status, SolveStatus::Converged);
+    EXPECT_EQ(r.status, SolveStatus::Converged) << "policy " << policy;
     EXPECT_GT(r.stats.inertia_corrections, 0);
-    EXPECT_EQ(r.stats.full_factorizations > 0, fallback);
-    EXPECT_EQ(c.news, 0) << "fallback " << fallback;
-    EXPECT_EQ(c.suitesparse, 0) << "fallback " << fallback;
+    if (policy == 1) EXPECT_GT(r.stats.full_factorizations, 0);
+    if (policy == 2) EXPECT_EQ(r.stats.full_factorizations, 0);
+    EXPECT_EQ(c.news, 0) << "policy " << policy;
+    EXPECT_EQ(c.suitesparse, 0) << "policy " << policy;
   }
+}
+
+TEST(SqpNoMalloc, DeferredFallbackAnalysisAllocatesOnlyWhenFirstNeeded) {
+  // analyse_fallback_at_setup = false (default): the first solve whose blocks need the fallback
+  // allocates (its analysis, once); the same solve again allocates nothing, with the same iterates
+  test::CoupledOcp ocp(30, 3, 2, 17, 1.5, 0.5);
+  solver::SqpOptions opt;
+  opt.kkt.signed_block_pivot_tol = -1;
+  solver::SqpSolver solver(ocp, opt);
+  EXPECT_EQ(solver.kkt().info().full_flops, 0.0);  // not analysed yet
+  const Vec w0 = Vec::Zero(ocp.dims().n);
+  const long n0 = test::allocation_counter().load(), s0 = g_ss_allocs.load();
+  const solver::SqpResult r1 = solver.solve(w0);
+  const long first = test::allocation_counter().load() - n0 + g_ss_allocs.load() - s0;
+  ASSERT_EQ(r1.status, SolveStatus::Converged);
+  ASSERT_GT(r1.stats.full_factorizations, 0);
+  EXPECT_GT(first, 0);
+  EXPECT_GT(solver.kkt().info().full_flops, 0.0);
+  solver.start(w0, nullptr);
+  const long n1 = test::allocation_counter().load(), s1 = g_ss_allocs.load();
+  while (solver.iterate()) {
+  }
+  EXPECT_EQ(test::allocation_counter().load() - n1, 0);
+  EXPECT_EQ(g_ss_allocs.load() - s1, 0);
+  const solver::SqpResult r2 = solver.result();
+  EXPECT_EQ(r2.stats.iterations, r1.stats.iterations);
+  EXPECT_EQ((r2.w - r1.w).lpNorm<Eigen::Infinity>(), 0.0);
 }
 
 TEST(SqpNoMalloc, NonConvexPendulumWithInertiaCorrectionAllocatesNothing) {

@@ -17,12 +17,19 @@
 //   S = K_rr - sum_b P_b^T (V_b^T V_b) P_b          (P_b selects N_b; the update is dense on N_b x N_b)
 //
 // whose pattern (the kept part of K's pattern and the cliques N_b x N_b) is computed once; S is
-// factorised by CHOLMOD. By Haynsworth's inertia additivity, inertia(K) = inertia(K_uu) + inertia(S);
-// every K_b is required to be positive definite (its Cholesky factorisation succeeding), so
-// inertia(K) = (sum p_b + n_+(S), n_-(S), n_0(S)). A K_b that is not positive definite stops the
-// factorisation (KktOptions::full_factorization_fallback then factorises all of K: FullFactorization).
+// factorised by CHOLMOD. By Haynsworth's inertia additivity, inertia(K) = inertia(K_uu) + inertia(S)
+// for any nonsingular K_uu: with every K_b positive definite (its Cholesky factorisation succeeding),
+// inertia(K) = (sum p_b + n_+(S), n_-(S), n_0(S)). A K_b that is not is factorised again as
+// K_b = L_b Sigma_b L_b^T with Sigma_b = diag(+-1) the pivots' signs (no pivoting, so a negative pivot
+// must not be tiny: KktOptions::signed_block_pivot_tol), V_b^T = C_b^T L_b^{-T} Sigma_b and
+// S = K_rr - sum_b P_b^T V_b^T Sigma_b V_b P_b; its -1s count as negative eigenvalues of K (the rest
+// of the elimination and the forward pass are unchanged; the back substitution starts from
+// Sigma_b t_b). Indefinite control blocks are the rule in the centroidal OCP (the exact Hessian of the
+// RK4 defects has force x force terms through c x f, weighted by the multipliers). A block that
+// cannot be factorised either stops the factorisation (KktOptions::full_factorization_fallback then
+// factorises all of K: FullFactorization).
 // Solve: forward t_b = L_b^{-1} b_{u_b}; S x_r = b_r - sum_b P_b^T V_b^T t_b; back
-// x_{u_b} = L_b^{-T}(t_b - V_b P_b x_r). Blocks that couple with another eliminated block (through H or
+// x_{u_b} = L_b^{-T}(Sigma_b t_b - V_b P_b x_r). Blocks that couple with another eliminated block (through H or
 // a condensed inequality row) are not eliminated (the first of two coupled blocks is); equality rows
 // may touch any number of blocks.
 #pragma once
@@ -59,6 +66,8 @@ class ControlElimination {
   const std::vector<EliminatedBlock>& blocks() const { return blocks_; }
   bool empty() const { return blocks_.empty(); }
   Index eliminated_variables() const { return eliminated_; }
+  /// The -1s of the Sigma_b of the last factorize() (0 when every block was positive definite).
+  Index negative_pivots() const { return negative_pivots_; }
 
   /// Checks the given blocks against the n variables (DimensionError/ValueError) and, when enabled,
   /// selects those to eliminate: first come, first eliminated; a block coupled with an eliminated one
@@ -141,6 +150,9 @@ class ControlElimination {
       dense_flops += double(e.p) * double(e.p) * double(e.p) / 3 + double(e.p) * double(e.p) * double(e.q) +
                      double(e.p) * double(e.q) * double(e.q);
     }
+    first_position_ = position0;
+    sigma_.setOnes(xo - position0);
+    block_negatives_.assign(blocks_.size(), 0);
     neighbour_position_.resize(std::size_t(nbo));
     clique_map_.resize(std::size_t(cl));
     factors_.setZero(nf);
@@ -166,34 +178,61 @@ class ControlElimination {
       pmax = std::max(pmax, e.p);
     }
     schur_block_.setZero(qmax, qmax);
+    signed_block_.setZero(qmax, pmax);
     unpacked_.setZero(mmax, pmax);
     scratch_z_.setZero(mmax);
     scratch_y_.setZero(mmax);
   }
 
   /// The factors [L_b; V_b^T] of the blocks in `values` (K's values, the diagonal included; eps_p added
-  /// to the factorised copies only), and S -= sum_b P_b^T V_b^T V_b P_b in schur_values (the kept part
-  /// of K, already there). Returns -1, or the index of the first block that is not positive definite
-  /// (the blocks after it are not factorised). No allocation.
-  Index factorize(const double* values, double eps_p, double* schur_values) {
+  /// to the factorised copies only), and S -= sum_b P_b^T V_b^T Sigma_b V_b P_b in schur_values (the
+  /// kept part of K, already there). A block that is not positive definite is factorised again as
+  /// L_b Sigma_b L_b^T when signed_pivot_tol >= 0, its negative pivots required to be at least
+  /// signed_pivot_tol times the largest |diagonal entry| of the block (and 1e-300); Sigma_b = I
+  /// otherwise. Returns -1, or the index of the first block that could not be factorised (the blocks
+  /// after it are not). negative_pivots() then counts the Sigma_b's -1s. No allocation.
+  Index factorize(const double* values, double eps_p, double* schur_values, double signed_pivot_tol = -1) {
     double* a = schur_values;
+    negative_pivots_ = 0;
     for (std::size_t b = 0; b < blocks_.size(); ++b) {
       const EliminatedBlock& e = blocks_[b];
       // unpacked into the m x p scratch (its upper triangle is never read), factorised there, packed back
       double* f = unpacked_.data();
       const Index ld = unpacked_.rows();
       const double* kb = values + e.value_offset;
-      for (Index j = 0; j < e.p; ++j) copy_column(kb + packed_col(e.m, j) + j, f + j * ld + j, e.m - j);
-      if (eps_p != 0)
-        for (Index j = 0; j < e.p; ++j) f[j * ld + j] += eps_p;
-      if (!partial_cholesky(BlockMap(f, e.m, e.p, Eigen::OuterStride<>(ld)))) return Index(b);
+      auto unpack = [&] {
+        for (Index j = 0; j < e.p; ++j) copy_column(kb + packed_col(e.m, j) + j, f + j * ld + j, e.m - j);
+        if (eps_p != 0)
+          for (Index j = 0; j < e.p; ++j) f[j * ld + j] += eps_p;
+      };
+      unpack();
+      Index negatives = 0;
+      double* sigma = sigma_.data() + (e.position - first_position_);
+      if (!partial_cholesky(BlockMap(f, e.m, e.p, Eigen::OuterStride<>(ld)))) {
+        if (!(signed_pivot_tol >= 0)) return Index(b);
+        unpack();
+        double dmax = 0;
+        for (Index j = 0; j < e.p; ++j) dmax = std::max(dmax, std::abs(f[j * ld + j]));
+        const double min_negative = std::max(signed_pivot_tol * dmax, 1e-300);
+        if (!partial_signed_cholesky(BlockMap(f, e.m, e.p, Eigen::OuterStride<>(ld)), min_negative, sigma,
+                                     scratch_y_.data(), negatives))
+          return Index(b);
+      }
+      block_negatives_[b] = negatives;
+      negative_pivots_ += negatives;
       const ConstBlockMap W(f + e.p, e.q, e.p, Eigen::OuterStride<>(ld));  // V_b^T
       auto S = schur_block_.topLeftCorner(e.q, e.q);
       // the full q x q product although only its lower triangle is scattered: Eigen's lower-triangle
       // product (triangularView<Lower>() = W W^T) was measured and rejected (q = 18, p = 24, -march=native:
       // 329 vs 338 us for 500 blocks in isolation, but BM_KktCondensedFactorize/500/0 median CPU time
       // 2.41 vs 2.34 ms over 40 interleaved repetitions: its diagonal blocks go through a temporary)
-      S.noalias() = W * W.transpose();
+      if (negatives == 0) {
+        S.noalias() = W * W.transpose();
+      } else {  // W Sigma W^T through a scaled copy (a diagonal product would allocate a temporary)
+        auto WS = signed_block_.topLeftCorner(e.q, e.p);
+        for (Index j = 0; j < e.p; ++j) WS.col(j) = sigma[j] * W.col(j);
+        S.noalias() = WS * W.transpose();
+      }
       double* fb = factors_.data() + e.factor_offset;
       for (Index j = 0; j < e.p; ++j) {
         f[j * ld + j] = 1.0 / f[j * ld + j];  // for the solves
@@ -220,11 +259,16 @@ class ControlElimination {
     }
   }
 
-  /// Back substitution, once x_r solves S: x_{u_b} = L_b^{-T} (t_b - V_b P_b x_r).
+  /// Back substitution, once x_r solves S: x_{u_b} = L_b^{-T} (Sigma_b t_b - V_b P_b x_r).
   void backward(double* x) {
     double* z = scratch_z_.data();
-    for (const EliminatedBlock& e : blocks_) {
+    for (std::size_t b = 0; b < blocks_.size(); ++b) {
+      const EliminatedBlock& e = blocks_[b];
       std::memcpy(z, x + e.position, sizeof(double) * std::size_t(e.p));
+      if (block_negatives_[b] > 0) {
+        const double* sigma = sigma_.data() + (e.position - first_position_);
+        for (Index j = 0; j < e.p; ++j) z[j] *= sigma[j];
+      }
       const int* nb = neighbour_position_.data() + e.first_neighbour;
       for (Index j = 0; j < e.q; ++j) z[e.p + j] = x[nb[j]];
       block_backward(factors_.data() + e.factor_offset, e.m, e.p, z);
@@ -271,10 +315,15 @@ class ControlElimination {
   std::vector<EliminatedBlock> blocks_;
   Index eliminated_ = 0;  ///< sum of the blocks' sizes
   std::vector<int>
-      neighbour_position_;             ///< neighbours' positions in the factorised matrix, block after block
-  std::vector<int> clique_map_;        ///< S's value index of each lower entry of each block's V^T V
-  Vec factors_;                        ///< packed [L_b; V_b^T] per block
-  Eigen::MatrixXd schur_block_;        ///< q_max x q_max scratch for V_b^T V_b
+      neighbour_position_;              ///< neighbours' positions in the factorised matrix, block after block
+  std::vector<int> clique_map_;         ///< S's value index of each lower entry of each block's V^T V
+  Vec factors_;                         ///< packed [L_b; V_b^T] per block
+  Eigen::MatrixXd schur_block_;         ///< q_max x q_max scratch for V_b^T V_b
+  Eigen::MatrixXd signed_block_;        ///< q_max x p_max scratch for V_b^T Sigma_b
+  Vec sigma_;                           ///< the pivots' signs, block after block (from first_position_)
+  std::vector<Index> block_negatives_;  ///< per block, its -1s in the last factorize()
+  Index negative_pivots_ = 0;
+  Index first_position_ = 0;
   Eigen::MatrixXd unpacked_;           ///< m_max x p_max scratch: a block unpacked for its dense Cholesky
   mutable Vec scratch_z_, scratch_y_;  ///< m_max scratch (also used by the const multiply_add)
 };

@@ -11,6 +11,7 @@
 //
 //   partial_cholesky:  [K_b; C_b^T] -> [L_b; V_b^T],  K_b = L_b L_b^T,  V_b^T = C_b^T L_b^{-T}
 //                      (left-looking, in an unpacked m x p scratch);
+//   partial_signed_cholesky: the same for an indefinite K_b = L_b Sigma_b L_b^T, Sigma_b = diag(+-1);
 //   block_forward:     z -> [L_b^{-1} z_u; z_N - V_b^T L_b^{-1} z_u]                   (one pass);
 //   block_backward:    z_u -> L_b^{-T} (z_u - V_b z_N)                                 (one pass);
 //   block_multiply:    y = [K_b z_u + C_b z_N; C_b^T z_u]                               (one pass);
@@ -66,6 +67,39 @@ inline bool partial_cholesky(BlockMap F) {
     const double s = std::sqrt(d);
     F(j, j) = s;
     F.col(j).tail(m - j - 1) /= s;
+  }
+  return true;
+}
+
+/// The signed variant for a symmetric indefinite top block: F = [L; W] with L Sigma L^T the top p x p
+/// block, Sigma = diag(sigma) (sigma_j = +-1, the sign of pivot j) and W = (bottom q x p block)
+/// L^{-T} Sigma, so that the Schur complement of the top block is bottom-right - W Sigma W^T. Positive
+/// pivots are taken as partial_cholesky takes them; a negative one only if |d| >= min_negative_pivot
+/// (there is no pivoting: a tiny one would let the Schur complement grow without bound). False
+/// otherwise, or on a non-finite pivot. `scaled` is p-vector scratch. Returns the negative pivots'
+/// count through `negatives`.
+inline bool partial_signed_cholesky(BlockMap F, double min_negative_pivot, double* sigma, double* scaled,
+                                    Index& negatives) {
+  const Index m = F.rows(), p = F.cols();
+  negatives = 0;
+  for (Index j = 0; j < p; ++j) {
+    if (j > 0) {
+      for (Index k = 0; k < j; ++k) scaled[k] = sigma[k] * F(j, k);
+      F.col(j).tail(m - j).noalias() -=
+          F.block(j, 0, m - j, j) * Eigen::Map<const Eigen::VectorXd>(scaled, j);
+    }
+    const double d = F(j, j);
+    if (!std::isfinite(d)) return false;
+    double sj = 1.0;
+    if (!(d > 0)) {
+      if (!(-d >= min_negative_pivot)) return false;
+      sj = -1.0;
+      ++negatives;
+    }
+    sigma[j] = sj;
+    const double s = std::sqrt(sj * d);
+    F(j, j) = s;
+    F.col(j).tail(m - j - 1) *= sj / s;
   }
   return true;
 }

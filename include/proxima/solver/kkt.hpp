@@ -18,11 +18,14 @@
 //
 // With control blocks eliminated (KktOptions::eliminate_controls, on by default; applies when blocks
 // are given, Nlp::control_blocks()), CHOLMOD factorises the Schur complement S of the blocks, and
-// inertia(K) = (sum p_b + n_+(S), n_-(S), n_0(S)) (Haynsworth: every eliminated block is required to be
-// positive definite). K then has the SQP's required inertia (n, m_eq) iff S has (n - sum p_b, m_eq). A
-// block that is not positive definite is reported (eliminated_block_indefinite()): the SQP then raises
-// delta_w, as for a wrong inertia (sufficient, not necessary, for the inertia of K), unless
-// KktOptions::full_factorization_fallback factorises all of K instead. Iterative refinement uses the
+// inertia(K) = (sum p_b + n_+(S), n_-(S), n_0(S)) when every eliminated block is positive definite
+// (Haynsworth). K then has the SQP's required inertia (n, m_eq) iff S has (n - sum p_b, m_eq). A block
+// that is not is factorised as L_b Sigma_b L_b^T (KktOptions::signed_block_pivot_tol) and its negative
+// pivots count in inertia(K); one that cannot be (a tiny negative pivot) is reported
+// (eliminated_block_indefinite()): the SQP then raises delta_w, as for a wrong inertia (sufficient, not
+// necessary, for the inertia of K), unless KktOptions::full_factorization_fallback factorises all of K
+// instead (analysed the first time it is needed, or at set-up: KktOptions::analyse_fallback_at_setup).
+// Iterative refinement uses the
 // residual of K itself (all blocks), so the solution and multipliers are those of the full system.
 //
 // Internal order of the unknowns: the factorised matrix (S, or K when nothing is eliminated) in its
@@ -59,10 +62,22 @@ struct KktOptions {
   /// Eliminate the control blocks passed to the constructor (Nlp::control_blocks()) by dense Cholesky
   /// factors before CHOLMOD factorises the Schur complement; false: CHOLMOD factorises all of K.
   bool eliminate_controls = true;
-  /// When an eliminated block is not positive definite, factorise all of K with CHOLMOD instead (its
-  /// symbolic analysis is done at set-up too): the inertia and the step are then those of the full
-  /// path. false: factorize() fails and eliminated_block_indefinite() is set (the SQP raises delta_w).
+  /// An eliminated block that is not positive definite is factorised as L_b Sigma_b L_b^T (pivot signs
+  /// Sigma_b = diag(+-1), no pivoting) when its negative pivots are at least this times its largest
+  /// |diagonal entry|; Haynsworth's additivity then still gives inertia(K) from the blocks' and S's.
+  /// A negative value disables it (a block must be positive definite). The SQP's iterates are those of
+  /// the full path up to rounding: the same K is factorised, and the refinement is against K itself.
+  double signed_block_pivot_tol = 1e-10;
+  /// When an eliminated block cannot be factorised (not positive definite with
+  /// signed_block_pivot_tol < 0, or a negative pivot below it), factorise all of K with CHOLMOD instead: the
+  /// inertia and the step are then those of the full path. false: factorize() fails and
+  /// eliminated_block_indefinite() is set (the SQP raises delta_w).
   bool full_factorization_fallback = true;
+  /// When the fallback's symbolic analysis (and its factor's allocation) is done: false (default) at
+  /// the first factorize() that needs it, once, so that problems whose control blocks stay definite
+  /// never pay for it (it was half of the set-up of a 500-stage OCP); true: in the constructor, so
+  /// that nothing after the set-up allocates even when the fallback is taken.
+  bool analyse_fallback_at_setup = false;
 };
 
 /// What the set-up measured: the analysed orderings and the chosen one.
@@ -83,7 +98,7 @@ struct KktInfo {
   Index reduced_nnz = 0;           ///< its stored upper-triangle entries
   Index max_neighbours = 0;        ///< largest q_b = |N_b|
   double dense_flops = 0;          ///< sum_b p_b^3/3 + p_b^2 q_b + p_b q_b^2 per factorisation
-  double full_flops = 0;           ///< CHOLMOD's predicted flops for all of K (the fallback), if analysed
+  double full_flops = 0;           ///< CHOLMOD's predicted flops for all of K (the fallback), once analysed
   double full_lnz = 0;             ///< nonzeros of that factor
 };
 
@@ -165,11 +180,18 @@ class KktSystem {
   void map_values(const SparsityPattern& hess, const SparsityPattern& jac_eq,
                   const std::vector<detail::UnknownPair>& pair_cols, const detail::OrderedPattern& pattern,
                   const std::vector<int>& block_of, const std::vector<std::vector<Index>>& neighbours);
-  /// The fallback's analysis of all of K (entries), in the ordering the full path would use.
-  void set_up_full_factorization(const std::vector<detail::UnknownPair>& entries,
-                                 const std::vector<Index>& natural, const detail::OrderedPattern& pattern,
-                                 const std::vector<int>& block_of,
-                                 const std::vector<std::vector<Index>>& neighbours);
+  /// What the fallback's analysis reads, kept from the constructor until it is done.
+  struct FallbackInputs {
+    std::vector<detail::UnknownPair> entries;
+    std::vector<Index> natural;
+    detail::OrderedPattern pattern;
+    std::vector<int> block_of;
+    std::vector<std::vector<Index>> neighbours;
+    bool staged = false;
+  };
+  /// The fallback's analysis of all of K, in the ordering the full path would use; releases
+  /// fallback_inputs_.
+  void set_up_full_factorization();
   /// Value index (in kvalues()) of the entry (a, b) of K.
   int value_index(Index a, Index b, const detail::OrderedPattern& pattern, const std::vector<int>& block_of,
                   const std::vector<std::vector<Index>>& neighbours) const;
@@ -213,7 +235,8 @@ class KktSystem {
   // control elimination
   detail::ControlElimination elimination_;
   Vec values_;  ///< [K restricted to the kept unknowns (CSC of S's pattern) | packed [K_b; C_b^T] per block]
-  detail::FullFactorization full_;  ///< the fallback (full_.ldlt null without it)
+  detail::FullFactorization full_;                   ///< the fallback (full_.ldlt null until it is analysed)
+  std::unique_ptr<FallbackInputs> fallback_inputs_;  ///< until the fallback is analysed
   bool using_full_ = false;
   long num_full_factorizations_ = 0;
   Index failed_block_ = -1;

@@ -21,11 +21,11 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     : opt_(options), n_(hess.ncols), m_(jac_eq.nrows), mi_(jac_ineq.nrows) {
   check_input(hess, jac_eq, jac_ineq, stages);
   dim_ = n_ + m_;
-  const std::vector<Index> natural = detail::natural_order(jac_eq, stages, n_, m_);
+  std::vector<Index> natural = detail::natural_order(jac_eq, stages, n_, m_);
   // the entries of K as unknown pairs
   std::vector<detail::UnknownPair> pair_cols;  // columns of each PairTerm's two J_g entries
   detail::collect_pair_terms(jac_ineq, mi_, maps_.pairs, pair_cols);
-  const std::vector<detail::UnknownPair> entries = detail::kkt_entries(hess, jac_eq, pair_cols, n_);
+  std::vector<detail::UnknownPair> entries = detail::kkt_entries(hess, jac_eq, pair_cols, n_);
 
   // --- blocks to eliminate and their neighbours ------------------------------------------------------
   std::vector<int> block_of(static_cast<std::size_t>(n_), -1);
@@ -57,6 +57,13 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     std::vector<int> cp_full, ri_full;
     detail::build_upper_pattern(entries, all, dim_, cp_full, ri_full);
     info_.nnz = Index(cp_full.back());
+    // from here on K's entries once each (the triplets and pair terms repeat many), as the same pattern
+    entries.clear();
+    entries.shrink_to_fit();
+    entries.reserve(ri_full.size());
+    for (Index j = 0; j < dim_; ++j)
+      for (int q = cp_full[std::size_t(j)]; q < cp_full[std::size_t(j) + 1]; ++q)
+        entries.emplace_back(Index(ri_full[std::size_t(q)]), j);
     for (const auto& e : entries)
       if (blk(e.first) < 0 && blk(e.second) < 0) schur_entries.push_back(e);
     for (const auto& nb : neighbours)
@@ -66,8 +73,10 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
   detail::OrderedPattern pattern;
   ldlt_.reset(new CholmodLdlt());
   info_.dim = dim_;
+  const bool staged = !stages.empty();
   detail::analyse_ordering(*ldlt_, B > 0 ? schur_entries : entries, pos, factorized_dim_, opt_.ordering,
-                           opt_.pivot_floor, pattern, info_.natural, info_.amd, info_.metis, info_.chosen);
+                           staged, opt_.pivot_floor, pattern, info_.natural, info_.amd, info_.metis,
+                           info_.chosen);
   factorized_nnz_ = ldlt_->nnz();
   if (B == 0) info_.nnz = factorized_nnz_;
   info_.lnz = ldlt_->factor_nnz();
@@ -88,11 +97,13 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
         b < 0 ? pattern.position[std::size_t(u)] : int(e->position + (u - e->first_variable));
   }
   map_values(hess, jac_eq, pair_cols, pattern, block_of, neighbours);
-  if (B > 0 && opt_.full_factorization_fallback)
-    set_up_full_factorization(entries, natural, pattern, block_of, neighbours);
   if (B > 0) {
     values_.setZero(value_count);
     elimination_.map_neighbours(neighbours, pattern);
+  }
+  if (B > 0 && opt_.full_factorization_fallback) {
+    fallback_inputs_.reset(new FallbackInputs{std::move(entries), std::move(natural), std::move(pattern),
+                                              std::move(block_of), std::move(neighbours), staged});
   }
   maps_.mark_first_contributors(num_values());
   base_diag_.setZero(dim_);
@@ -105,8 +116,10 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
   assemble(nullptr, 0.0, nullptr, nullptr, nullptr, nullptr, nullptr);
   for (Index u = 0; u < dim_; ++u) base_diag_(u) = u < n_ ? 1.0 : -1.0;
   factorize(0.0, 0.0);
-  if (full_.ldlt)
+  if (fallback_inputs_ && opt_.analyse_fallback_at_setup) {
+    set_up_full_factorization();
     full_.factorize(values_.data(), n_, opt_.static_reg_primal);  // its numeric factor, allocated here
+  }
   num_factorizations_ = 0;
   num_full_factorizations_ = 0;
   using_full_ = false;
@@ -169,19 +182,21 @@ inline void KktSystem::map_values(const SparsityPattern& hess, const SparsityPat
   info_.pair_terms = Index(maps_.pairs.size());
 }
 
-inline void KktSystem::set_up_full_factorization(const std::vector<detail::UnknownPair>& entries,
-                                                 const std::vector<Index>& natural,
-                                                 const detail::OrderedPattern& pattern,
-                                                 const std::vector<int>& block_of,
-                                                 const std::vector<std::vector<Index>>& neighbours) {
+inline void KktSystem::set_up_full_factorization() {
+  const std::unique_ptr<FallbackInputs> in = std::move(fallback_inputs_);
+  const std::vector<detail::UnknownPair>& entries = in->entries;
+  const std::vector<Index>& natural = in->natural;
+  const detail::OrderedPattern& pattern = in->pattern;
+  const std::vector<int>& block_of = in->block_of;
+  const std::vector<std::vector<Index>>& neighbours = in->neighbours;
   std::vector<int> natpos(static_cast<std::size_t>(dim_));
   for (Index p = 0; p < dim_; ++p) natpos[std::size_t(natural[std::size_t(p)])] = int(p);
   detail::OrderedPattern full;
   OrderingInfo nat, amd, metis;
   Ordering chosen;
   full_.ldlt.reset(new CholmodLdlt());
-  detail::analyse_ordering(*full_.ldlt, entries, natpos, dim_, opt_.ordering, opt_.pivot_floor, full, nat,
-                           amd, metis, chosen);
+  detail::analyse_ordering(*full_.ldlt, entries, natpos, dim_, opt_.ordering, in->staged, opt_.pivot_floor,
+                           full, nat, amd, metis, chosen);
   info_.full_flops = full_.ldlt->predicted_flops();
   info_.full_lnz = full_.ldlt->factor_nnz();
   const std::vector<int>& cpf = full.colptr;
@@ -240,8 +255,9 @@ inline bool KktSystem::factorize(double delta_w, double delta_c) {
   if (eps_p != 0)
     for (Index u = 0; u < n_; ++u)
       if (internal_position_[std::size_t(u)] < factorized_dim_) a[diag[std::size_t(u)]] += eps_p;
-  failed_block_ = elimination_.factorize(v, eps_p, a);
+  failed_block_ = elimination_.factorize(v, eps_p, a, opt_.signed_block_pivot_tol);
   if (failed_block_ >= 0) {
+    if (fallback_inputs_) set_up_full_factorization();  // the first time the fallback is needed
     if (full_.ldlt) {  // inertia of K not determined by S: factorise K itself
       using_full_ = true;
       ++num_full_factorizations_;
@@ -264,8 +280,9 @@ inline Inertia KktSystem::inertia() const {
     return in;
   }
   in = ldlt_->inertia();
-  in.positive +=
-      elimination_.eliminated_variables();  // Haynsworth: every eliminated block is positive definite
+  // Haynsworth: the eliminated blocks' pivots count by their signs
+  in.positive += elimination_.eliminated_variables() - elimination_.negative_pivots();
+  in.negative += elimination_.negative_pivots();
   return in;
 }
 

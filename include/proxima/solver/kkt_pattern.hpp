@@ -10,7 +10,10 @@
 // Natural ordering: stage-wise when the NLP gives variable stages (the variables of stage k, then the
 // equality rows whose leftmost variable is in stage k), banded for multiple shooting. AMD and METIS
 // are computed by CHOLMOD; Ordering::Best keeps the natural ordering unless another predicts at least
-// 5% fewer flops. The chosen permutation is applied to the pattern once: the upper-triangular CSC
+// 5% fewer flops. With stages, Best compares the natural ordering with AMD only: on a chain of stages
+// nested dissection cannot beat the band (METIS predicted 3x the band's flops on every OCP of the
+// stairs examples and on the solver benchmark, docs/solver.md), and it was the largest cost of the
+// set-up. The chosen permutation is applied to the pattern once: the upper-triangular CSC
 // (rows sorted, every diagonal entry stored) is built in the final order, so that CHOLMOD factorises
 // and the solves run in its natural order and allocate nothing.
 //
@@ -164,10 +167,11 @@ struct OrderedPattern {
 };
 
 /// The orderings of the pattern `entries` restricted to the unknowns with natural_pos >= 0 (dim of
-/// them), the choice among them for `requested` (see the header comment), the final pattern and
-/// CHOLMOD's symbolic analysis of it (pivots floored at pivot_floor).
+/// them), the choice among them for `requested` (see the header comment; `staged`: the natural
+/// ordering is stage-wise), the final pattern and CHOLMOD's symbolic analysis of it (pivots floored at
+/// pivot_floor).
 inline void analyse_ordering(CholmodLdlt& ldlt, const std::vector<UnknownPair>& entries,
-                             const std::vector<int>& natural_pos, Index dim, Ordering requested,
+                             const std::vector<int>& natural_pos, Index dim, Ordering requested, bool staged,
                              double pivot_floor, OrderedPattern& pattern, OrderingInfo& natural,
                              OrderingInfo& amd, OrderingInfo& metis, Ordering& chosen) {
   std::vector<int>& colptr = pattern.colptr;
@@ -179,7 +183,7 @@ inline void analyse_ordering(CholmodLdlt& ldlt, const std::vector<UnknownPair>& 
   if (want(Ordering::Natural))
     natural = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Natural, perm_nat);
   if (want(Ordering::Amd)) amd = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Amd, perm_amd);
-  if (want(Ordering::Metis) && dim > 1)
+  if ((requested == Ordering::Metis || (requested == Ordering::Best && !staged)) && dim > 1)
     metis = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Metis, perm_metis);
   // Best: the fewest predicted flops, except that the natural (stage-wise, banded) ordering is kept
   // unless another predicts at least 5% fewer: at equal flops it factorises faster (memory locality;
@@ -198,12 +202,16 @@ inline void analyse_ordering(CholmodLdlt& ldlt, const std::vector<UnknownPair>& 
                                      : (best->ordering == Ordering::Amd ? perm_amd : perm_metis);
   // position of unknown u in the factorised matrix: natural position p = natural_pos[u], final q with
   // perm[q] = p (-1 for the unknowns it does not hold)
-  std::vector<int> inv(static_cast<std::size_t>(dim));
-  for (Index q = 0; q < dim; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
-  pattern.position.assign(natural_pos.size(), -1);
-  for (std::size_t u = 0; u < natural_pos.size(); ++u)
-    if (natural_pos[u] >= 0) pattern.position[u] = inv[std::size_t(natural_pos[u])];
-  build_upper_pattern(entries, pattern.position, dim, colptr, rowind);
+  if (chosen == Ordering::Natural) {  // the identity: the pattern built above is the final one
+    pattern.position = natural_pos;
+  } else {
+    std::vector<int> inv(static_cast<std::size_t>(dim));
+    for (Index q = 0; q < dim; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
+    pattern.position.assign(natural_pos.size(), -1);
+    for (std::size_t u = 0; u < natural_pos.size(); ++u)
+      if (natural_pos[u] >= 0) pattern.position[u] = inv[std::size_t(natural_pos[u])];
+    build_upper_pattern(entries, pattern.position, dim, colptr, rowind);
+  }
   ldlt.analyze(dim, colptr, rowind);
 }
 
