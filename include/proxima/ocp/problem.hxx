@@ -88,6 +88,16 @@ inline void CentroidalOcp::build_patterns() {
   jac_in_ = solver::SparsityPattern(dims_.m_ineq, n);
   hess_ = solver::SparsityPattern(n, n);
   off_.resize(std::size_t(N));
+  Index nnz_eq = 2 * nx + 6 * stages_.back().nu(), nnz_in = 0, nnz_h = nx;
+  for (const StageModel& m : stages_) {
+    const Index nz = nx + m.nu();
+    nnz_eq += nx * (nz + 1);
+    nnz_in += 3 * m.num_ineq();
+    nnz_h += nz * (nz + 1) / 2;
+  }
+  jac_eq_.reserve(nnz_eq);
+  jac_in_.reserve(nnz_in);
+  hess_.reserve(nnz_h);
   jac_eq_.add_diagonal(0, 0, nx);
   for (Index k = 0; k < N; ++k) {
     StageOffsets& o = off_[std::size_t(k)];

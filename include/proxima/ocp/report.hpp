@@ -139,7 +139,7 @@ inline PlanReport write_plan(Plan& plan, const std::string& dir) {
     const std::string path = dir + "/solution.json";
     std::ofstream f(path, std::ios::binary);
     PROXIMA_CHECK(f.good(), IoError, "write_plan: cannot open '" << path << "' for writing");
-    f << solution_to_json(plan.trajectory, solution_info(plan)).dump(1) << "\n";
+    f << solution_json_text(plan.trajectory, solution_info(plan));
     PROXIMA_CHECK(f.good(), IoError, "write_plan: writing '" << path << "' failed");
   }
   plan.times.write = detail::seconds_since(t);

@@ -3,7 +3,7 @@
 //
 // Node k (time t_k, k = 0..N) holds x_k = (c, cdot, L) and the contacts of the phase of interval k (of
 // the last phase for node N); its forces act on [t_k, t_{k+1}), and the last node has none. This is
-// the layout of solution.json (write_solution_json), whose field names are an interface:
+// the layout of solution.json (solution_json_text), whose field names are an interface:
 //   {"robot", "scenario", "proxy", "mass", "gravity": [0, 0, -9.81], "rk4_substeps", "status",
 //    "iterations", "solve_time_s", "setup_time_s", "objective",
 //    "nodes": [{"t", "x": [cx, cy, cz, vx, vy, vz, Lx, Ly, Lz],
@@ -14,6 +14,8 @@
 // (the last node's contacts have empty "forces").
 #pragma once
 
+#include <charconv>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -85,45 +87,143 @@ struct SolutionInfo {
   double solve_time_s = 0, setup_time_s = 0, objective = 0;
 };
 
-inline nlohmann::ordered_json solution_to_json(const Trajectory& tr, const SolutionInfo& info) {
-  using J = nlohmann::ordered_json;
-  J j;
-  j["robot"] = info.robot;
-  j["scenario"] = info.scenario;
-  j["proxy"] = info.proxy;
-  j["mass"] = tr.mass;
-  j["gravity"] = json_array<J>(tr.gravity);
-  j["rk4_substeps"] = tr.rk4_substeps;
-  j["status"] = info.status;
-  j["iterations"] = info.iterations;
-  j["solve_time_s"] = info.solve_time_s;
-  j["setup_time_s"] = info.setup_time_s;
-  j["objective"] = info.objective;
-  J nodes = J::array();
-  for (const auto& n : tr.nodes) {
-    J jn;
-    jn["t"] = n.t;
-    jn["x"] = json_array<J>(n.x);
-    J contacts = J::array();
-    for (const auto& c : n.contacts) {
-      J jc;
-      jc["end_effector"] = to_string(c.ee);
-      J pl;
-      pl["translation"] = json_array<J>(c.placement.p);
-      pl["rotation"] = json_rows<J>(c.placement.R);
-      jc["placement"] = pl;
-      jc["mu"] = c.mu;
-      if (c.max_normal_force > 0) jc["max_normal_force"] = c.max_normal_force;
-      jc["points"] = json_array<J>(c.points);
-      jc["normals"] = json_array<J>(c.normals);
-      jc["forces"] = json_array<J>(c.forces);
-      contacts.push_back(jc);
-    }
-    jn["contacts"] = contacts;
-    nodes.push_back(jn);
+namespace detail {
+/// Appends v as JSON: the shortest text that reads back as the same double (std::to_chars), null
+/// when it is not finite (JSON has no NaN).
+inline void append_number(std::string& out, double v) {
+  if (!std::isfinite(v)) {
+    out += "null";
+    return;
   }
-  j["nodes"] = nodes;
-  return j;
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof(buf), v);
+  out.append(buf, r.ptr);
+}
+inline void append_vec3(std::string& out, const Vec3d& v) {
+  out += '[';
+  for (int i = 0; i < 3; ++i) {
+    if (i) out += ',';
+    append_number(out, v(i));
+  }
+  out += ']';
+}
+inline void append_vec3s(std::string& out, const std::vector<Vec3d>& vs) {
+  out += '[';
+  for (std::size_t i = 0; i < vs.size(); ++i) {
+    if (i) out += ',';
+    append_vec3(out, vs[i]);
+  }
+  out += ']';
+}
+inline void append_string(std::string& out, const std::string& str) {
+  out += nlohmann::json(str).dump();  // quoted and escaped
+}
+}  // namespace detail
+
+/// solution.json's text: the fields above, in that order, one node per line. Written directly (the
+/// same numbers as through a JSON tree, shortest round-trip form): building an ordered_json tree of
+/// the 500 nodes and dumping it took 40-100 ms of a 0.65 s plan.
+inline std::string solution_json_text(const Trajectory& tr, const SolutionInfo& info) {
+  std::string out;
+  out.reserve(600 * tr.nodes.size() + 1024);
+  auto key = [&](const char* k) {
+    out += '"';
+    out += k;
+    out += "\":";
+  };
+  out += '{';
+  key("robot");
+  detail::append_string(out, info.robot);
+  out += ',';
+  key("scenario");
+  detail::append_string(out, info.scenario);
+  out += ',';
+  key("proxy");
+  detail::append_string(out, info.proxy);
+  out += ',';
+  key("mass");
+  detail::append_number(out, tr.mass);
+  out += ',';
+  key("gravity");
+  detail::append_vec3(out, tr.gravity);
+  out += ',';
+  key("rk4_substeps");
+  out += std::to_string(tr.rk4_substeps);
+  out += ',';
+  key("status");
+  detail::append_string(out, info.status);
+  out += ',';
+  key("iterations");
+  out += std::to_string(info.iterations);
+  out += ',';
+  key("solve_time_s");
+  detail::append_number(out, info.solve_time_s);
+  out += ',';
+  key("setup_time_s");
+  detail::append_number(out, info.setup_time_s);
+  out += ',';
+  key("objective");
+  detail::append_number(out, info.objective);
+  out += ",\n";
+  key("nodes");
+  out += '[';
+  for (std::size_t k = 0; k < tr.nodes.size(); ++k) {
+    const TrajectoryNode& n = tr.nodes[k];
+    out += k ? ",\n{" : "\n{";
+    key("t");
+    detail::append_number(out, n.t);
+    out += ',';
+    key("x");
+    out += '[';
+    for (int i = 0; i < 9; ++i) {
+      if (i) out += ',';
+      detail::append_number(out, n.x(i));
+    }
+    out += "],";
+    key("contacts");
+    out += '[';
+    for (std::size_t i = 0; i < n.contacts.size(); ++i) {
+      const ContactState& c = n.contacts[i];
+      if (i) out += ',';
+      out += '{';
+      key("end_effector");
+      out += '"';
+      out += to_string(c.ee);
+      out += "\",";
+      key("placement");
+      out += '{';
+      key("translation");
+      detail::append_vec3(out, c.placement.p);
+      out += ',';
+      key("rotation");
+      out += '[';
+      for (int r = 0; r < 3; ++r) {
+        if (r) out += ',';
+        detail::append_vec3(out, c.placement.R.row(r).transpose());
+      }
+      out += "]},";
+      key("mu");
+      detail::append_number(out, c.mu);
+      out += ',';
+      if (c.max_normal_force > 0) {
+        key("max_normal_force");
+        detail::append_number(out, c.max_normal_force);
+        out += ',';
+      }
+      key("points");
+      detail::append_vec3s(out, c.points);
+      out += ',';
+      key("normals");
+      detail::append_vec3s(out, c.normals);
+      out += ',';
+      key("forces");
+      detail::append_vec3s(out, c.forces);
+      out += '}';
+    }
+    out += "]}";
+  }
+  out += "\n]}\n";
+  return out;
 }
 
 /// max over the intervals of |x_{k+1} - Phi(x_k, f_k)|_inf, Phi the exact flow of the centroidal

@@ -65,6 +65,12 @@ struct SparsityPattern {
     cols.clear();
   }
 
+  /// Room for nnz triplets (a pattern built entry by entry grows without reallocating).
+  void reserve(Index nnz) {
+    rows.reserve(std::size_t(nnz));
+    cols.reserve(std::size_t(nnz));
+  }
+
   /// Appends one entry; returns its value offset.
   Index add(Index r, Index c) {
     rows.push_back(r);
