@@ -255,8 +255,12 @@ TEST(SqpNoMalloc, IndefiniteControlBlocksAllocateNothing) {
     EXPECT_TRUE(c.eliminates);
     EXPECT_EQ(r.status, SolveStatus::Converged) << "policy " << policy;
     EXPECT_GT(r.stats.inertia_corrections, 0);
-    if (policy == 1) EXPECT_GT(r.stats.full_factorizations, 0);
-    if (policy == 2) EXPECT_EQ(r.stats.full_factorizations, 0);
+    if (policy == 1) {
+      EXPECT_GT(r.stats.full_factorizations, 0);
+    }
+    if (policy == 2) {
+      EXPECT_EQ(r.stats.full_factorizations, 0);
+    }
     EXPECT_EQ(c.news, 0) << "policy " << policy;
     EXPECT_EQ(c.suitesparse, 0) << "policy " << policy;
   }
