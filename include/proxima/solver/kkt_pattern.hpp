@@ -11,9 +11,9 @@
 // equality rows whose leftmost variable is in stage k), banded for multiple shooting. AMD and METIS
 // are computed by CHOLMOD; Ordering::Best keeps the natural ordering unless another predicts at least
 // 5% fewer flops. With stages, Best compares the natural ordering with AMD only: on a chain of stages
-// nested dissection cannot beat the band (METIS predicted 3x the band's flops on every OCP of the
-// stairs examples and on the solver benchmark, docs/solver.md), and it was the largest cost of the
-// set-up. The chosen permutation is applied to the pattern once: the upper-triangular CSC
+// nested dissection cannot beat the band (METIS predicted 3x the band's flops on the reduced KKT of
+// every stairs OCP, 1.8x on the solver benchmark's full KKT, docs/solver.md), and it was the largest
+// cost of the set-up. The chosen permutation is applied to the pattern once: the upper-triangular CSC
 // (rows sorted, every diagonal entry stored) is built in the final order, so that CHOLMOD factorises
 // and the solves run in its natural order and allocate nothing.
 //
