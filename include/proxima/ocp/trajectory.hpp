@@ -99,21 +99,22 @@ inline void append_number(std::string& out, double v) {
   const auto r = std::to_chars(buf, buf + sizeof(buf), v);
   out.append(buf, r.ptr);
 }
-inline void append_vec3(std::string& out, const Vec3d& v) {
+/// Appends [e(0),e(1),...,e(count-1)], e(i) appending element i.
+template <class Element>
+void append_array(std::string& out, std::size_t count, Element e) {
   out += '[';
-  for (int i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     if (i) out += ',';
-    append_number(out, v(i));
+    e(i);
   }
   out += ']';
 }
+template <class Derived>
+void append_vector(std::string& out, const Eigen::MatrixBase<Derived>& v) {
+  append_array(out, std::size_t(v.size()), [&](std::size_t i) { append_number(out, v(Index(i))); });
+}
 inline void append_vec3s(std::string& out, const std::vector<Vec3d>& vs) {
-  out += '[';
-  for (std::size_t i = 0; i < vs.size(); ++i) {
-    if (i) out += ',';
-    append_vec3(out, vs[i]);
-  }
-  out += ']';
+  append_array(out, vs.size(), [&](std::size_t i) { append_vector(out, vs[i]); });
 }
 inline void append_string(std::string& out, const std::string& str) {
   out += nlohmann::json(str).dump();  // quoted and escaped
@@ -145,7 +146,7 @@ inline std::string solution_json_text(const Trajectory& tr, const SolutionInfo& 
   detail::append_number(out, tr.mass);
   out += ',';
   key("gravity");
-  detail::append_vec3(out, tr.gravity);
+  detail::append_vector(out, tr.gravity);
   out += ',';
   key("rk4_substeps");
   out += std::to_string(tr.rk4_substeps);
@@ -174,12 +175,8 @@ inline std::string solution_json_text(const Trajectory& tr, const SolutionInfo& 
     detail::append_number(out, n.t);
     out += ',';
     key("x");
-    out += '[';
-    for (int i = 0; i < 9; ++i) {
-      if (i) out += ',';
-      detail::append_number(out, n.x(i));
-    }
-    out += "],";
+    detail::append_vector(out, n.x);
+    out += ',';
     key("contacts");
     out += '[';
     for (std::size_t i = 0; i < n.contacts.size(); ++i) {
@@ -193,15 +190,12 @@ inline std::string solution_json_text(const Trajectory& tr, const SolutionInfo& 
       key("placement");
       out += '{';
       key("translation");
-      detail::append_vec3(out, c.placement.p);
+      detail::append_vector(out, c.placement.p);
       out += ',';
       key("rotation");
-      out += '[';
-      for (int r = 0; r < 3; ++r) {
-        if (r) out += ',';
-        detail::append_vec3(out, c.placement.R.row(r).transpose());
-      }
-      out += "]},";
+      detail::append_array(out, 3,
+                           [&](std::size_t r) { detail::append_vector(out, c.placement.R.row(Index(r))); });
+      out += "},";
       key("mu");
       detail::append_number(out, c.mu);
       out += ',';
