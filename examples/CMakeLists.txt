@@ -53,7 +53,10 @@ proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (do
 proxima_add_example(learn_proxy PORTABLE learn_proxy.cpp)
 find_package(Qhull CONFIG REQUIRED)  # the convex-hull proxy (density/hull_fit.hpp); Debian libqhull-dev
 target_link_libraries(learn_proxy PRIVATE Qhull::qhull_r)
-proxima_add_example(fit_gmm PORTABLE learn_proxy/fit_gmm.cpp)  # one timed EM fit (benchmarks/compare_sklearn.py)
+# One timed EM fit, the benchmarks' tool (benchmarks/compare_sklearn.py): built with the benchmarks.
+if(PROXIMA_BUILD_BENCHMARKS)
+  proxima_add_example(fit_gmm PORTABLE learn_proxy/fit_gmm.cpp)
+endif()
 # Figures of docs/learning.md (paper's Figs. 2-4): runs learn_proxy for both robots into the build tree,
 # then examples/plot/learning_figures.py with Debian's python3 (matplotlib is installed for it only).
 # Optional, never part of the test suite: `cmake --build build --target learning_figures`.

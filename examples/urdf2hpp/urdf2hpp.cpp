@@ -483,58 +483,74 @@ struct Converter {
     os << "template <class S>\nusing " << S << "Data = TreeData<S, " << S << "Structure>;\n\n";
     os << "/// The URDF/SRDF numbers of " << opt.name << ", verbatim, with the capsules and tested pairs.\n";
     os << "inline const RobotDescription& " << fn << "_description() {\n";
-    os << "  static const RobotDescription d = [] {\n    RobotDescription d;\n";
-    os << "    d.name = " << quoted(opt.name) << ";\n";
-    os << "    d.source = " << quoted(opt.urdf + " + " + opt.srdf) << ";\n";
-    os << "    d.root_link = " << quoted(urdf.root) << ";\n";
-    os << "    // name, mass (kg), CoM xyz (m) and rpy, inertia ixx ixy ixz iyy iyz izz (kg m^2)\n    "
-          "d.links = {\n";
+    os << "  // name, mass (kg), CoM xyz (m) and rpy, inertia ixx ixy ixz iyy iyz izz (kg m^2)\n"
+          "  static constexpr LinkRow links[] = {\n";
     for (const auto& l : urdf.links) {
-      os << "        {" << quoted(l.name) << ", " << num(l.mass) << ", " << arr3(l.com_xyz) << ", "
+      os << "      {" << quoted(l.name) << ", " << num(l.mass) << ", " << arr3(l.com_xyz) << ", "
          << arr3(l.com_rpy) << ", {" << num(l.inertia[0]);
       for (int k = 1; k < 6; ++k) os << ", " << num(l.inertia[k]);
       os << "}},\n";
     }
-    os << "    };\n";
-    os << "    // name, kind, parent, child, origin xyz (m) and rpy (rad), axis, lower, upper (rad), effort, "
+    os << "  };\n";
+    os << "  // name, kind, parent, child, origin xyz (m) and rpy (rad), axis, lower, upper (rad), effort, "
           "velocity\n";
-    os << "    d.joints = {\n";
+    os << "  static constexpr JointRow joints[] = {\n";
     for (const auto& jd : urdf.joints) {
-      os << "        {" << quoted(jd.name) << ", " << kind(jd.kind) << ", " << quoted(jd.parent) << ", "
+      os << "      {" << quoted(jd.name) << ", " << kind(jd.kind) << ", " << quoted(jd.parent) << ", "
          << quoted(jd.child) << ", " << arr3(jd.xyz) << ", " << arr3(jd.rpy) << ", " << arr3(jd.axis) << ", "
          << num(jd.lower) << ", " << num(jd.upper) << ", " << num(jd.effort) << ", " << num(jd.velocity)
          << "},\n";
     }
-    os << "    };\n    d.joint_order = {";
+    os << "  };\n  static constexpr const char* joint_order[] = {";
     for (std::size_t k = 0; k < order.size(); ++k)
-      os << (k % 4 == 0 ? "\n        " : " ") << quoted(order[k]->name) << ",";
-    os << "\n    };\n";
-    os << "    // name, parent link, origin xyz (m) and rpy (rad), note\n    d.added_frames = {\n";
-    for (const auto& f : added)
-      os << "        {" << quoted(f.name) << ", " << quoted(f.parent_link) << ", " << arr3(f.xyz) << ", "
-         << arr3(f.rpy) << ", " << quoted(f.note) << "},\n";
-    os << "    };\n";
-    os << "    d.end_effectors = {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh)
-       << ", " << quoted(opt.lh) << "};\n";
-    os << "    d.reference_base = {" << num(reference_base[0]);
-    for (int k = 1; k < 7; ++k) os << ", " << num(reference_base[k]);
-    os << "};  // SRDF group_state '" << opt.posture << "'\n    d.reference_joints = {";
-    for (std::size_t k = 0; k < reference_joints.size(); ++k)
-      os << (k % 8 == 0 ? "\n        " : " ") << num(reference_joints[k]) << ",";
-    os << "\n    };\n";
-    os << "    // body link, end points a and b in the body frame (m), radius (m), links covered\n    "
-          "d.capsules = {\n";
-    for (std::size_t c = 0; c < capsules.size(); ++c) {
-      std::string covers;
-      for (const auto& l : body_geometry_links[capsule_body[c]]) covers += (covers.empty() ? "" : " ") + l;
-      os << "        {" << quoted(body_link[capsule_body[c]]) << ", " << vec3(capsules[c].a) << ", "
-         << vec3(capsules[c].b) << ", " << num(capsules[c].radius) << ", " << quoted(covers) << "},\n";
+      os << (k % 4 == 0 ? "\n      " : " ") << quoted(order[k]->name) << ",";
+    os << "\n  };\n";
+    // A table with no rows is an empty view (C++ has no zero-length arrays).
+    if (!added.empty()) {
+      os << "  // name, parent link, origin xyz (m) and rpy (rad), note\n"
+            "  static constexpr FrameRow added_frames[] = {\n";
+      for (const auto& f : added)
+        os << "      {" << quoted(f.name) << ", " << quoted(f.parent_link) << ", " << arr3(f.xyz) << ", "
+           << arr3(f.rpy) << ", " << quoted(f.note) << "},\n";
+      os << "  };\n";
     }
-    os << "    };\n    d.collision_pairs = {\n";
-    for (const auto& pr : pairs)
-      os << "        {" << quoted(body_link[capsule_body[pr[0]]]) << ", "
-         << quoted(body_link[capsule_body[pr[1]]]) << "},\n";
-    os << "    };\n    return d;\n  }();\n  return d;\n}\n\n";
+    os << "  static constexpr double reference_joints[] = {  // SRDF group_state '" << opt.posture << "'";
+    for (std::size_t k = 0; k < reference_joints.size(); ++k)
+      os << (k % 8 == 0 ? "\n      " : " ") << num(reference_joints[k]) << ",";
+    os << "\n  };\n";
+    if (!capsules.empty()) {
+      os << "  // body link, end points a and b in the body frame (m), radius (m), links covered\n"
+            "  static constexpr CapsuleRow capsules[] = {\n";
+      for (std::size_t c = 0; c < capsules.size(); ++c) {
+        std::string covers;
+        for (const auto& l : body_geometry_links[capsule_body[c]]) covers += (covers.empty() ? "" : " ") + l;
+        os << "      {" << quoted(body_link[capsule_body[c]]) << ", " << vec3(capsules[c].a) << ", "
+           << vec3(capsules[c].b) << ", " << num(capsules[c].radius) << ", " << quoted(covers) << "},\n";
+      }
+      os << "  };\n";
+    }
+    if (!pairs.empty()) {
+      os << "  static constexpr std::array<const char*, 2> collision_pairs[] = {\n";
+      for (const auto& pr : pairs)
+        os << "      {{" << quoted(body_link[capsule_body[pr[0]]]) << ", "
+           << quoted(body_link[capsule_body[pr[1]]]) << "}},\n";
+      os << "  };\n";
+    }
+    os << "  static const RobotDescription d = describe_robot(RobotTables{\n";
+    os << "      " << quoted(opt.name) << ",\n";
+    os << "      " << quoted(opt.urdf + " + " + opt.srdf) << ",\n";
+    os << "      " << quoted(urdf.root) << ",\n";
+    os << "      table(links),\n      table(joints),\n      table(joint_order),\n";
+    os << "      " << (added.empty() ? "{}" : "table(added_frames)") << ",\n";
+    os << "      {" << quoted(opt.rf) << ", " << quoted(opt.lf) << ", " << quoted(opt.rh) << ", "
+       << quoted(opt.lh) << "},\n";
+    os << "      {" << num(reference_base[0]);
+    for (int k = 1; k < 7; ++k) os << ", " << num(reference_base[k]);
+    os << "},  // SRDF group_state '" << opt.posture << "': x y z qx qy qz qw\n";
+    os << "      table(reference_joints),\n";
+    os << "      " << (capsules.empty() ? "{}" : "table(capsules)") << ",\n";
+    os << "      " << (pairs.empty() ? "{}" : "table(collision_pairs)") << "});\n";
+    os << "  return d;\n}\n\n";
     os << "/// The " << opt.name << " model for scalar S, built once from " << fn << "_description().\n";
     os << "template <class S = double>\nconst " << S << "Model<S>& " << fn << "() {\n";
     os << "  static const " << S << "Model<S> model = build_tree_model<S, " << S << "Structure>(" << fn

@@ -1,3 +1,2 @@
 proxima_add_test(test_friction_cone test_friction_cone.cpp)
-proxima_add_test(test_sequence test_sequence.cpp)
-proxima_add_test(test_swing test_swing.cpp)
+proxima_add_test(test_contact test_sequence.cpp test_swing.cpp)

@@ -1,3 +1,1 @@
-proxima_add_test(test_core test_core.cpp)
-proxima_add_test(test_thread_pool test_thread_pool.cpp)
-proxima_add_test(test_json test_json.cpp)
+proxima_add_test(test_core test_core.cpp test_thread_pool.cpp test_json.cpp)

@@ -1,9 +1,7 @@
+# test_gmm (its AutoDiff checks make it the heaviest file of the suite) apart, so that it compiles beside
+# the unity build of the others.
 proxima_add_test(test_gmm test_gmm.cpp)
-proxima_add_test(test_kde test_kde.cpp)
-proxima_add_test(test_fast_exp test_fast_exp.cpp)
-proxima_add_test(test_em test_em.cpp)
-proxima_add_test(test_kl test_kl.cpp)
-proxima_add_test(test_density_io test_io.cpp)
+proxima_add_test(test_density test_kde.cpp test_fast_exp.cpp test_em.cpp test_kl.cpp test_io.cpp)
 proxima_add_test(test_density_no_malloc test_no_malloc.cpp)
 
 # The shipped GMMs (data/<robot>/) are learn_proxy's output with its default arguments: regenerating

@@ -19,5 +19,6 @@ target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warni
 target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_compile_definitions(test_solution_files PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        PROXIMA_E2E_DIR="${_e2e_out}")
+proxima_test_build_flags(test_solution_files)
 gtest_discover_tests(test_solution_files DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED e2e_runs)

@@ -1,3 +1,1 @@
-proxima_add_test(test_stairs test_stairs.cpp)
-proxima_add_test(test_scenario_io test_scenario_io.cpp)
-proxima_add_test(test_examples_match_robots test_examples_match_robots.cpp)
+proxima_add_test(test_scenarios test_stairs.cpp test_scenario_io.cpp test_examples_match_robots.cpp)

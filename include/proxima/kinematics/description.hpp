@@ -90,6 +90,94 @@ struct RobotDescription {
   std::vector<std::array<std::string, 2>> collision_pairs;  ///< body links of each tested capsule pair
 };
 
+// The tables a robot header holds (robots/*.hpp, written by urdf2hpp): aggregates of literals only, one
+// row per link, joint, frame, capsule or pair, turned into a RobotDescription once by describe_robot().
+// A header that brace-initialised the std::string-holding descriptions themselves cost g++ -O3 about
+// 9 s per robot in every translation unit using it (the constructors and their unwinding paths, row by
+// row); static constexpr tables are data, and describe_robot() is a few loops.
+
+struct LinkRow {
+  const char* name;
+  double mass;
+  std::array<double, 3> com_xyz, com_rpy;
+  std::array<double, 6> inertia;
+};
+
+struct JointRow {
+  const char* name;
+  JointKind kind;
+  const char* parent;
+  const char* child;
+  std::array<double, 3> xyz, rpy, axis;
+  double lower, upper, effort, velocity;
+};
+
+struct FrameRow {
+  const char* name;
+  const char* parent_link;
+  std::array<double, 3> xyz, rpy;
+  const char* note;
+};
+
+struct CapsuleRow {
+  const char* body_link;
+  std::array<double, 3> a, b;
+  double radius;
+  const char* covers;
+};
+
+/// A view of a table: `size` rows from `data` (empty: {nullptr, 0}).
+template <class T>
+struct TableView {
+  const T* data = nullptr;
+  std::size_t size = 0;
+  const T* begin() const { return data; }
+  const T* end() const { return data + size; }
+};
+
+template <class T, std::size_t N>
+constexpr TableView<T> table(const T (&rows)[N]) {
+  return TableView<T>{rows, N};
+}
+
+struct RobotTables {
+  const char* name;
+  const char* source;
+  const char* root_link;
+  TableView<LinkRow> links;
+  TableView<JointRow> joints;
+  TableView<const char*> joint_order;
+  TableView<FrameRow> added_frames;
+  std::array<const char*, kNumEndEffectors> end_effectors;
+  std::array<double, 7> reference_base;
+  TableView<double> reference_joints;
+  TableView<CapsuleRow> capsules;
+  TableView<std::array<const char*, 2>> collision_pairs;
+};
+
+/// The RobotDescription the tables of a robot header hold, field by field.
+inline RobotDescription describe_robot(const RobotTables& t) {
+  RobotDescription d;
+  d.name = t.name;
+  d.source = t.source;
+  d.root_link = t.root_link;
+  for (const LinkRow& r : t.links)
+    d.links.push_back(LinkDescription{r.name, r.mass, r.com_xyz, r.com_rpy, r.inertia});
+  for (const JointRow& r : t.joints)
+    d.joints.push_back(JointDescription{r.name, r.kind, r.parent, r.child, r.xyz, r.rpy, r.axis, r.lower,
+                                        r.upper, r.effort, r.velocity});
+  for (const char* name : t.joint_order) d.joint_order.emplace_back(name);
+  for (const FrameRow& r : t.added_frames)
+    d.added_frames.push_back(FrameDescription{r.name, r.parent_link, r.xyz, r.rpy, r.note});
+  for (std::size_t e = 0; e < d.end_effectors.size(); ++e) d.end_effectors[e] = t.end_effectors[e];
+  d.reference_base = t.reference_base;
+  d.reference_joints.assign(t.reference_joints.begin(), t.reference_joints.end());
+  for (const CapsuleRow& r : t.capsules)
+    d.capsules.push_back(CapsuleDescription{r.body_link, r.a, r.b, r.radius, r.covers});
+  for (const auto& p : t.collision_pairs) d.collision_pairs.push_back({{p[0], p[1]}});
+  return d;
+}
+
 namespace detail {
 
 inline SE3<double> origin_placement(const std::array<double, 3>& xyz, const std::array<double, 3>& rpy) {
