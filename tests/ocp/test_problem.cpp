@@ -76,6 +76,65 @@ TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
   }
 }
 
+// gradient() evaluates the mixtures' Hessians with their gradients and hessian() at the same point uses
+// them: the values are bit for bit those of a Hessian evaluated alone, and after a new point (without a
+// gradient there) the stored ones are not used.
+TEST(CentroidalOcp, HessianReusesTheGradientsMixtureEvaluationOnlyAtTheSamePoint) {
+  Rng rng(5);
+  const auto& e = test::kExperiments[1];  // feet and a hand: two or three mixtures per stage
+  const ContactSequence seq = test::sequence_of(e);
+  ocp::OcpOptions opt;
+  opt.dt = 0.6;
+  ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::Gmm),
+                       test::boundary_of(e, seq), opt);
+  const auto d = p.dims();
+  const solver::Vec w1 = random_point(p, rng), w2 = random_point(p, rng);
+  solver::Vec ye(d.m_eq), yi(d.m_ineq), g(d.n);
+  for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
+  for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
+  solver::SparsityPattern hp;
+  p.hessian_pattern(hp);
+  solver::Vec h_after_gradient(hp.nnz()), h_alone(hp.nnz()), h_other(hp.nnz());
+  p.new_point(w1);
+  ASSERT_TRUE(p.gradient(w1, g));
+  ASSERT_TRUE(p.hessian(w1, 0.7, ye, yi, h_after_gradient));
+  p.new_point(w1);
+  ASSERT_TRUE(p.hessian(w1, 0.7, ye, yi, h_alone));
+  EXPECT_EQ((h_after_gradient - h_alone).lpNorm<Eigen::Infinity>(), 0.0);
+  p.new_point(w2);
+  ASSERT_TRUE(p.hessian(w2, 0.7, ye, yi, h_other));
+  EXPECT_GT((h_other - h_alone).lpNorm<Eigen::Infinity>(), 1e-6);  // the points' Hessians differ
+  p.new_point(w1);  // w1's Hessian again, evaluated afresh after w2's gradient-free visit
+  ASSERT_TRUE(p.gradient(w1, g));
+  p.new_point(w2);
+  ASSERT_TRUE(p.hessian(w2, 0.7, ye, yi, h_after_gradient));
+  EXPECT_EQ((h_after_gradient - h_other).lpNorm<Eigen::Infinity>(), 0.0);
+}
+
+// The OCP declares each equality row's stage (MultipleShootingRows); on these problems the declared
+// stages order the KKT exactly as deriving them from each row's leftmost variable did.
+TEST(CentroidalOcp, DeclaredRowStagesGiveTheDerivedStageOrdering) {
+  for (const auto& e : test::kExperiments) {
+    const ContactSequence seq = test::sequence_of(e);
+    ocp::OcpOptions opt;
+    opt.dt = 0.3;
+    ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::None),
+                         test::boundary_of(e, seq), opt);
+    const auto d = p.dims();
+    solver::SparsityPattern jac;
+    p.jacobian_eq_pattern(jac);
+    std::vector<Index> stages = p.variable_stages();
+    const std::vector<Index> derived = solver::detail::natural_order(jac, stages, d.n, d.m_eq);
+    const std::vector<Index> rows = p.equality_row_stages();
+    ASSERT_EQ(Index(rows.size()), d.m_eq);
+    EXPECT_EQ(rows.front(), 0);
+    EXPECT_EQ(rows.back(), p.num_intervals());
+    stages.insert(stages.end(), rows.begin(), rows.end());
+    EXPECT_EQ(solver::detail::natural_order(jac, stages, d.n, d.m_eq), derived) << e.scenario;
+    EXPECT_EQ(p.rows().num_inequality(), d.m_ineq);
+  }
+}
+
 // c0 from the world CoM and the world foot placements of forward kinematics at the reference posture:
 // the rigid motion taking the robot's foot frame onto the contact placement, applied to the CoM.
 template <class Model>

@@ -42,6 +42,19 @@ TEST(IpoptAdapter, BothSolversAgreeOnTheHockSchittkowskiSet) {
   }
 }
 
+// IPOPT's new_x reaches Nlp::new_point: every evaluation is at the last signalled point.
+TEST(IpoptAdapter, ForwardsNewXAsTheNewPointSignal) {
+  for (const test::DenseProblem& p : test::hock_schittkowski_set()) {
+    test::DenseNlp inner(p);
+    test::SignalCheckingNlp nlp(inner);
+    const solver::IpoptResult ip = solver::solve_with_ipopt(nlp);
+    EXPECT_EQ(ip.status, SolveStatus::Converged) << p.name;
+    EXPECT_EQ(nlp.off_point, 0) << p.name;
+    EXPECT_GT(nlp.signals, ip.iterations) << p.name;
+    EXPECT_LT(nlp.signals, nlp.evaluations) << p.name;
+  }
+}
+
 TEST(IpoptAdapter, SparseMultipleShootingNonConvexAndInfeasibleProblems) {
   test::LqOcp ocp(30, 9, 24, 2, 0.25, -0.1);
   const solver::IpoptResult ip = solver::solve_with_ipopt(ocp, {}, Vec::Zero(ocp.dims().n));

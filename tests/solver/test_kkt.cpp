@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <utility>
@@ -270,6 +271,44 @@ struct NlpKkt : KktInstance {
 std::pair<Eigen::Index, Eigen::Index> eigen_signs(const Mat& K) {
   const Vec ev = Eigen::SelfAdjointEigenSolver<Mat>(K).eigenvalues();
   return {(ev.array() > 0).count(), (ev.array() < 0).count()};
+}
+
+// Declared row stages (Nlp::equality_row_stages, MultipleShootingRows) order each equality row with its
+// stage; without them a row goes with its leftmost variable. A chain x_0 .. x_N (one variable per stage)
+// with defects x_{k+1} - x_k and a periodic row x_N - x_0 declared with stage N.
+TEST(Kkt, DeclaredRowStagesPlaceEachRowWithItsStage) {
+  const Index N = 6, n = N + 1;
+  solver::MultipleShootingRows rows(N + 1);
+  SparsityPattern jac(N + 1, n);
+  for (Index k = 0; k < N; ++k) {
+    const Index r = rows.add_equality(k, 1);
+    jac.add(r, k);
+    jac.add(r, k + 1);
+  }
+  const Index periodic = rows.add_equality(N, 1);
+  jac.add(periodic, N);
+  jac.add(periodic, 0);
+  std::vector<Index> stages(static_cast<std::size_t>(n));
+  for (Index k = 0; k < n; ++k) stages[std::size_t(k)] = k;
+  const Index m = rows.num_equality();
+  auto position_of = [&](const std::vector<Index>& order, Index unknown) {
+    return Index(std::find(order.begin(), order.end(), unknown) - order.begin());
+  };
+  const std::vector<Index> derived = solver::detail::natural_order(jac, stages, n, m);
+  std::vector<Index> with_rows = stages;
+  with_rows.insert(with_rows.end(), rows.equality_stages().begin(), rows.equality_stages().end());
+  const std::vector<Index> declared = solver::detail::natural_order(jac, with_rows, n, m);
+  // derived: the periodic row right after x_0 (its leftmost variable) with defect 0; declared: last
+  EXPECT_LT(position_of(derived, n + periodic), position_of(derived, 1));
+  EXPECT_EQ(position_of(declared, n + periodic), n + m - 1);
+  // every other row keeps its place: right after its stage's variable
+  for (Index k = 0; k < N; ++k) EXPECT_EQ(position_of(declared, n + k), position_of(declared, k) + 1) << k;
+  // and the KKT system takes the n + m_eq stages
+  SparsityPattern hess(n, n);
+  hess.add_diagonal(0, 0, n);
+  EXPECT_NO_THROW(KktSystem(hess, jac, SparsityPattern(0, n), with_rows));
+  with_rows.pop_back();
+  EXPECT_THROW(KktSystem(hess, jac, SparsityPattern(0, n), with_rows), DimensionError);
 }
 
 TEST(KktCondensed, SolveEqualsFullKktSolveWithTerminalAndMixedRows) {

@@ -266,5 +266,23 @@ TEST(MultipleShootingLayout, ControlBlocksAreTheControlsAndSkipEmptyIntervals) {
   EXPECT_EQ(L.u_offset(3), 12);
 }
 
+TEST(MultipleShootingRows, BlocksGetConsecutiveRowsAndTheirStages) {
+  solver::MultipleShootingRows rows(3);
+  EXPECT_EQ(rows.add_equality(0, 2), 0);
+  EXPECT_EQ(rows.add_equality(1, 3), 2);
+  EXPECT_EQ(rows.add_inequality(2, 2), 0);
+  EXPECT_EQ(rows.add_equality(2, 1), 5);
+  EXPECT_EQ(rows.add_inequality(0, 1), 2);
+  EXPECT_EQ(rows.add_equality(1, 0), 6);  // an empty block: no row
+  EXPECT_EQ(rows.num_equality(), 6);
+  EXPECT_EQ(rows.num_inequality(), 3);
+  EXPECT_EQ(rows.equality_stages(), (std::vector<Index>{0, 0, 1, 1, 1, 2}));
+  EXPECT_EQ(rows.inequality_stages(), (std::vector<Index>{2, 2, 0}));
+  EXPECT_THROW(rows.add_equality(3, 1), DimensionError);
+  EXPECT_THROW(rows.add_inequality(-1, 1), DimensionError);
+  EXPECT_THROW(rows.add_equality(0, -1), ValueError);
+  EXPECT_THROW(solver::MultipleShootingRows(0), ValueError);
+}
+
 }  // namespace
 }  // namespace proxima

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <limits>
@@ -1767,6 +1768,67 @@ class CoupledOcp : public solver::Nlp {
   double eps_ = 0.2, target_ = 0.3, xlow_ = 0.1;
   Mat A_, B_, Q_, S_, R_;
   Vec xbar_, tx_, tu_;
+};
+
+/// Another Nlp behind a check of the new-point contract (Nlp::new_point): counts the signals, the
+/// signals that repeat the point already signalled, the evaluations, and the evaluations at any point
+/// other than the last signalled one (bit for bit; before any signal, every evaluation is one).
+class SignalCheckingNlp : public solver::Nlp {
+ public:
+  explicit SignalCheckingNlp(solver::Nlp& inner) : inner_(inner) {}
+
+  int signals = 0, repeated_signals = 0, evaluations = 0, off_point = 0;
+
+  solver::NlpDims dims() const override { return inner_.dims(); }
+  void jacobian_eq_pattern(solver::SparsityPattern& p) const override { inner_.jacobian_eq_pattern(p); }
+  void jacobian_ineq_pattern(solver::SparsityPattern& p) const override { inner_.jacobian_ineq_pattern(p); }
+  void hessian_pattern(solver::SparsityPattern& p) const override { inner_.hessian_pattern(p); }
+  void bounds(solver::VecRef l, solver::VecRef u) const override { inner_.bounds(l, u); }
+  void initial_point(solver::VecRef w) const override { inner_.initial_point(w); }
+  std::vector<Index> variable_stages() const override { return inner_.variable_stages(); }
+  std::vector<solver::VariableBlock> control_blocks() const override { return inner_.control_blocks(); }
+
+  void new_point(const solver::VecCRef& w) override {
+    if (has_point_ && same(w)) ++repeated_signals;
+    point_ = w;
+    has_point_ = true;
+    ++signals;
+    inner_.new_point(w);
+  }
+  bool objective(const solver::VecCRef& w, double& f) override { return at(w) && inner_.objective(w, f); }
+  bool gradient(const solver::VecCRef& w, solver::VecRef g) override {
+    return at(w) && inner_.gradient(w, g);
+  }
+  bool constraints_eq(const solver::VecCRef& w, solver::VecRef c) override {
+    return at(w) && inner_.constraints_eq(w, c);
+  }
+  bool constraints_ineq(const solver::VecCRef& w, solver::VecRef g) override {
+    return at(w) && inner_.constraints_ineq(w, g);
+  }
+  bool jacobian_eq(const solver::VecCRef& w, solver::VecRef v) override {
+    return at(w) && inner_.jacobian_eq(w, v);
+  }
+  bool jacobian_ineq(const solver::VecCRef& w, solver::VecRef v) override {
+    return at(w) && inner_.jacobian_ineq(w, v);
+  }
+  bool hessian(const solver::VecCRef& w, double sigma, const solver::VecCRef& ye, const solver::VecCRef& yi,
+               solver::VecRef v) override {
+    return at(w) && inner_.hessian(w, sigma, ye, yi, v);
+  }
+
+ private:
+  bool same(const solver::VecCRef& w) const {
+    return w.size() == point_.size() && std::equal(w.data(), w.data() + w.size(), point_.data());
+  }
+  bool at(const solver::VecCRef& w) {
+    ++evaluations;
+    if (!has_point_ || !same(w)) ++off_point;
+    return true;
+  }
+
+  solver::Nlp& inner_;
+  Vec point_;
+  bool has_point_ = false;
 };
 
 }  // namespace test

@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -525,6 +527,47 @@ TEST(SqpLineSearch, StopsAtAFeasiblePointWhereNoStepDecreasesTheObjective) {
   EXPECT_LE(r.stats.objective_evaluations, 80 * (r.stats.iterations + r.stats.restoration_iterations + 1))
       << to_string(r.status) << " after " << r.stats.iterations << " iterations";
   EXPECT_TRUE(r.w.allFinite());
+}
+
+// The new-point signal (Nlp::new_point): every evaluation is at the last signalled point, the solver
+// never signals the point it is already at (the derivatives at an accepted trial point come without a
+// new signal), and the iterates are those of the solve without the decorator. Over the HS set, HS109,
+// a restoration (HS27 from a point the filter rejects), infeasible problems, a non-convex OCP.
+TEST(SqpNewPoint, EveryEvaluationIsAtTheSignalledPointAndNoSignalRepeatsIt) {
+  struct Case {
+    std::string name;
+    std::function<std::unique_ptr<solver::Nlp>()> make;
+    Vec start;  // empty: the problem's own
+  };
+  std::vector<Case> cases;
+  for (const test::DenseProblem& p : test::hock_schittkowski_set())
+    cases.push_back({p.name, [p] { return std::make_unique<DenseNlp>(p); }, Vec()});
+  cases.push_back({"hs109", [] { return std::make_unique<DenseNlp>(test::hs109()); }, Vec()});
+  cases.push_back({"hs027 restoration", [] { return std::make_unique<DenseNlp>(test::hs027()); },
+                   test::vec({2.4148347743688769, 2.5975529358847678, 0.46722818917094644})});
+  cases.push_back(
+      {"infeasible circle", [] { return std::make_unique<DenseNlp>(test::infeasible_circle()); }, Vec()});
+  cases.push_back(
+      {"coupled", [] { return std::make_unique<test::CoupledOcp>(30, 3, 2, 17, 1.5, 0.5); }, Vec()});
+  int restorations = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    auto plain = c.make();
+    auto inner = c.make();
+    test::SignalCheckingNlp checked(*inner);
+    SqpSolver a(*plain), b(checked);
+    const SqpResult ra = c.start.size() ? a.solve(c.start) : a.solve();
+    const SqpResult rb = c.start.size() ? b.solve(c.start) : b.solve();
+    EXPECT_EQ(checked.off_point, 0);
+    EXPECT_EQ(checked.repeated_signals, 0);
+    EXPECT_GT(checked.signals, rb.stats.iterations);  // one per trial point at least
+    EXPECT_LT(checked.signals, checked.evaluations);  // the evaluations at a point share a signal
+    EXPECT_EQ(rb.status, ra.status);
+    EXPECT_EQ(rb.stats.iterations, ra.stats.iterations);
+    EXPECT_EQ((rb.w - ra.w).lpNorm<Eigen::Infinity>(), 0.0);
+    restorations += rb.stats.restoration_iterations > 0;
+  }
+  EXPECT_GE(restorations, 2);  // the cases do reach the restoration phase
 }
 
 TEST(SqpStatus, IterationLimit) {

@@ -10,9 +10,10 @@
 //                                                           (with c(T) = c*, linear in u_{N-1})
 //        x_N = (c*, 0, 0)                                   9 rows
 //        cone rows of u_k, proxy rows of c_k >= 0           (stage.hpp), k = 0..N-1
-// Equality rows are ordered stage by stage (the KKT's natural ordering needs no re-derivation):
-// initial, then defect k for k = 0..N-1, the terminal acceleration rows after the last defect, and the
-// terminal state last.
+// The rows are laid out by solver::MultipleShootingRows, each block with its stage (the KKT orders
+// them by these stages): initial (stage 0), then defect k (stage k) for k = 0..N-1, the terminal
+// acceleration rows (stage N-1) after the last defect, and the terminal state (stage N) last; the
+// inequality rows of stage k in stage order.
 #pragma once
 
 #include <memory>
@@ -82,11 +83,14 @@ class CentroidalOcp : public solver::Nlp {
   double force_scale() const { return force_scale_; }
   Index num_intervals() const { return grid_.num_intervals(); }
   const StageModel& stage(Index k) const { return stages_.at(std::size_t(k)); }
+  /// The rows and their stages (solver::MultipleShootingRows).
+  const solver::MultipleShootingRows& rows() const { return *rows_; }
   /// Row of the defect of interval k in c; of stage k's first inequality row in g.
-  Index defect_row(Index k) const { return nx * (k + 1); }
+  Index defect_row(Index k) const { return defect_row_.at(std::size_t(k)); }
   Index ineq_row(Index k) const { return ineq_off_.at(std::size_t(k)); }
-  Index terminal_acceleration_row() const { return nx * (num_intervals() + 1); }
-  Index terminal_state_row() const { return terminal_acceleration_row() + 6; }
+  Index initial_row() const { return initial_row_; }
+  Index terminal_acceleration_row() const { return terminal_acc_row_; }
+  Index terminal_state_row() const { return terminal_state_row_; }
 
   /// The starting point of the solve (initial_point): the CoM at the height of c_initial above the
   /// support, interpolated linearly in time between the centroids of the phases' foot points (at the
@@ -103,7 +107,10 @@ class CentroidalOcp : public solver::Nlp {
   void hessian_pattern(solver::SparsityPattern& p) const override { p = hess_; }
   void initial_point(VecRef w) const override { initial_guess(w); }
   std::vector<Index> variable_stages() const override { return layout_->variable_stages(); }
+  std::vector<Index> equality_row_stages() const override { return rows_->equality_stages(); }
   std::vector<solver::VariableBlock> control_blocks() const override { return layout_->control_blocks(); }
+  /// The log-densities' Hessians that gradient() stores for hessian() are forgotten.
+  void new_point(const VecCRef& /*w*/) override { gmm_hessians_stored_ = false; }
   bool objective(const VecCRef& w, double& f) override;
   bool gradient(const VecCRef& w, VecRef grad) override;
   bool constraints_eq(const VecCRef& w, VecRef c) override;
@@ -140,8 +147,13 @@ class CentroidalOcp : public solver::Nlp {
   std::vector<StageModel> stages_;
   std::vector<StageData> data_;
   std::vector<StageOffsets> off_;
-  std::vector<Index> ineq_off_;
+  std::unique_ptr<solver::MultipleShootingRows> rows_;
+  std::vector<Index> defect_row_, ineq_off_;
+  Index initial_row_ = 0, terminal_acc_row_ = 0, terminal_state_row_ = 0;
   Index terminal_acc_jac_ = 0, terminal_state_jac_ = 0, last_hessian_ = 0;
+  /// gradient() evaluated the log-densities' Hessians with their gradients at the current point
+  /// (StageData::gmm_hessians); hessian() at the same point uses them (Nlp::new_point resets it).
+  bool gmm_hessians_stored_ = false;
   solver::NlpDims dims_;
   solver::SparsityPattern jac_eq_, jac_in_, hess_;
   // work

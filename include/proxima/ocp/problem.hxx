@@ -77,13 +77,16 @@ inline void CentroidalOcp::build_stages() {
 
 inline void CentroidalOcp::build_patterns() {
   const Index N = grid_.num_intervals(), n = layout_->num_variables();
-  Index m_in = 0;
+  rows_ = std::make_unique<solver::MultipleShootingRows>(N + 1);
+  defect_row_.resize(std::size_t(N));
   ineq_off_.resize(std::size_t(N));
-  for (Index k = 0; k < N; ++k) {
-    ineq_off_[std::size_t(k)] = m_in;
-    m_in += stages_[std::size_t(k)].num_ineq();
-  }
-  dims_ = solver::NlpDims{n, nx * (N + 2) + 6, m_in};
+  initial_row_ = rows_->add_equality(0, nx);
+  for (Index k = 0; k < N; ++k) defect_row_[std::size_t(k)] = rows_->add_equality(k, nx);
+  terminal_acc_row_ = rows_->add_equality(N - 1, 6);
+  terminal_state_row_ = rows_->add_equality(N, nx);
+  for (Index k = 0; k < N; ++k)
+    ineq_off_[std::size_t(k)] = rows_->add_inequality(k, stages_[std::size_t(k)].num_ineq());
+  dims_ = solver::NlpDims{n, rows_->num_equality(), rows_->num_inequality()};
   jac_eq_ = solver::SparsityPattern(dims_.m_eq, n);
   jac_in_ = solver::SparsityPattern(dims_.m_ineq, n);
   hess_ = solver::SparsityPattern(n, n);
@@ -98,7 +101,7 @@ inline void CentroidalOcp::build_patterns() {
   jac_eq_.reserve(nnz_eq);
   jac_in_.reserve(nnz_in);
   hess_.reserve(nnz_h);
-  jac_eq_.add_diagonal(0, 0, nx);
+  jac_eq_.add_diagonal(initial_row_, layout_->x_offset(0), nx);
   for (Index k = 0; k < N; ++k) {
     StageOffsets& o = off_[std::size_t(k)];
     const StageModel& m = stages_[std::size_t(k)];
@@ -191,21 +194,26 @@ inline bool CentroidalOcp::objective(const VecCRef& w, double& f) {
 
 inline bool CentroidalOcp::gradient(const VecCRef& w, VecRef grad) {
   const Index N = grid_.num_intervals();
+  // The solvers ask for the Hessian at every point whose gradient they ask for: the log-densities'
+  // Hessians come out of the gradient's evaluation of the mixtures (one pass over their components).
+  const bool store = !opt_.gmm_convex;
   for (Index k = 0; k < N; ++k) {
     const StageModel& m = stages_[std::size_t(k)];
     gu_.resize(m.nu());  // fixed capacity: no allocation
-    stage_cost(m, data_[std::size_t(k)], proxy_, x_of(w, k), u_of(w, k), &gx_, &gu_);
+    stage_cost(m, data_[std::size_t(k)], proxy_, x_of(w, k), u_of(w, k), &gx_, &gu_, store);
     grad.segment<nx>(layout_->x_offset(k)) = gx_;
     grad.segment(layout_->u_offset(k), m.nu()) = gu_;
   }
   grad.segment<nx>(layout_->x_offset(N)).setZero();
-  return grad.allFinite();
+  const bool ok = grad.allFinite();
+  gmm_hessians_stored_ = store && ok;
+  return ok;
 }
 
 inline bool CentroidalOcp::constraints_eq(const VecCRef& w, VecRef c) {
   const Index N = grid_.num_intervals();
-  c.head<3>() = x_of(w, 0).head<3>() - bc_.c_initial;
-  c.segment<6>(3) = x_of(w, 0).tail<6>();
+  c.segment<3>(initial_row_) = x_of(w, 0).head<3>() - bc_.c_initial;
+  c.segment<6>(initial_row_ + 3) = x_of(w, 0).tail<6>();
   for (Index k = 0; k < N; ++k) {
     const StageModel& m = stages_[std::size_t(k)];
     StageData& d = data_[std::size_t(k)];
@@ -290,7 +298,7 @@ inline bool CentroidalOcp::hessian(const VecCRef& w, double sigma, const VecCRef
     auto H = H_.topLeftCorner(nz, nz);
     H.setZero();
     stage_cost_hessian(m, data_[std::size_t(k)], proxy_, x_of(w, k), u_of(w, k), sigma, H,
-                       opt_.hessian == HessianMode::GaussNewton, opt_.gmm_convex);
+                       opt_.hessian == HessianMode::GaussNewton, opt_.gmm_convex, gmm_hessians_stored_);
     if (opt_.hessian == HessianMode::Exact) {
       stage_defect_hessian(m, Vec9d(y_eq.segment<nx>(defect_row(k))), H);
     }

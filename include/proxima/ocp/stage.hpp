@@ -63,11 +63,13 @@ struct StageData {
   CentroidalData<double> dyn;
   Vec9d xdot = Vec9d::Zero();
   std::vector<GmmData<double, 3>> gmm;  ///< one per frame with a mixture (gmm proxy)
+  std::vector<Mat3d> gmm_hessians;      ///< d2(-log p_i)/dc2 per frame with a mixture (stage_cost's)
   Dynamics::Control u;
 
   StageData(const StageModel& m, const Proxy& proxy) : rk4(m.dynamics), dyn(m.dynamics), u(m.nu()) {
     for (const auto& f : m.frames)
       if (const auto* g = proxy.gmm(f.ee)) gmm.emplace_back(*g);
+    gmm_hessians.assign(gmm.size(), Mat3d::Zero());
   }
 };
 
@@ -86,10 +88,13 @@ inline void stage_xdot(const StageModel& m, StageData& d, const Eigen::Ref<const
   m.dynamics.calc(d.dyn, x, d.u, d.xdot);
 }
 
-/// l_k; with the gradient, also dl_dx (9) and dl_du (nu).
+/// l_k; with the gradient, also dl_dx (9) and dl_du (nu); with store_gmm_hessians as well, each
+/// log-density's Hessian d2(-log p_i)/dc2 from the same evaluation, into d.gmm_hessians (for
+/// stage_cost_hessian at this point).
 inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy,
                          const Eigen::Ref<const Vec9d>& x, const Eigen::Ref<const VecXd>& u,
-                         Vec9d* dl_dx = nullptr, Dynamics::Control* dl_du = nullptr) {
+                         Vec9d* dl_dx = nullptr, Dynamics::Control* dl_du = nullptr,
+                         bool store_gmm_hessians = false) {
   stage_xdot(m, d, x, u);
   const Vec3d c = x.head<3>();
   double l = m.wx * (d.xdot.head<6>().squaredNorm() + m.wl * d.xdot.tail<3>().squaredNorm()) +
@@ -109,22 +114,27 @@ inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy,
           m.force_scale * (s * (ev + eL.cross(r)) + (2 * m.wu * m.h) * d.u.segment<3>(3 * j));
     }
   }
+  const bool store = dl_dx && store_gmm_hessians;
   std::size_t g = 0;
   for (const auto& f : m.frames) {
     const auto* gm = proxy.gmm(f.ee);
     if (!gm) continue;
     Vec3d grad;
-    l += neg_log_density(*gm, d.gmm[g++], f, c, dl_dx ? &grad : nullptr);
+    l += neg_log_density(*gm, d.gmm[g], f, c, dl_dx ? &grad : nullptr, store ? &d.gmm_hessians[g] : nullptr);
+    ++g;
     if (dl_dx) dl_dx->head<3>() += m.h * grad;
   }
   return m.h * l;
 }
 
-/// H += sigma d2 l_k / dz2 (dense, (9 + nu) square; both triangles written).
+/// H += sigma d2 l_k / dz2 (dense, (9 + nu) square; both triangles written). stored_gmm_hessians: use
+/// the log-densities' Hessians stage_cost stored at this same point (d.gmm_hessians) instead of
+/// evaluating them again (ignored with gmm_convex).
 template <class DH>
 void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy,
                         const Eigen::Ref<const Vec9d>& x, const Eigen::Ref<const VecXd>& u, double sigma,
-                        Eigen::MatrixBase<DH>& H, bool gauss_newton = false, bool gmm_convex = false) {
+                        Eigen::MatrixBase<DH>& H, bool gauss_newton = false, bool gmm_convex = false,
+                        bool stored_gmm_hessians = false) {
   if (sigma == 0) return;
   stage_xdot(m, d, x, u);
   const Vec3d c = x.head<3>();
@@ -152,6 +162,10 @@ void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy,
     }
   }
   if (m.wu > 0) H.diagonal().tail(3 * n).array() += 2 * m.wu * m.h * sigma;
+  if (stored_gmm_hessians && !gmm_convex) {
+    for (const Mat3d& hc : d.gmm_hessians) H.template block<3, 3>(0, 0) += (sigma * m.h) * hc;
+    return;
+  }
   std::size_t g = 0;
   for (const auto& f : m.frames) {
     const auto* gm = proxy.gmm(f.ee);

@@ -60,6 +60,7 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
   };
   auto f = [&](const Vec& x) {
     double v = 0;
+    nlp.new_point(x);  // every evaluation here may be at another point: signal each
     ok(nlp.objective(x, v), "objective");
     return v;
   };
@@ -67,6 +68,7 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
   auto vector_of = [&](bool (Nlp::*callback)(const VecCRef&, VecRef), Index size, const char* name) {
     return [&nlp, &ok, callback, size, name](const Vec& x) {
       Vec v(size);
+      nlp.new_point(x);
       ok((nlp.*callback)(x, v), name);
       return v;
     };
@@ -92,6 +94,7 @@ inline DerivativeErrors check_derivatives(Nlp& nlp, const Vec& w, double sigma, 
   if (d.m_eq) e.jacobian_eq = numdiff::relative_error(jc(w), numdiff::jacobian<double>(c, w));
   if (d.m_ineq) e.jacobian_ineq = numdiff::relative_error(jg(w), numdiff::jacobian<double>(g, w));
   Vec hv(hp.nnz());
+  nlp.new_point(w);
   ok(nlp.hessian(w, sigma, y_eq, y_ineq, hv), "hessian");
   e.hessian = numdiff::relative_error(dense_from_pattern(hp, hv, true),
                                       numdiff::hessian_from_gradient<double>(grad_lagrangian, w));

@@ -135,19 +135,26 @@ class IpoptTnlp : public Ipopt::TNLP {
     if (init_x) Eigen::Map<Vec>(x, n) = w0_;
     return true;
   }
-  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
+  // IPOPT's new_x is our Nlp::new_point: forwarded as it comes.
+  void signal(Ipopt::Index n, const Ipopt::Number* x, bool new_x) {
+    if (new_x) nlp_.new_point(Eigen::Map<const Vec>(x, n));
+  }
+  bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& f) override {
+    signal(n, x, new_x);
     return nlp_.objective(Eigen::Map<const Vec>(x, n), f);
   }
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number* g) override {
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number* g) override {
+    signal(n, x, new_x);
     Eigen::Map<Vec> gm(g, n);
     return nlp_.gradient(Eigen::Map<const Vec>(x, n), gm);
   }
-  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
+  bool eval_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Number* g) override {
+    signal(n, x, new_x);
     Eigen::Map<const Vec> xm(x, n);
     Eigen::Map<Vec> c(g, me_), gi(g + me_, mi_);
     return nlp_.constraints_eq(xm, c) && nlp_.constraints_ineq(xm, gi);
   }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Index,
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Index, Ipopt::Index,
                   Ipopt::Index* irow, Ipopt::Index* jcol, Ipopt::Number* values) override {
     if (!values) {
       Index k = 0;
@@ -161,11 +168,12 @@ class IpoptTnlp : public Ipopt::TNLP {
       }
       return true;
     }
+    signal(n, x, new_x);
     Eigen::Map<const Vec> xm(x, n);
     Eigen::Map<Vec> vc(values, jcp_.nnz()), vg(values + jcp_.nnz(), jgp_.nnz());
     return nlp_.jacobian_eq(xm, vc) && nlp_.jacobian_ineq(xm, vg);
   }
-  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number sigma, Ipopt::Index,
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number sigma, Ipopt::Index,
               const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* irow, Ipopt::Index* jcol,
               Ipopt::Number* values) override {
     if (!values) {
@@ -175,6 +183,7 @@ class IpoptTnlp : public Ipopt::TNLP {
       }
       return true;
     }
+    signal(n, x, new_x);
     for (Index r = 0; r < me_; ++r) ye_(r) = lambda[r];
     for (Index r = 0; r < mi_; ++r) yi_(r) = lambda[me_ + r];
     Eigen::Map<Vec> v(values, hp_.nnz());

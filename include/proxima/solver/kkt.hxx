@@ -131,8 +131,10 @@ inline void KktSystem::check_input(const SparsityPattern& hess, const SparsityPa
   hess.check("KktSystem: Hessian pattern", n_, n_, true);
   jac_eq.check("KktSystem: equality Jacobian pattern", m_, n_, false);
   jac_ineq.check("KktSystem: inequality Jacobian pattern", mi_, n_, false);
-  PROXIMA_CHECK(stages.empty() || Index(stages.size()) == n_, DimensionError,
-                "KktSystem: stages has " << stages.size() << " entries, expected 0 or n = " << n_);
+  PROXIMA_CHECK(stages.empty() || Index(stages.size()) == n_ || Index(stages.size()) == n_ + m_,
+                DimensionError,
+                "KktSystem: stages has " << stages.size() << " entries, expected 0, n = " << n_
+                                         << " or n + m_eq = " << n_ + m_);
   PROXIMA_CHECK(n_ + m_ < Index(std::numeric_limits<int>::max()), DimensionError,
                 "KktSystem: dimension " << n_ + m_ << " exceeds CHOLMOD's int indices");
   PROXIMA_CHECK(opt_.static_reg_primal >= 0 && opt_.static_reg_dual >= 0 && opt_.pivot_floor >= 0, ValueError,

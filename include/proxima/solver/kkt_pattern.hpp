@@ -50,12 +50,16 @@ struct PairTerm {
 static_assert(sizeof(PairTerm) == 16, "PairTerm is read in every assembly: keep it small");
 
 /// The natural (stage-wise) order of the n + m_eq unknowns: natural[p] is the unknown at position p.
+/// stages: empty, one per variable (an equality row then belongs to the stage of its leftmost
+/// variable), or one per variable and then one per equality row (Nlp::equality_row_stages).
 inline std::vector<Index> natural_order(const SparsityPattern& jac_eq, const std::vector<Index>& stages,
                                         Index n, Index m) {
   const Index dim = n + m;
   std::vector<Index> key(static_cast<std::size_t>(dim));
   std::vector<Index> row_stage(std::size_t(m), std::numeric_limits<Index>::max());
-  if (!stages.empty()) {
+  if (Index(stages.size()) == n + m && m > 0) {
+    std::copy(stages.begin() + n, stages.end(), row_stage.begin());
+  } else if (!stages.empty()) {
     for (Index k = 0; k < jac_eq.nnz(); ++k) {
       Index& rs = row_stage[std::size_t(jac_eq.rows[std::size_t(k)])];
       rs = std::min(rs, stages[std::size_t(jac_eq.cols[std::size_t(k)])]);

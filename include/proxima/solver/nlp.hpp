@@ -16,10 +16,11 @@
 //
 // Multiple-shooting structure: `variable_stages()` may give the stage index of each variable
 // (x_k and u_k in stage k). The KKT layer then orders its natural (banded) ordering stage by stage:
-// the variables of stage k, then the equality rows whose leftmost variable is in stage k (the defect
-// x_{k+1} - F(x_k, u_k) = 0 of interval k, the initial condition with stage 0). MultipleShootingLayout
-// computes these offsets and stages; SparsityPattern::add_block() hands out value offsets so that an
-// evaluation writes each dense block (A_k, B_k, Hessian blocks) with one Eigen::Map.
+// the variables of stage k, then the equality rows of stage k: those `equality_row_stages()` puts
+// there, or by default those whose leftmost variable is in stage k (the defect x_{k+1} - F(x_k, u_k) = 0
+// of interval k, the initial condition with stage 0). MultipleShootingLayout computes the variables'
+// offsets and stages, MultipleShootingRows the rows'; SparsityPattern::add_block() hands out value
+// offsets so that an evaluation writes each dense block (A_k, B_k, Hessian blocks) with one Eigen::Map.
 //
 // Control blocks: `control_blocks()` may name contiguous blocks of variables (the controls u_k of a
 // multiple-shooting problem, MultipleShootingLayout::control_blocks()) that the KKT layer eliminates
@@ -155,9 +156,13 @@ struct NlpDims {
 /// reports SolveStatus::NonFiniteValue at a point it cannot leave. NaN or inf values are treated the
 /// same way.
 ///
-/// Order of calls at a new trial point w: objective, constraints_eq, constraints_ineq; once the point is
-/// accepted: gradient, jacobian_eq, jacobian_ineq, hessian (all at the same w), so that an
-/// implementation may cache shared work (an RK4 sweep) keyed on the last w it saw.
+/// The new-point signal (IPOPT's new_x): new_point(w) is called before the first evaluation at a point
+/// w that differs from the point of the previous evaluation (it may also be called again at the same
+/// point), and every evaluation until the next call is at that same w. An implementation may therefore compute the work its evaluations share (the stage
+/// dynamics, the densities) once per point, without comparing points itself. The SQP solver's calls at
+/// a trial point are objective, constraints_eq, constraints_ineq; once the point is accepted, without a
+/// new signal: gradient, jacobian_eq, jacobian_ineq, hessian. (A point evaluated again later, e.g. the
+/// restoration's return to an earlier iterate, is signalled again.)
 class Nlp {
  public:
   virtual ~Nlp() = default;
@@ -182,9 +187,16 @@ class Nlp {
   virtual void initial_point(VecRef w) const { w.setZero(); }
   /// Stage index of each variable (non-decreasing along w is not required); empty: no stage structure.
   virtual std::vector<Index> variable_stages() const { return {}; }
+  /// Stage index of each equality row (MultipleShootingRows::equality_stages()), for the KKT's
+  /// stage-wise ordering; empty: each row belongs to the stage of its leftmost variable. Only read
+  /// with variable_stages().
+  virtual std::vector<Index> equality_row_stages() const { return {}; }
   /// Blocks of variables the KKT layer may eliminate first (the controls u_k of a multiple-shooting
   /// problem: MultipleShootingLayout::control_blocks()); empty: none. See kkt.hpp.
   virtual std::vector<VariableBlock> control_blocks() const { return {}; }
+
+  /// The evaluations that follow are at w (see the class comment); default: nothing to do.
+  virtual void new_point(const VecCRef& /*w*/) {}
 
   virtual bool objective(const VecCRef& w, double& f) = 0;
   virtual bool gradient(const VecCRef& w, VecRef grad) = 0;
@@ -321,6 +333,47 @@ class MultipleShootingLayout {
  private:
   Index N_, nx_, n_ = 0;
   std::vector<Index> nu_, x_off_, u_off_;
+};
+
+/// The rows of a multiple-shooting NLP, beside MultipleShootingLayout: blocks of equality and of
+/// inequality rows, each belonging to a stage, appended in row order (initial state, defects, path
+/// and terminal rows); each add_* returns the block's first row. equality_stages() is what the Nlp
+/// returns from equality_row_stages(), so that the KKT orders every row with its stage whatever its
+/// leftmost variable (a row tying x_0 to x_N, say, declared with stage N, keeps the band narrow).
+class MultipleShootingRows {
+ public:
+  /// Stages 0..num_stages-1 (N + 1 for N intervals).
+  explicit MultipleShootingRows(Index num_stages) : S_(num_stages) {
+    PROXIMA_CHECK(num_stages >= 1, ValueError,
+                  "MultipleShootingRows: num_stages = " << num_stages << ", expected >= 1");
+  }
+
+  /// Appends `count` equality rows of stage k; returns the first one's index.
+  Index add_equality(Index k, Index count) { return add(eq_, k, count, "add_equality"); }
+  /// Appends `count` inequality rows of stage k; returns the first one's index.
+  Index add_inequality(Index k, Index count) { return add(in_, k, count, "add_inequality"); }
+
+  Index num_stages() const { return S_; }
+  Index num_equality() const { return Index(eq_.size()); }
+  Index num_inequality() const { return Index(in_.size()); }
+  /// The stage of every equality row (Nlp::equality_row_stages()).
+  const std::vector<Index>& equality_stages() const { return eq_; }
+  /// The stage of every inequality row.
+  const std::vector<Index>& inequality_stages() const { return in_; }
+
+ private:
+  Index add(std::vector<Index>& rows, Index k, Index count, const char* what) {
+    PROXIMA_CHECK(k >= 0 && k < S_, DimensionError,
+                  "MultipleShootingRows::" << what << ": stage " << k << " outside [0, " << S_ << ")");
+    PROXIMA_CHECK(count >= 0, ValueError,
+                  "MultipleShootingRows::" << what << ": count = " << count << " < 0");
+    const Index first = Index(rows.size());
+    rows.insert(rows.end(), std::size_t(count), k);
+    return first;
+  }
+
+  Index S_;
+  std::vector<Index> eq_, in_;
 };
 
 }  // namespace solver

@@ -45,6 +45,7 @@ class ScaledNlp {
     y_user_ineq_.setZero(m_ineq_);
     row_max_eq_.setZero(m_eq_);
     row_max_ineq_.setZero(m_ineq_);
+    point_.setZero(d.n);
   }
 
   Nlp& nlp() { return nlp_; }
@@ -77,9 +78,21 @@ class ScaledNlp {
     rows_ineq_scaled_ = (row_scale_ineq_.array() != 1.0).any();
   }
 
+  /// Nlp::new_point(x) unless the previous evaluation was at x (bit for bit; one pass over n doubles).
+  void at(const Vec& x) {
+    if (has_point_ && x.size() == point_.size() && std::equal(x.data(), x.data() + x.size(), point_.data()))
+      return;
+    point_ = x;  // sized at set-up: copied in place
+    has_point_ = true;
+    nlp_.new_point(x);
+  }
+  /// Forgets the last point: the next evaluation signals a new one (a solve's start).
+  void forget_point() { has_point_ = false; }
+
   /// f, c and g at x, scaled.
   bool values(const Vec& x, double& f, Vec& c, Vec& g, SqpStatistics& stats) {
     const double t = clock_.now();
+    at(x);
     bool ok = nlp_.objective(x, f);
     ++stats.objective_evaluations;
     if (ok && m_eq_ > 0) ok = nlp_.constraints_eq(x, c);
@@ -97,6 +110,7 @@ class ScaledNlp {
   /// grad f, J_c and J_g at x (d.hessian untouched), scaled.
   bool derivatives(const Vec& x, Derivatives& d, SqpStatistics& stats) {
     const double t = clock_.now();
+    at(x);
     bool ok = nlp_.gradient(x, d.gradient);
     if (ok && m_eq_ > 0) ok = nlp_.jacobian_eq(x, d.jac_eq);
     if (ok && m_ineq_ > 0) ok = nlp_.jacobian_ineq(x, d.jac_ineq);
@@ -119,6 +133,7 @@ class ScaledNlp {
     y_user_eq_ = row_scale_eq_.cwiseProduct(y_eq);
     y_user_ineq_ = row_scale_ineq_.cwiseProduct(y_ineq);
     const double t = clock_.now();
+    at(x);
     const bool ok = nlp_.hessian(x, sigma, y_user_eq_, y_user_ineq_, h);
     ++stats.hessian_evaluations;
     stats.time_evaluations += (clock_.now() - t);
@@ -156,6 +171,8 @@ class ScaledNlp {
   bool rows_eq_scaled_ = false, rows_ineq_scaled_ = false;  ///< some row scale differs from 1
   Vec y_user_eq_, y_user_ineq_;                             ///< the multipliers passed to Nlp::hessian
   Vec row_max_eq_, row_max_ineq_;                           ///< compute_scaling's row maxima
+  Vec point_;                                               ///< the point of the last evaluation
+  bool has_point_ = false;
 };
 
 }  // namespace detail

@@ -77,6 +77,7 @@ inline bool SqpSolver::start(const VecCRef& w0, const WarmStart* warm) {
   ws.inertia.perturbed_in_a_row = 0;
   ws.line_search.tiny_step = false;
   ws.line_search.filter.clear();
+  ws.problem.forget_point();  // the problem may have changed since the last solve: signal the start
 
   detail::PrimalDual& it = ws.iterate;
   it.x = w0;

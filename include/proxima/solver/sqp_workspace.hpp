@@ -137,10 +137,16 @@ struct SqpWorkspace {
         m_ineq(d.m_ineq),
         problem(nlp, d, read_patterns(nlp, d, "SqpSolver"), StatisticsClock{opt.cpu_time_statistics}),
         clock{opt.cpu_time_statistics} {
-    const std::vector<Index> stages = nlp.variable_stages();
+    std::vector<Index> stages = nlp.variable_stages();
     PROXIMA_CHECK(
         stages.empty() || Index(stages.size()) == n, DimensionError,
         "SqpSolver: Nlp::variable_stages has " << stages.size() << " entries, expected 0 or n = " << n);
+    const std::vector<Index> row_stages = nlp.equality_row_stages();
+    PROXIMA_CHECK(row_stages.empty() || (!stages.empty() && Index(row_stages.size()) == m_eq), DimensionError,
+                  "SqpSolver: Nlp::equality_row_stages has "
+                      << row_stages.size() << " entries, expected 0, or m_eq = " << m_eq
+                      << " with variable stages (variable_stages has " << stages.size() << ")");
+    stages.insert(stages.end(), row_stages.begin(), row_stages.end());
     Vec lower(n), upper(n);
     nlp.bounds(lower, upper);
     for (Index i = 0; i < n; ++i) {
