@@ -89,6 +89,12 @@ class ScaledNlp {
   /// Forgets the last point: the next evaluation signals a new one (a solve's start).
   void forget_point() { has_point_ = false; }
 
+  /// f at x in the user's units (the objective of the returned point), not counted.
+  bool user_objective(const Vec& x, double& f) {
+    at(x);
+    return nlp_.objective(x, f);
+  }
+
   /// f, c and g at x, scaled.
   bool values(const Vec& x, double& f, Vec& c, Vec& g, SqpStatistics& stats) {
     const double t = clock_.now();

@@ -244,7 +244,7 @@ inline bool SqpSolver::finish(SolveStatus s) {
   ws.result_objective = ws.values.f / ws.problem.objective_scale();
   if (detail::all_finite(it.x) && ws.result_x != it.x) {
     double f = 0;
-    if (ws.problem.nlp().objective(ws.result_x, f) && std::isfinite(f)) {
+    if (ws.problem.user_objective(ws.result_x, f) && std::isfinite(f)) {
       ++ws.stats.objective_evaluations;
       ws.result_objective = f;
     } else {  // the objective cannot be evaluated on the bounds: the iterate is returned as it is
