@@ -6,6 +6,7 @@
 #include <unsupported/Eigen/AutoDiff>
 
 #include "proxima/core/numdiff.hpp"
+#include "proxima/kinematics/collision.hpp"
 #include "proxima/kinematics/com.hpp"
 #include "proxima/kinematics/configuration.hpp"
 #include "robots_fixture.hpp"
@@ -125,6 +126,86 @@ TYPED_TEST(Jacobians, ComInAnyFrameAndItsJacobianMatchFiniteDifferences) {
     EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(cf, VecXd(q.template tail<St::nj>()))),
               1e-6)
         << "frame " << model.frames[f].name;
+  }
+}
+
+TYPED_TEST(Jacobians, PointJacobiansMatchFiniteDifferences) {
+  const auto& model = TypeParam::model();
+  using St = typename TypeParam::Structure;
+  TreeData<double, St> data(model), d(model);
+  Rng rng(7);
+  const auto q = random_pose(model, rng);
+  forward_kinematics(model, data, q);
+  for (int b = 0; b < St::nb; ++b) {
+    const Vec3d local(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+    Eigen::Matrix<double, 3, St::nv> J;
+    point_jacobian(model, data, b, Vec3d(data.p[b] + data.R[b] * local), J);
+    auto x = [&](const VecXd& v) -> VecXd {
+      forward_kinematics(model, d, integrate(model, q, v));
+      return d.p[b] + d.R[b] * local;
+    };
+    EXPECT_LE(numdiff::relative_error(J, numdiff::jacobian<double>(x, VecXd::Zero(St::nv))), 1e-6)
+        << "body " << b;
+  }
+  Eigen::Matrix<double, 3, St::nv> J;
+  EXPECT_THROW(point_jacobian(model, data, St::nb, Vec3d(Vec3d::Zero()), J), DimensionError);
+}
+
+// The distance of every tested capsule pair and its gradient, at random poses, against central
+// differences through integrate(q, v); pairs closer than 1 mm are skipped (the distance has a kink
+// where the segments meet).
+TYPED_TEST(Jacobians, CapsulePairDistanceGradientsMatchFiniteDifferences) {
+  const auto& model = TypeParam::model();
+  using St = typename TypeParam::Structure;
+  TreeData<double, St> data(model), d(model);
+  Rng rng(8);
+  int checked = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    const auto q = random_pose(model, rng);
+    forward_kinematics(model, data, q);
+    update_capsules(model, data);
+    for (std::size_t k = 0; k < model.collision_pairs.size(); ++k) {
+      Eigen::Matrix<double, 1, St::nv> g;
+      const double dist = capsule_pair_distance(model, data, k, &g);
+      const int i = model.collision_pairs[k][0], j = model.collision_pairs[k][1];
+      EXPECT_NEAR(dist,
+                  capsule_distance(data.capsule_a[i], data.capsule_b[i], model.capsules[i].radius,
+                                   data.capsule_a[j], data.capsule_b[j], model.capsules[j].radius),
+                  1e-14);
+      if (dist + model.capsules[i].radius + model.capsules[j].radius < 1e-3) continue;
+      auto f = [&](const VecXd& v) -> VecXd {
+        forward_kinematics(model, d, integrate(model, q, v));
+        update_capsules(model, d);
+        return VecXd::Constant(1, capsule_pair_distance(model, d, k));
+      };
+      EXPECT_LE(
+          numdiff::relative_error(Eigen::MatrixXd(g), numdiff::jacobian<double>(f, VecXd::Zero(St::nv))),
+          1e-5)
+          << "pair " << k << ", trial " << trial;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 3 * int(model.collision_pairs.size()) / 2);
+  EXPECT_THROW(capsule_pair_distance(model, data, model.collision_pairs.size()), DimensionError);
+}
+
+// The right Jacobian of SO(3) and its inverse: exp3(w + dw) = exp3(w) exp3(Jr(w) dw), by central
+// differences of log3(exp3(w - h e_k)^T exp3(w + h e_k)) / 2h, at angles from 1e-5 to 3 rad.
+TEST(So3, RightJacobianAndItsInverseMatchFiniteDifferences) {
+  Rng rng(9);
+  for (double angle : {1e-5, 1e-3, 0.3, 1.0, 2.0, 3.0}) {
+    Vec3d axis(rng.normal(), rng.normal(), rng.normal());
+    const Vec3d w = angle * axis.normalized();
+    const Mat3d Jr = right_jacobian3(w);
+    Mat3d Jfd;
+    const double h = 1e-6;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3d e = h * Vec3d::Unit(k);
+      Jfd.col(k) = log3<double>(Mat3d(exp3(Vec3d(w - e)).transpose() * exp3(Vec3d(w + e)))) / (2 * h);
+    }
+    EXPECT_LE((Jr - Jfd).cwiseAbs().maxCoeff(), 1e-8) << "angle " << angle;
+    EXPECT_LE((right_jacobian3_inverse(w) * Jr - Mat3d::Identity()).cwiseAbs().maxCoeff(), 1e-12)
+        << "angle " << angle;
   }
 }
 

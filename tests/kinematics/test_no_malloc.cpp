@@ -30,6 +30,10 @@ long allocations_of_kinematics(const Model& model, Data& data, const typename Mo
   capsules_overlap(data, capsule_pair(model, 0, 0.01));
   first_collision(model, data);
   min_capsule_distance(model, data);
+  Eigen::Matrix<double, 1, Model::nv> g;
+  capsule_pair_distance(model, data, 0, &g);
+  Eigen::Matrix<double, 3, Model::nv> Jp;
+  point_jacobian(model, data, Model::nb - 1, data.p[Model::nb - 1], Jp);
   return guard.allocations();
 }
 

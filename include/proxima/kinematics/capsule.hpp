@@ -30,14 +30,14 @@ inline S clamp01(S x) {
   return x < S(0) ? S(0) : (x > S(1) ? S(1) : x);
 }
 
-/// Squared distance between the segments [p1, q1] and [p2, q2].
+namespace detail {
+
+/// The parameters (s, t) in [0, 1]^2 of the closest points p1 + s d1 and p2 + t d2 of two segments,
+/// d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2.
 template <class S>
-S segment_segment_distance_squared(const Vec3<S>& p1, const Vec3<S>& q1, const Vec3<S>& p2,
-                                   const Vec3<S>& q2) {
-  const Vec3<S> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+void segment_closest_parameters(const Vec3<S>& d1, const Vec3<S>& d2, const Vec3<S>& r, S& s, S& t) {
   const S a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
   const S tiny = S(1e-24);
-  S s, t;
   if (a <= tiny && e <= tiny) {
     s = t = S(0);
   } else if (a <= tiny) {
@@ -62,7 +62,30 @@ S segment_segment_distance_squared(const Vec3<S>& p1, const Vec3<S>& q1, const V
       }
     }
   }
+}
+
+}  // namespace detail
+
+/// Squared distance between the segments [p1, q1] and [p2, q2].
+template <class S>
+S segment_segment_distance_squared(const Vec3<S>& p1, const Vec3<S>& q1, const Vec3<S>& p2,
+                                   const Vec3<S>& q2) {
+  const Vec3<S> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  S s, t;
+  detail::segment_closest_parameters(d1, d2, r, s, t);
   return (r + s * d1 - t * d2).squaredNorm();
+}
+
+/// The closest points x1 on [p1, q1] and x2 on [p2, q2] (the pair whose distance
+/// segment_segment_distance_squared gives).
+template <class S>
+void segment_closest_points(const Vec3<S>& p1, const Vec3<S>& q1, const Vec3<S>& p2, const Vec3<S>& q2,
+                            Vec3<S>& x1, Vec3<S>& x2) {
+  const Vec3<S> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  S s, t;
+  detail::segment_closest_parameters(d1, d2, r, s, t);
+  x1 = p1 + s * d1;
+  x2 = p2 + t * d2;
 }
 
 /// Signed distance between two capsules given by their world end points and radii (< 0: overlap).

@@ -19,6 +19,7 @@
 
 #include "proxima/core/config.hpp"
 #include "proxima/kinematics/capsule.hpp"
+#include "proxima/kinematics/com.hpp"
 #include "proxima/kinematics/tree.hpp"
 
 namespace proxima {
@@ -136,6 +137,38 @@ template <class S, class St>
 bool self_collision(const TreeModel<S, St>& model, TreeData<S, St>& data, S margin = S(0)) {
   update_capsules(model, data);
   return first_collision(model, data, margin) >= 0;
+}
+
+/// Signed distance of pair k of model.collision_pairs (< 0: penetration) and, with grad, its gradient
+/// dd/dv (1 x nv): with x_i, x_j the closest points of the two segments and n = (x_i - x_j)/|x_i - x_j|,
+/// dd/dv = n^T (J_i(x_i) - J_j(x_j)), J the point Jacobians of the two bodies (the closest points'
+/// own motion along the segments does not change the distance to first order). Defined where the
+/// segments are apart; the gradient is zero where they meet. Requires forward_kinematics and
+/// update_capsules. Allocates nothing.
+template <class S, class St>
+S capsule_pair_distance(const TreeModel<S, St>& model, const TreeData<S, St>& data, std::size_t k,
+                        Eigen::Matrix<S, 1, St::nv>* grad = nullptr) {
+  using std::sqrt;
+  PROXIMA_CHECK(
+      k < model.collision_pairs.size(), DimensionError,
+      "capsule_pair_distance: pair " << k << " outside [0, " << model.collision_pairs.size() << ")");
+  const std::size_t i = std::size_t(model.collision_pairs[k][0]),
+                    j = std::size_t(model.collision_pairs[k][1]);
+  Vec3<S> xi, xj;
+  segment_closest_points(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j], data.capsule_b[j], xi, xj);
+  const Vec3<S> dx = xi - xj;
+  const S len = sqrt(dx.squaredNorm());
+  if (grad) {
+    grad->setZero();
+    if (len > S(0)) {
+      Eigen::Matrix<S, 3, St::nv> Ji, Jj;
+      point_jacobian(model, data, model.capsules[i].body, xi, Ji);
+      point_jacobian(model, data, model.capsules[j].body, xj, Jj);
+      const Vec3<S> n = dx / len;
+      grad->noalias() = n.transpose() * (Ji - Jj);
+    }
+  }
+  return len - model.capsules[i].radius - model.capsules[j].radius;
 }
 
 /// Smallest signed distance over the tested pairs (< 0: penetration) and the pair reaching it.

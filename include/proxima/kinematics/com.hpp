@@ -116,6 +116,22 @@ void frame_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, 
   }
 }
 
+/// Jacobian (3 x nv, world axes) of the velocity of a point fixed to `body`, at world position x.
+/// Requires forward_kinematics.
+template <class S, class St>
+void point_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, int body, const Vec3<S>& x,
+                    Eigen::Matrix<S, 3, St::nv>& J) {
+  PROXIMA_CHECK(body >= 0 && body < St::nb, DimensionError,
+                "point_jacobian: body " << body << " outside [0, " << St::nb << ")");
+  J.setZero();
+  J.template leftCols<3>() = data.R[0];
+  J.template middleCols<3>(3).noalias() = -skew(Vec3<S>(x - data.p[0])) * data.R[0];
+  for (int b = body; b > 0; b = TreeModel<S, St>::parents[b]) {
+    const int j = b - 1;
+    J.col(6 + j) = (data.R[b] * model.joints[j].axis).cross(x - data.p[b]);
+  }
+}
+
 /// The CoM expressed in frame f: R_f^T (c - p_f). Requires forward_kinematics and center_of_mass.
 template <class S, class St>
 Vec3<S> com_in_frame(const TreeModel<S, St>& model, const TreeData<S, St>& data, int f) {

@@ -126,4 +126,47 @@ Vec3<S> log3(const Mat3<S>& R) {
   return t * a.normalized();
 }
 
+/// The right Jacobian of SO(3): exp3(w + d) = exp3(w) exp3(Jr(w) d + O(|d|^2)),
+///   Jr(w) = I - (1 - cos t)/t^2 [w]x + (t - sin t)/t^3 [w]x^2,  t = |w| (series near zero).
+/// A local parametrisation R = R0 exp3(w) moves with body angular velocity Jr(w) dw.
+template <class D>
+Mat3<typename D::Scalar> right_jacobian3(const Eigen::MatrixBase<D>& w) {
+  using S = typename D::Scalar;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const S t2 = w.squaredNorm();
+  const Mat3<S> K = skew(w);
+  S b, c;  // (1 - cos t)/t^2, (t - sin t)/t^3
+  if (t2 < S(1e-8)) {
+    b = S(0.5) - t2 / S(24);
+    c = S(1) / S(6) - t2 / S(120);
+  } else {
+    const S t = sqrt(t2);
+    b = (S(1) - cos(t)) / t2;
+    c = (t - sin(t)) / (t2 * t);
+  }
+  return Mat3<S>::Identity() - b * K + c * K * K;
+}
+
+/// The inverse of right_jacobian3 (|w| < pi): d log3(R0^T R) = Jr^{-1}(w) (R^T dR)^v at R = R0 exp3(w),
+///   Jr^{-1}(w) = I + [w]x / 2 + (1/t^2 - (1 + cos t) / (2 t sin t)) [w]x^2.
+template <class D>
+Mat3<typename D::Scalar> right_jacobian3_inverse(const Eigen::MatrixBase<D>& w) {
+  using S = typename D::Scalar;
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  const S t2 = w.squaredNorm();
+  const Mat3<S> K = skew(w);
+  S c;
+  if (t2 < S(1e-8)) {
+    c = S(1) / S(12) + t2 / S(720);
+  } else {
+    const S t = sqrt(t2);
+    c = S(1) / t2 - (S(1) + cos(t)) / (S(2) * t * sin(t));
+  }
+  return Mat3<S>::Identity() + S(0.5) * K + c * K * K;
+}
+
 }  // namespace proxima
