@@ -79,14 +79,19 @@ TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
 // gradient() evaluates the mixtures' Hessians with their gradients and hessian() at the same point uses
 // them: the values are bit for bit those of a Hessian evaluated alone, and after a new point (without a
 // gradient there) the stored ones are not used.
-TEST(CentroidalOcp, HessianReusesTheGradientsMixtureEvaluationOnlyAtTheSamePoint) {
-  Rng rng(5);
-  const auto& e = test::kExperiments[1];  // feet and a hand: two or three mixtures per stage
+// The OCP of experiment e with the given proxy, intervals of at most dt, the other options default.
+ocp::CentroidalOcp ocp_of(const test::Experiment& e, ProxyKind kind, double dt) {
   const ContactSequence seq = test::sequence_of(e);
   ocp::OcpOptions opt;
-  opt.dt = 0.6;
-  ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::Gmm),
-                       test::boundary_of(e, seq), opt);
+  opt.dt = dt;
+  return ocp::CentroidalOcp(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, kind),
+                            test::boundary_of(e, seq), opt);
+}
+
+TEST(CentroidalOcp, HessianReusesTheGradientsMixtureEvaluationOnlyAtTheSamePoint) {
+  Rng rng(5);
+  // experiment 2: feet and a hand, two or three mixtures per stage
+  ocp::CentroidalOcp p = ocp_of(test::kExperiments[1], ProxyKind::Gmm, 0.6);
   const auto d = p.dims();
   const solver::Vec w1 = random_point(p, rng), w2 = random_point(p, rng);
   solver::Vec ye(d.m_eq), yi(d.m_ineq), g(d.n);
@@ -104,7 +109,7 @@ TEST(CentroidalOcp, HessianReusesTheGradientsMixtureEvaluationOnlyAtTheSamePoint
   p.new_point(w2);
   ASSERT_TRUE(p.hessian(w2, 0.7, ye, yi, h_other));
   EXPECT_GT((h_other - h_alone).lpNorm<Eigen::Infinity>(), 1e-6);  // the points' Hessians differ
-  p.new_point(w1);  // w1's Hessian again, evaluated afresh after w2's gradient-free visit
+  p.new_point(w1);  // w1's gradient stores w1's mixture Hessians; after w2's signal they are not used
   ASSERT_TRUE(p.gradient(w1, g));
   p.new_point(w2);
   ASSERT_TRUE(p.hessian(w2, 0.7, ye, yi, h_after_gradient));
@@ -115,11 +120,7 @@ TEST(CentroidalOcp, HessianReusesTheGradientsMixtureEvaluationOnlyAtTheSamePoint
 // stages order the KKT exactly as deriving them from each row's leftmost variable did.
 TEST(CentroidalOcp, DeclaredRowStagesGiveTheDerivedStageOrdering) {
   for (const auto& e : test::kExperiments) {
-    const ContactSequence seq = test::sequence_of(e);
-    ocp::OcpOptions opt;
-    opt.dt = 0.3;
-    ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, ProxyKind::None),
-                         test::boundary_of(e, seq), opt);
+    const ocp::CentroidalOcp p = ocp_of(e, ProxyKind::None, 0.3);
     const auto d = p.dims();
     solver::SparsityPattern jac;
     p.jacobian_eq_pattern(jac);
