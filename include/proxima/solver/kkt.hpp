@@ -105,8 +105,9 @@ struct KktInfo {
 class KktSystem {
  public:
   /// hess: lower triangle, n x n; jac_eq: m_eq x n; jac_ineq: m_ineq x n; stages: empty, one per
-  /// variable, or one per variable then one per equality row (detail::natural_order). Builds the natural ordering, analyses the requested ordering(s), builds the permuted
-  /// upper CSC pattern and all value maps, and runs the symbolic analysis. Nothing is eliminated.
+  /// variable, or one per variable then one per equality row (detail::natural_order). Builds the
+  /// natural ordering, analyses the requested ordering(s), builds the permuted upper CSC pattern and all
+  /// value maps, and runs the symbolic analysis. Nothing is eliminated.
   KktSystem(const SparsityPattern& hess, const SparsityPattern& jac_eq, const SparsityPattern& jac_ineq,
             const std::vector<Index>& stages, const KktOptions& options = KktOptions())
       : KktSystem(hess, jac_eq, jac_ineq, stages, std::vector<VariableBlock>{}, options) {}

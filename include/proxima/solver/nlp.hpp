@@ -158,11 +158,12 @@ struct NlpDims {
 ///
 /// The new-point signal (IPOPT's new_x): new_point(w) is called before the first evaluation at a point
 /// w that differs from the point of the previous evaluation (it may also be called again at the same
-/// point), and every evaluation until the next call is at that same w. An implementation may therefore compute the work its evaluations share (the stage
-/// dynamics, the densities) once per point, without comparing points itself. The SQP solver's calls at
-/// a trial point are objective, constraints_eq, constraints_ineq; once the point is accepted, without a
-/// new signal: gradient, jacobian_eq, jacobian_ineq, hessian. (A point evaluated again later, e.g. the
-/// restoration's return to an earlier iterate, is signalled again.)
+/// point), and every evaluation until the next call is at that same w. An implementation may
+/// therefore compute the work its evaluations share (the stage dynamics, the densities) once per
+/// point, without comparing points itself. The SQP solver's calls at a trial point are objective,
+/// constraints_eq, constraints_ineq; once the point is accepted, without a new signal: gradient,
+/// jacobian_eq, jacobian_ineq, hessian. (A point evaluated again later, e.g. the restoration's return
+/// to an earlier iterate, is signalled again.)
 class Nlp {
  public:
   virtual ~Nlp() = default;
