@@ -64,28 +64,24 @@ void segment_closest_parameters(const Vec3<S>& d1, const Vec3<S>& d2, const Vec3
   }
 }
 
+/// x1 - x2 for the closest points x1 = p1 + s (q1 - p1) of [p1, q1] and x2 = p2 + t (q2 - p2) of
+/// [p2, q2], with their parameters s and t.
+template <class S>
+Vec3<S> segment_closest_offset(const Vec3<S>& p1, const Vec3<S>& q1, const Vec3<S>& p2, const Vec3<S>& q2,
+                               S& s, S& t) {
+  const Vec3<S> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  segment_closest_parameters(d1, d2, r, s, t);
+  return r + s * d1 - t * d2;
+}
+
 }  // namespace detail
 
 /// Squared distance between the segments [p1, q1] and [p2, q2].
 template <class S>
 S segment_segment_distance_squared(const Vec3<S>& p1, const Vec3<S>& q1, const Vec3<S>& p2,
                                    const Vec3<S>& q2) {
-  const Vec3<S> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
   S s, t;
-  detail::segment_closest_parameters(d1, d2, r, s, t);
-  return (r + s * d1 - t * d2).squaredNorm();
-}
-
-/// The closest points x1 on [p1, q1] and x2 on [p2, q2] (the pair whose distance
-/// segment_segment_distance_squared gives).
-template <class S>
-void segment_closest_points(const Vec3<S>& p1, const Vec3<S>& q1, const Vec3<S>& p2, const Vec3<S>& q2,
-                            Vec3<S>& x1, Vec3<S>& x2) {
-  const Vec3<S> d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
-  S s, t;
-  detail::segment_closest_parameters(d1, d2, r, s, t);
-  x1 = p1 + s * d1;
-  x2 = p2 + t * d2;
+  return detail::segment_closest_offset(p1, q1, p2, q2, s, t).squaredNorm();
 }
 
 /// Signed distance between two capsules given by their world end points and radii (< 0: overlap).

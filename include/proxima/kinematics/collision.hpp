@@ -154,16 +154,17 @@ S capsule_pair_distance(const TreeModel<S, St>& model, const TreeData<S, St>& da
       "capsule_pair_distance: pair " << k << " outside [0, " << model.collision_pairs.size() << ")");
   const std::size_t i = std::size_t(model.collision_pairs[k][0]),
                     j = std::size_t(model.collision_pairs[k][1]);
-  Vec3<S> xi, xj;
-  segment_closest_points(data.capsule_a[i], data.capsule_b[i], data.capsule_a[j], data.capsule_b[j], xi, xj);
-  const Vec3<S> dx = xi - xj;
-  const S len = sqrt(dx.squaredNorm());
+  const Vec3<S>&ai = data.capsule_a[i], &bi = data.capsule_b[i], &aj = data.capsule_a[j],
+        &bj = data.capsule_b[j];
+  S s, t;
+  const Vec3<S> dx = detail::segment_closest_offset(ai, bi, aj, bj, s, t);  // x_i - x_j
+  const S len = sqrt(dx.squaredNorm());                                     // capsule_distance's arithmetic
   if (grad) {
     grad->setZero();
     if (len > S(0)) {
       Eigen::Matrix<S, 3, St::nv> Ji, Jj;
-      point_jacobian(model, data, model.capsules[i].body, xi, Ji);
-      point_jacobian(model, data, model.capsules[j].body, xj, Jj);
+      point_jacobian(model, data, model.capsules[i].body, Vec3<S>(ai + s * (bi - ai)), Ji);
+      point_jacobian(model, data, model.capsules[j].body, Vec3<S>(aj + t * (bj - aj)), Jj);
       const Vec3<S> n = dx / len;
       grad->noalias() = n.transpose() * (Ji - Jj);
     }
@@ -178,9 +179,7 @@ S min_capsule_distance(const TreeModel<S, St>& model, const TreeData<S, St>& dat
   S best = std::numeric_limits<S>::infinity();
   int arg = -1;
   for (std::size_t k = 0; k < model.collision_pairs.size(); ++k) {
-    const int i = model.collision_pairs[k][0], j = model.collision_pairs[k][1];
-    const S d = capsule_distance(data.capsule_a[i], data.capsule_b[i], model.capsules[i].radius,
-                                 data.capsule_a[j], data.capsule_b[j], model.capsules[j].radius);
+    const S d = capsule_pair_distance(model, data, k);
     if (d < best) {
       best = d;
       arg = int(k);

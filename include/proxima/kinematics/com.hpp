@@ -92,6 +92,23 @@ const Eigen::Matrix<S, 3, St::nv>& com_jacobian(const TreeModel<S, St>& model, T
   return J;
 }
 
+namespace detail {
+
+/// The nonzero columns of the point Jacobian (point_jacobian) into the 3 x nv rows J, zeroed by the
+/// caller: the base's, and those of the joints between `body` and the root.
+template <class S, class St, class DJ>
+void point_jacobian_columns(const TreeModel<S, St>& model, const TreeData<S, St>& data, int body,
+                            const Vec3<S>& x, DJ&& J) {
+  J.template leftCols<3>() = data.R[0];
+  J.template middleCols<3>(3).noalias() = -skew(Vec3<S>(x - data.p[0])) * data.R[0];
+  for (int b = body; b > 0; b = TreeModel<S, St>::parents[b]) {
+    const int j = b - 1;
+    J.col(6 + j) = (data.R[b] * model.joints[j].axis).cross(x - data.p[b]);
+  }
+}
+
+}  // namespace detail
+
 /// Jacobian (6 x nv) of frame f: rows 0-2 linear velocity of its origin, rows 3-5 angular velocity,
 /// in world axes (LocalWorldAligned) or frame axes (Local). Requires forward_kinematics.
 template <class S, class St>
@@ -99,15 +116,11 @@ void frame_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, 
                     Eigen::Matrix<S, 6, St::nv>& J, ReferenceFrame rf = ReferenceFrame::LocalWorldAligned) {
   const SE3<S> M = frame_placement(model, data, f);  // checks f
   J.setZero();
-  J.template block<3, 3>(0, 0) = data.R[0];
-  J.template block<3, 3>(0, 3).noalias() = -skew(M.p - data.p[0]) * data.R[0];
+  // linear rows: the velocity of the frame's origin, a point of its body
+  detail::point_jacobian_columns(model, data, model.frames[f].body, M.p, J.template topRows<3>());
   J.template block<3, 3>(3, 3) = data.R[0];
-  for (int b = model.frames[f].body; b > 0; b = TreeModel<S, St>::parents[b]) {
-    const int j = b - 1;
-    const Vec3<S> a = data.R[b] * model.joints[j].axis;
-    J.template block<3, 1>(0, 6 + j) = a.cross(M.p - data.p[b]);
-    J.template block<3, 1>(3, 6 + j) = a;
-  }
+  for (int b = model.frames[f].body; b > 0; b = TreeModel<S, St>::parents[b])
+    J.template block<3, 1>(3, 6 + b - 1) = data.R[b] * model.joints[b - 1].axis;
   if (rf == ReferenceFrame::Local) {
     for (int k = 0; k < St::nv; ++k) {
       J.template block<3, 1>(0, k) = (M.R.transpose() * J.template block<3, 1>(0, k)).eval();
@@ -124,12 +137,7 @@ void point_jacobian(const TreeModel<S, St>& model, const TreeData<S, St>& data, 
   PROXIMA_CHECK(body >= 0 && body < St::nb, DimensionError,
                 "point_jacobian: body " << body << " outside [0, " << St::nb << ")");
   J.setZero();
-  J.template leftCols<3>() = data.R[0];
-  J.template middleCols<3>(3).noalias() = -skew(Vec3<S>(x - data.p[0])) * data.R[0];
-  for (int b = body; b > 0; b = TreeModel<S, St>::parents[b]) {
-    const int j = b - 1;
-    J.col(6 + j) = (data.R[b] * model.joints[j].axis).cross(x - data.p[b]);
-  }
+  detail::point_jacobian_columns(model, data, body, x, J);
 }
 
 /// The CoM expressed in frame f: R_f^T (c - p_f). Requires forward_kinematics and center_of_mass.
