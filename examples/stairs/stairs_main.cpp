@@ -4,17 +4,22 @@
 //
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
 //       [--min-normal-force N]
-//       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only] [--quiet]
+//       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only]
+//       [--no-ik] [--ik-rate HZ] [--quiet]
 //
-// Writes DIR/solution.json and DIR/report.json (default DIR: out/<example>); the exit code is 0 when
-// the solver converged (or stopped at an acceptable point), 1 for any other status, 2 for bad input.
+// Writes DIR/solution.json and DIR/report.json (default DIR: out/<example>), then, unless --no-ik, runs
+// the whole-body check (wholebody/check.hpp) and writes DIR/wholebody.csv and DIR/reachability.csv, with
+// report.json's "ik" object. The exit code is 0 when the solver converged (or stopped at an acceptable
+// point), 1 for any other status, 2 for bad input; the check's outcome is reported, not an exit code.
 #include "stairs/stairs_main.hpp"
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "proxima/ocp/report.hpp"
+#include "proxima/wholebody/check.hpp"
 
 namespace proxima {
 namespace examples {
@@ -24,7 +29,8 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   req.scenario_path = std::string(PROXIMA_SOURCE_DIR) + "/examples/scenarios/" + default_scenario;
   req.data_dir = std::string(PROXIMA_SOURCE_DIR) + "/data";
   std::string proxy = "gmm", out = "out/" + name, cone = "scenario", hessian = "exact";
-  bool quiet = false;
+  bool quiet = false, no_ik = false;
+  wholebody::TrackOptions ik;
   CLI::App app{name + ": plans the centroidal motion of " + default_scenario +
                " with the learned feasibility proxy (docs/ocp.md)"};
   app.add_option("--scenario", req.scenario_path, "scenario file (docs/scenarios.md)")->capture_default_str();
@@ -49,6 +55,10 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--hessian", hessian, "exact (with the constraints' curvature) or cost_only")
       ->check(CLI::IsMember({"exact", "cost_only"}))
       ->capture_default_str();
+  app.add_flag("--no-ik", no_ik, "skip the whole-body check (inverse kinematics along the plan)");
+  app.add_option("--ik-rate", ik.rate_hz, "instants per second of the whole-body check")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "no iteration log");
   CLI11_PARSE(app, argc, argv);
   req.proxy = ocp::proxy_kind_from_string(proxy);
@@ -67,7 +77,14 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
           long(p.num_intervals()), long(p.dims().n), long(p.dims().m_eq), long(p.dims().m_ineq),
           proxy.c_str());
     ocp::solve_plan(plan);
-    const ocp::PlanReport r = ocp::write_plan(plan, out);
+    std::optional<wholebody::PlanCheck> check;
+    nlohmann::ordered_json extra;
+    if (!no_ik) {
+      check = wholebody::check_plan(plan, ik);
+      extra["ik"] = wholebody::ik_summary_json(check->summary);
+      wholebody::write_check(*check, out);
+    }
+    const ocp::PlanReport r = ocp::write_plan(plan, out, no_ik ? nullptr : &extra);
     const auto& st = plan.result.stats;
     std::printf("%s: %s after %d iterations, objective %.10g\n", name.c_str(), to_string(plan.result.status),
                 st.iterations, plan.result.objective);
@@ -87,7 +104,21 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
           to_string(e), to_string(e), er.min_log_density, er.contact_nodes, er.min_log_density_percentile,
           er.nodes_below_p5);
     }
-    std::printf("  wrote %s/solution.json and %s/report.json\n", out.c_str(), out.c_str());
+    if (check) {
+      const auto& s = check->summary;
+      std::printf(
+          "  whole body: %d of %d instants reachable (%.1f %%) at %.0f Hz; largest CoM error %.2e m, "
+          "end-effector "
+          "errors %.2e m and %.2e rad; smallest joint-limit margin %.2e rad, capsule distance %.2e m; %.2f "
+          "s\n",
+          s.reachable, s.instants, 100.0 * s.reachable_fraction, s.rate_hz, s.max_com_error,
+          s.max_position_error, s.max_orientation_error, s.min_joint_limit_margin, s.min_capsule_distance,
+          s.time_s);
+      std::printf("  wrote %s/{solution,report}.json and %s/{wholebody,reachability}.csv\n", out.c_str(),
+                  out.c_str());
+    } else {
+      std::printf("  wrote %s/solution.json and %s/report.json\n", out.c_str(), out.c_str());
+    }
     const bool ok =
         plan.result.status == SolveStatus::Converged || plan.result.status == SolveStatus::Acceptable;
     return ok ? 0 : 1;

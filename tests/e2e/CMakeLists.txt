@@ -1,5 +1,5 @@
 # End-to-end: the three stairs examples run with every proxy (ctest fixtures), then
-# test_solution_files re-checks what they wrote from the files alone.
+# test_solution_files re-checks what they wrote from the files alone (the whole-body CSVs included).
 if(NOT TARGET stairs_hrp2 OR NOT TARGET stairs_hrp2_handrail OR NOT TARGET stairs_talos_handrail)
   message(STATUS "tests/e2e: the stairs examples are not built (PROXIMA_BUILD_EXAMPLES=OFF): skipped")
   return()
@@ -7,8 +7,14 @@ endif()
 set(_e2e_out "${CMAKE_BINARY_DIR}/e2e")
 foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   foreach(_proxy gmm none box hull)
+    # the whole-body check runs with the gmm proxy (test_solution_files replays it); the other proxies'
+    # plans leave the CoM out of reach at most instants, where each instant costs the IK its relaxed runs
+    set(_ik)
+    if(NOT _proxy STREQUAL "gmm")
+      set(_ik --no-ik)
+    endif()
     add_test(NAME e2e.${_example}.${_proxy}
-             COMMAND ${_example} --quiet --proxy ${_proxy} --out ${_e2e_out}/${_example}/${_proxy})
+             COMMAND ${_example} --quiet --proxy ${_proxy} ${_ik} --out ${_e2e_out}/${_example}/${_proxy})
     # one fixture for the twelve runs: a list of fixture names would not survive gtest_discover_tests'
     # PROPERTIES (it splits them into arguments, and only the first would be required)
     set_tests_properties(e2e.${_example}.${_proxy} PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 300)
@@ -18,6 +24,7 @@ add_executable(test_solution_files test_solution_files.cpp)
 target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warnings GTest::gtest GTest::gtest_main)
 target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_compile_definitions(test_solution_files PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                       PROXIMA_ROBOTS_DIR="${PROXIMA_ROBOTS_DIR}"
                                                        PROXIMA_E2E_DIR="${_e2e_out}")
 proxima_test_build_flags(test_solution_files)
 gtest_discover_tests(test_solution_files DISCOVERY_TIMEOUT 60

@@ -7,10 +7,15 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "proxima/density/io.hpp"
+#include "proxima/ocp/trajectory.hpp"
 #include "proxima/robots/end_effectors.hpp"
+#include "proxima/robots/hrp2.hpp"
+#include "proxima/robots/talos.hpp"
+#include "proxima/wholebody/track.hpp"
 
 namespace proxima {
 namespace {
@@ -131,6 +136,91 @@ std::vector<Case> cases() {
     for (const char* p : {"gmm", "none", "box", "hull"}) c.push_back({e, p});
   return c;
 }
+
+std::vector<std::vector<double>> read_csv(const std::string& path, std::vector<std::string>& header) {
+  std::ifstream f(path);
+  if (!f.good()) ADD_FAILURE() << "cannot open " << path;
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  bool first = true;
+  while (std::getline(f, line)) {
+    std::istringstream ls(line);
+    std::string cell;
+    std::vector<double> row;
+    while (std::getline(ls, cell, ',')) {
+      if (first)
+        header.push_back(cell);
+      else
+        row.push_back(std::stod(cell));
+    }
+    if (!first) rows.push_back(row);
+    first = false;
+  }
+  return rows;
+}
+
+/// wholebody.csv (the gmm runs, which run the whole-body check) replayed through the library's
+/// forward kinematics: the CoM of every row against the plan's (solution.json's exact flow), equal to
+/// the error reachability.csv reports for the instant; within 1 mm at every reachable instant, and
+/// every instant of experiment 1 reachable.
+template <class Model>
+void replay(const Model& model, const std::string& dir, const std::string& example) {
+  const ocp::SolutionFile sol = ocp::read_solution_json(dir + "/solution.json");
+  std::vector<std::string> header, rheader;
+  const auto rows = read_csv(dir + "/wholebody.csv", header);
+  const auto reach = read_csv(dir + "/reachability.csv", rheader);
+  ASSERT_EQ(header.size(), std::size_t(1 + Model::nq));
+  for (int j = 0; j < Model::nj; ++j)
+    EXPECT_EQ(header[std::size_t(8 + j)], model.joint_names[std::size_t(j)]);
+  ASSERT_EQ(rows.size(), reach.size());
+  ASSERT_EQ(rheader[4], "com_error");
+  TreeData<double, typename Model::Structure> data(model);
+  std::size_t node = 0, reachable = 0;
+  double worst_reachable = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    typename Model::ConfigVector q;
+    for (int k = 0; k < Model::nq; ++k) q(k) = rows[i][std::size_t(1 + k)];
+    center_of_mass(model, data, q);
+    const double t = rows[i][0];
+    ASSERT_EQ(reach[i][0], t);
+    const double err = (data.com - wholebody::plan_com(sol.trajectory, t)).norm();
+    EXPECT_NEAR(err, reach[i][4], 1e-9) << "t = " << t;
+    const bool ok = reach[i][1] == 1;
+    if (ok) {
+      ++reachable;
+      worst_reachable = std::max(worst_reachable, err);
+    }
+    if (node < sol.trajectory.nodes.size() && sol.trajectory.nodes[node].t == t) {
+      if (ok) {
+        EXPECT_LT((data.com - sol.trajectory.nodes[node].x.head<3>()).norm(), 1e-3) << t;
+      }
+      ++node;
+    }
+  }
+  EXPECT_EQ(node, sol.trajectory.nodes.size());  // every node time is a row
+  EXPECT_LE(worst_reachable, 1e-3);
+  const Json report = read_json(dir + "/report.json");
+  EXPECT_DOUBLE_EQ(report["ik"]["reachable_fraction"].get<double>(), double(reachable) / double(rows.size()));
+  std::printf("%s gmm: %zu of %zu instants reachable\n", example.c_str(), reachable, rows.size());
+  if (example == "stairs_hrp2") {
+    EXPECT_EQ(reachable, rows.size());
+  }
+}
+
+class WholeBodyFiles : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(WholeBodyFiles, ReplayThePlansComThroughForwardKinematics) {
+  const std::string dir = std::string(PROXIMA_E2E_DIR) + "/" + GetParam() + "/gmm";
+  if (GetParam() == "stairs_talos_handrail") {
+    replay(robots::talos(), dir, GetParam());
+  } else {
+    replay(robots::hrp2(), dir, GetParam());
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Examples, WholeBodyFiles,
+                         ::testing::Values("stairs_hrp2", "stairs_hrp2_handrail", "stairs_talos_handrail"),
+                         [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 INSTANTIATE_TEST_SUITE_P(Examples, SolutionFiles, ::testing::ValuesIn(cases()),
                          [](const ::testing::TestParamInfo<Case>& i) {

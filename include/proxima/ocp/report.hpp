@@ -131,8 +131,10 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
 }
 
 /// Writes DIR/solution.json and DIR/report.json (creating DIR); sets plan.times.write (the report's
-/// write time is that of the solution file).
-inline PlanReport write_plan(Plan& plan, const std::string& dir) {
+/// write time is that of the solution file). `extra`'s members (e.g. the whole-body check's "ik") are
+/// appended to report.json's.
+inline PlanReport write_plan(Plan& plan, const std::string& dir,
+                             const nlohmann::ordered_json* extra = nullptr) {
   const auto t = std::chrono::steady_clock::now();
   std::filesystem::create_directories(dir);
   {
@@ -147,7 +149,10 @@ inline PlanReport write_plan(Plan& plan, const std::string& dir) {
   const std::string path = dir + "/report.json";
   std::ofstream f(path, std::ios::binary);
   PROXIMA_CHECK(f.good(), IoError, "write_plan: cannot open '" << path << "' for writing");
-  f << report_to_json(plan, r).dump(2) << "\n";
+  nlohmann::ordered_json j = report_to_json(plan, r);
+  if (extra)
+    for (auto it = extra->begin(); it != extra->end(); ++it) j[it.key()] = it.value();
+  f << j.dump(2) << "\n";
   PROXIMA_CHECK(f.good(), IoError, "write_plan: writing '" << path << "' failed");
   return r;
 }

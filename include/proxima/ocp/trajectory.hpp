@@ -16,6 +16,8 @@
 
 #include <charconv>
 #include <cmath>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -218,6 +220,81 @@ inline std::string solution_json_text(const Trajectory& tr, const SolutionInfo& 
   }
   out += "\n]}\n";
   return out;
+}
+
+/// A trajectory and its solve-level facts as solution.json holds them (read_solution_json).
+struct SolutionFile {
+  Trajectory trajectory;
+  SolutionInfo info;
+};
+
+/// Parses solution.json's text (the layout above). ParseError naming `source` and the field
+/// ("nodes[3].contacts[0].forces: ...") when a field is missing, of the wrong type or inconsistent:
+/// node times must increase, every contact must have as many normals as points, and every node but
+/// the last as many forces as points (the last none).
+inline SolutionFile parse_solution_json(const std::string& text, const std::string& source) {
+  const Json doc = JsonCursor::parse(text, source);
+  const JsonCursor root(doc, source);
+  SolutionFile out;
+  SolutionInfo& info = out.info;
+  Trajectory& tr = out.trajectory;
+  info.robot = root["robot"].string();
+  info.scenario = root["scenario"].string();
+  info.proxy = root["proxy"].string();
+  info.status = root["status"].string();
+  info.iterations = root["iterations"].get<int>();
+  info.solve_time_s = root["solve_time_s"].number();
+  info.setup_time_s = root["setup_time_s"].number();
+  root.read("objective", info.objective);
+  tr.mass = root["mass"].number();
+  if (!(tr.mass > 0)) root["mass"].fail("expected a mass > 0, got " + std::to_string(tr.mass));
+  tr.gravity = root["gravity"].get<Vec3d>();
+  tr.rk4_substeps = root["rk4_substeps"].get<int>();
+  const JsonCursor nodes = root["nodes"];
+  const std::size_t n = nodes.array_size();
+  if (n < 2) nodes.fail("expected at least 2 nodes, got " + std::to_string(n));
+  for (std::size_t k = 0; k < n; ++k) {
+    const JsonCursor nc = nodes.at(k);
+    TrajectoryNode node;
+    node.t = nc["t"].number();
+    if (k > 0 && !(node.t > tr.nodes.back().t))
+      nc["t"].fail("expected a time after the previous node's (" + std::to_string(tr.nodes.back().t) + ")");
+    node.x = nc["x"].get<Vec9d>();
+    const JsonCursor cs = nc["contacts"];
+    for (std::size_t i = 0; i < cs.array_size(); ++i) {
+      const JsonCursor cc = cs.at(i);
+      ContactState c;
+      c.ee = cc["end_effector"].enumeration(end_effector_from_string);
+      const JsonCursor pl = cc["placement"];
+      c.placement.p = pl["translation"].get<Vec3d>();
+      c.placement.R = matrix_from_json<3, 3>(pl["rotation"]);
+      c.mu = cc["mu"].number();
+      cc.read("max_normal_force", c.max_normal_force);
+      c.points = cc["points"].get<std::vector<Vec3d>>();
+      c.normals = cc["normals"].get<std::vector<Vec3d>>();
+      c.forces = cc["forces"].get<std::vector<Vec3d>>();
+      if (c.normals.size() != c.points.size())
+        cc["normals"].fail("expected " + std::to_string(c.points.size()) + " normals (one per point), got " +
+                           std::to_string(c.normals.size()));
+      const std::size_t forces = k + 1 < n ? c.points.size() : 0;
+      if (c.forces.size() != forces)
+        cc["forces"].fail("expected " + std::to_string(forces) + " forces" +
+                          (k + 1 < n ? " (one per point)" : " (the last node has none)") + ", got " +
+                          std::to_string(c.forces.size()));
+      node.contacts.push_back(std::move(c));
+    }
+    tr.nodes.push_back(std::move(node));
+  }
+  return out;
+}
+
+/// Reads solution.json; IoError if it cannot be read, ParseError naming the file and the field.
+inline SolutionFile read_solution_json(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  PROXIMA_CHECK(f.good(), IoError, "read_solution_json: cannot open '" << path << "'");
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return parse_solution_json(ss.str(), path);
 }
 
 /// max over the intervals of |x_{k+1} - Phi(x_k, f_k)|_inf, Phi the exact flow of the centroidal

@@ -1,0 +1,269 @@
+// proxima/wholebody/track.hpp: the whole-body check of a centroidal plan: inverse kinematics at every
+// instant (100 Hz by default, the plan's node times among them), warm-started from the previous one.
+//
+//   instants    k / rate_hz for k = 0, 1, ... up to the plan's duration, merged with the node times
+//               (a node time replaces an instant closer than 1e-9 s)
+//   CoM target  the plan's exact flow on the interval holding t: with constant forces on [t_k, t_k+1),
+//               c(t) = c_k + s v_k + s^2/2 (F_k / m + g), s = t - t_k (ocp/trajectory.hpp's dynamics)
+//   end-effectors  ContactSequence::end_effector_motion: the contact placement, or the swing spline;
+//               free end-effectors (no contact yet or any more) have no target
+//   approach    an end-effector free before a contact (a gripper before its first grasp) reaches it
+//               over the last approach_time seconds before the contact: from its placement at the
+//               approach's start to the contact's, position and rotation vector blended by the
+//               minimum-jerk profile of the swings (contact/swing.hpp), so that the joint trajectory
+//               has no jump where the contact begins
+//   first instant  the reference posture placed on the first foot in contact (reference_on), then
+//               solved until reachable or first_instant_solves runs
+//
+// The outputs: wholebody.csv (t, base position, base quaternion (x, y, z, w), the actuated joints by
+// their URDF names; shortest round-trip numbers), reachability.csv (the IkReport of every instant), and
+// the report's "ik" object (ik_summary_json).
+#pragma once
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+#include "proxima/contact/sequence.hpp"
+#include "proxima/core/json.hpp"
+#include "proxima/ocp/trajectory.hpp"
+#include "proxima/wholebody/ik.hpp"
+
+namespace proxima {
+namespace wholebody {
+
+struct TrackOptions {
+  double rate_hz = 100;          ///< IK instants per second
+  double approach_time = 1.0;    ///< s an end-effector free before a contact takes to reach it
+  int first_instant_solves = 8;  ///< SLSQP runs allowed to bring the reference posture onto the first target
+  IkOptions ik;
+};
+
+/// What the whole-body check measured over every instant.
+struct IkSummary {
+  int instants = 0;
+  int reachable = 0;
+  double reachable_fraction = 0;
+  int com_relaxed = 0;  ///< instants where the CoM had to be moved into the objective
+  double max_com_error = 0, max_position_error = 0, max_orientation_error = 0;
+  double min_joint_limit_margin = 0, min_capsule_distance = 0;
+  long evaluations = 0;
+  double time_s = 0;  ///< wall time of the whole check
+  double rate_hz = 0;
+};
+
+template <class St>
+struct WholeBodyMotion {
+  std::vector<double> t;
+  std::vector<typename TreeModel<double, St>::ConfigVector> q;
+  std::vector<IkReport> reports;
+  IkSummary summary;
+};
+
+/// The IK instants of a plan: the rate's grid merged with the node times, increasing.
+inline std::vector<double> tracking_instants(const ocp::Trajectory& tr, double rate_hz) {
+  PROXIMA_CHECK(rate_hz > 0 && std::isfinite(rate_hz), ValueError,
+                "tracking_instants: rate_hz must be > 0, got " << rate_hz);
+  PROXIMA_CHECK(tr.nodes.size() >= 2, ValueError,
+                "tracking_instants: the trajectory has " << tr.nodes.size() << " nodes, expected >= 2");
+  const double T = tr.nodes.back().t;
+  std::vector<double> out;
+  std::size_t k = 0;  // next node
+  for (long i = 0;; ++i) {
+    const double ti = double(i) / rate_hz;
+    if (ti > T + 1e-9) break;
+    while (k < tr.nodes.size() && tr.nodes[k].t < ti - 1e-9) out.push_back(tr.nodes[k++].t);
+    if (k < tr.nodes.size() && std::abs(tr.nodes[k].t - ti) <= 1e-9) {
+      out.push_back(tr.nodes[k++].t);
+    } else {
+      out.push_back(ti);
+    }
+  }
+  while (k < tr.nodes.size()) out.push_back(tr.nodes[k++].t);
+  return out;
+}
+
+/// The plan's CoM at time t (the exact flow with the interval's constant forces).
+inline Vec3d plan_com(const ocp::Trajectory& tr, double t) {
+  const auto& n = tr.nodes;
+  std::size_t k =
+      std::size_t(std::upper_bound(n.begin(), n.end(), t,
+                                   [](double a, const ocp::TrajectoryNode& b) { return a < b.t; }) -
+                  n.begin());
+  k = k == 0 ? 0 : k - 1;
+  if (k + 1 >= n.size()) return n.back().x.head<3>();
+  Vec3d F = Vec3d::Zero();
+  for (const auto& c : n[k].contacts)
+    for (const auto& f : c.forces) F += f;
+  const double s = t - n[k].t;
+  return n[k].x.head<3>() + s * n[k].x.segment<3>(3) + 0.5 * s * s * (F / tr.mass + tr.gravity);
+}
+
+inline IkTarget plan_target(const ocp::Trajectory& tr, const ContactSequence& seq, double t) {
+  IkTarget target;
+  target.t = t;
+  target.com = plan_com(tr, t);
+  for (EndEffector e : ee::all)
+    if (const auto m = seq.end_effector_motion(e, std::min(std::max(t, 0.0), seq.duration())))
+      target.placement[std::size_t(index(e))] = m->placement;
+  return target;
+}
+
+/// Inverse kinematics at every instant of the plan (tracking_instants), each warm-started from the last.
+template <class St>
+WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Trajectory& tr,
+                               const ContactSequence& seq, const TrackOptions& options = {}) {
+  const auto t0 = std::chrono::steady_clock::now();
+  WholeBodyMotion<St> out;
+  out.t = tracking_instants(tr, options.rate_hz);
+  InverseKinematics<St> ik(model, options.ik);
+  // the first instant: the reference posture on the first foot in contact
+  const IkTarget first = plan_target(tr, seq, out.t.front());
+  int anchor = -1;
+  for (EndEffector e : {ee::RF, ee::LF, ee::RH, ee::LH})
+    if (first.placement[std::size_t(index(e))] && anchor < 0) anchor = index(e);
+  PROXIMA_CHECK(anchor >= 0, ValueError,
+                "track_plan: no end-effector has a placement at t = " << out.t.front());
+  auto q = reference_on(model, EndEffector(anchor), *first.placement[std::size_t(anchor)]);
+  // where a free end-effector's contact begins: (instant, end-effector)
+  std::vector<IkTarget> targets;
+  targets.reserve(out.t.size());
+  targets.push_back(first);
+  for (std::size_t i = 1; i < out.t.size(); ++i) targets.push_back(plan_target(tr, seq, out.t[i]));
+  struct Approach {
+    std::size_t contact = 0;  ///< instant where the contact begins (0: none)
+    double t0 = 0;
+    SE3d from;
+  };
+  std::array<Approach, kNumEndEffectors> approach{};
+  TreeData<double, St> data(model);
+  auto approach_target = [&](std::size_t i, IkTarget& target) {
+    for (EndEffector e : ee::all) {
+      const auto ie = std::size_t(index(e));
+      if (target.placement[ie]) continue;
+      Approach& a = approach[ie];
+      if (a.contact <= i) {  // the next contact of e within approach_time
+        a.contact = 0;
+        for (std::size_t k = i + 1; k < out.t.size() && out.t[k] - out.t[i] <= options.approach_time + 1e-9;
+             ++k)
+          if (targets[k].placement[ie]) {
+            a.contact = k;
+            break;
+          }
+        if (a.contact == 0) continue;
+        forward_kinematics(model, data, q);  // q: the last instant's solution
+        a.from = frame_placement(model, data, model.end_effector_frames[ie]);
+        a.t0 = out.t[i - 1];
+      }
+      const SE3d& to = *targets[a.contact].placement[ie];
+      const double x = detail::blend((out.t[i] - a.t0) / (out.t[a.contact] - a.t0))(0);
+      SE3d m;
+      m.p = a.from.p + x * (to.p - a.from.p);
+      m.R = a.from.R * exp3(Vec3d(x * log3(Mat3d(a.from.R.transpose() * to.R))));
+      target.placement[ie] = m;
+    }
+  };
+  out.q.reserve(out.t.size());
+  out.reports.reserve(out.t.size());
+  IkReport r;
+  int evaluations = 0;
+  for (int i = 0; i < std::max(1, options.first_instant_solves); ++i) {
+    r = ik.solve(first, q);
+    evaluations += r.evaluations;
+    if (r.reachable) break;
+  }
+  r.evaluations = evaluations;
+  out.q.push_back(q);
+  out.reports.push_back(r);
+  // later instants start from the last instant's displacement, rescaled to the new time step (the
+  // first-order prediction of the motion); the objective still measures the distance to the last q
+  typename TreeModel<double, St>::TangentVector step = TreeModel<double, St>::TangentVector::Zero();
+  for (std::size_t i = 1; i < out.t.size(); ++i) {
+    const double h = out.t[i] - out.t[i - 1], h_last = i >= 2 ? out.t[i - 1] - out.t[i - 2] : 0.0;
+    const auto start = (h_last > 0 ? (h / h_last) * step : step).eval();
+    IkTarget& target = targets[i];
+    approach_target(i, target);
+    out.reports.push_back(ik.solve(target, q, &start));
+    step = ik.last_step();
+    out.q.push_back(q);
+  }
+  IkSummary& s = out.summary;
+  s.rate_hz = options.rate_hz;
+  s.instants = int(out.t.size());
+  s.min_joint_limit_margin = s.min_capsule_distance = std::numeric_limits<double>::infinity();
+  for (const IkReport& x : out.reports) {
+    s.reachable += x.reachable ? 1 : 0;
+    s.com_relaxed += x.com_relaxed ? 1 : 0;
+    s.max_com_error = std::max(s.max_com_error, x.com_error);
+    s.max_position_error = std::max(s.max_position_error, x.position_error);
+    s.max_orientation_error = std::max(s.max_orientation_error, x.orientation_error);
+    s.min_joint_limit_margin = std::min(s.min_joint_limit_margin, x.joint_limit_margin);
+    s.min_capsule_distance = std::min(s.min_capsule_distance, x.min_capsule_distance);
+    s.evaluations += x.evaluations;
+  }
+  s.reachable_fraction = double(s.reachable) / double(s.instants);
+  s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+/// wholebody.csv's text: t, base_x, base_y, base_z, base_qx, base_qy, base_qz, base_qw, then the joints
+/// by their URDF names; one row per instant.
+template <class St>
+std::string wholebody_csv_text(const TreeModel<double, St>& model, const WholeBodyMotion<St>& m) {
+  std::string out = "t,base_x,base_y,base_z,base_qx,base_qy,base_qz,base_qw";
+  for (const auto& n : model.joint_names) out += "," + n;
+  out += '\n';
+  for (std::size_t i = 0; i < m.t.size(); ++i) {
+    ocp::detail::append_number(out, m.t[i]);
+    for (Index k = 0; k < m.q[i].size(); ++k) {
+      out += ',';
+      ocp::detail::append_number(out, m.q[i](k));
+    }
+    out += '\n';
+  }
+  return out;
+}
+
+/// reachability.csv's text: the measures of every instant (IkReport).
+template <class St>
+std::string reachability_csv_text(const WholeBodyMotion<St>& m) {
+  std::string out =
+      "t,reachable,com_relaxed,evaluations,com_error,position_error,orientation_error,joint_limit_margin,"
+      "limiting_joint,min_capsule_distance,closest_pair\n";
+  for (const IkReport& r : m.reports) {
+    ocp::detail::append_number(out, r.t);
+    out += r.reachable ? ",1" : ",0";
+    out += r.com_relaxed ? ",1," : ",0,";
+    out += std::to_string(r.evaluations);
+    for (double v : {r.com_error, r.position_error, r.orientation_error, r.joint_limit_margin}) {
+      out += ',';
+      ocp::detail::append_number(out, v);
+    }
+    out += ',' + std::to_string(r.limiting_joint) + ',';
+    ocp::detail::append_number(out, r.min_capsule_distance);
+    out += ',' + std::to_string(r.closest_pair) + '\n';
+  }
+  return out;
+}
+
+/// report.json's "ik" object.
+inline nlohmann::ordered_json ik_summary_json(const IkSummary& s) {
+  nlohmann::ordered_json j;
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(); };
+  j["reachable_fraction"] = s.reachable_fraction;
+  j["instants"] = s.instants;
+  j["reachable_instants"] = s.reachable;
+  j["rate_hz"] = s.rate_hz;
+  j["com_relaxed_instants"] = s.com_relaxed;
+  j["max_com_error"] = num(s.max_com_error);
+  j["max_position_error"] = num(s.max_position_error);
+  j["max_orientation_error"] = num(s.max_orientation_error);
+  j["min_joint_limit_margin"] = num(s.min_joint_limit_margin);
+  j["min_capsule_distance"] = num(s.min_capsule_distance);
+  j["evaluations"] = s.evaluations;
+  j["time_s"] = s.time_s;
+  return j;
+}
+
+}  // namespace wholebody
+}  // namespace proxima

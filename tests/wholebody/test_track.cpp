@@ -1,0 +1,201 @@
+// Tracking a plan (wholebody/track.hpp): the instants hold every node time, the CoM target is the
+// plan's exact flow, a swaying plan is tracked to the last instant, and wholebody.csv replayed through
+// the library's forward kinematics gives back the plan's CoM; solution.json reads back what was written.
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "proxima/ocp/boundary.hpp"
+#include "proxima/robots/hrp2.hpp"
+#include "proxima/wholebody/track.hpp"
+
+namespace proxima {
+namespace {
+
+/// HRP-2 standing on flat ground for `duration` s: one double-support phase.
+ContactSequence standing_sequence(double duration) {
+  const ContactGeometry& g = robots::hrp2_contact_geometry();
+  Phase ph;
+  ph.duration = duration;
+  for (EndEffector e : {ee::RF, ee::LF}) {
+    Contact c;
+    c.ee = e;
+    c.placement = SE3d(Mat3d::Identity(), Vec3d(0, e == ee::RF ? -0.1 : 0.1, 0));
+    for (const Vec3d& p : g.contact_points(e)) c.points.push_back(ContactPoint{p, Vec3d::UnitZ()});
+    ph.contacts.push_back(c);
+  }
+  return ContactSequence({ph});
+}
+
+/// A plan swaying sideways and down then back: nodes every h s, each interval's acceleration constant
+/// (+a, -a, -a, +a over the four quarters), the forces those accelerations need (on the first point of
+/// the right foot: the IK reads only their sum), the CoM and velocity by the exact flow.
+ocp::Trajectory sway(const ContactSequence& seq, const Vec3d& c0, double h, const Vec3d& a) {
+  ocp::Trajectory tr;
+  tr.mass = robots::hrp2_contact_geometry().mass;
+  const int n = int(std::lround(seq.duration() / h));
+  Vec3d c = c0, v = Vec3d::Zero();
+  for (int k = 0; k <= n; ++k) {
+    ocp::TrajectoryNode node;
+    node.t = k * h;
+    node.x.head<3>() = c;
+    node.x.segment<3>(3) = v;
+    const double quarter = double(k) / n;
+    const Vec3d acc = (quarter < 0.25 || quarter >= 0.75) ? a : Vec3d(-a);
+    for (const Contact& ct : seq.phase(0).contacts) {
+      ocp::ContactState cs;
+      cs.ee = ct.ee;
+      cs.placement = ct.placement;
+      cs.mu = ct.mu;
+      for (Index p = 0; p < ct.num_points(); ++p) {
+        cs.points.push_back(ct.world_point(p));
+        cs.normals.push_back(ct.world_normal(p));
+        if (k < n) cs.forces.push_back(Vec3d::Zero());
+      }
+      node.contacts.push_back(cs);
+    }
+    if (k < n) node.contacts[0].forces[0] = tr.mass * (acc - tr.gravity);
+    tr.nodes.push_back(node);
+    c += h * v + 0.5 * h * h * acc;
+    v += h * acc;
+  }
+  return tr;
+}
+
+TEST(TrackingInstants, HoldEveryNodeTimeAndIncrease) {
+  const ContactSequence seq = standing_sequence(1.0);
+  const ocp::Trajectory tr = sway(seq, Vec3d(0, 0, 0.7), 1.0 / 30, Vec3d::Zero());
+  const std::vector<double> t = wholebody::tracking_instants(tr, 100);
+  for (const auto& n : tr.nodes) EXPECT_NE(std::find(t.begin(), t.end(), n.t), t.end()) << n.t;
+  for (std::size_t i = 1; i < t.size(); ++i) {
+    EXPECT_GT(t[i], t[i - 1]);
+    EXPECT_LE(t[i] - t[i - 1], 0.01 + 1e-12);
+  }
+  EXPECT_EQ(t.front(), 0.0);
+  EXPECT_EQ(t.back(), tr.nodes.back().t);
+  // 101 grid instants, plus the node times off the grid (k/30 for k not a multiple of 3)
+  EXPECT_EQ(t.size(), 101u + 20u);
+  EXPECT_THROW(wholebody::tracking_instants(tr, 0), ValueError);
+}
+
+TEST(PlanCom, IsTheExactFlowOfTheIntervalsForces) {
+  const ContactSequence seq = standing_sequence(1.0);
+  const Vec3d a(0.3, -0.8, 0.5);
+  const double h = 0.05;
+  const ocp::Trajectory tr = sway(seq, Vec3d(0.01, 0, 0.7), h, a);
+  for (std::size_t k = 0; k < tr.nodes.size(); ++k)
+    EXPECT_LT((wholebody::plan_com(tr, tr.nodes[k].t) - tr.nodes[k].x.head<3>()).norm(), 1e-13) << k;
+  // between nodes: c_k + s v_k + s^2/2 a_k, and continuous at the next node
+  for (std::size_t k = 0; k + 1 < tr.nodes.size(); ++k) {
+    const auto& n = tr.nodes[k];
+    const double s = 0.37 * h;
+    const Vec3d acc = (double(k) / (tr.nodes.size() - 1) < 0.25 || double(k) / (tr.nodes.size() - 1) >= 0.75)
+                          ? a
+                          : Vec3d(-a);
+    const Vec3d expected = n.x.head<3>() + s * n.x.segment<3>(3) + 0.5 * s * s * acc;
+    EXPECT_LT((wholebody::plan_com(tr, n.t + s) - expected).norm(), 1e-12) << k;
+    EXPECT_LT((wholebody::plan_com(tr, tr.nodes[k + 1].t - 1e-12) - tr.nodes[k + 1].x.head<3>()).norm(),
+              1e-9);
+  }
+}
+
+std::vector<std::vector<std::string>> split_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::vector<std::string> row;
+    std::istringstream ls(line);
+    std::string cell;
+    while (std::getline(ls, cell, ',')) row.push_back(cell);
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
+  const auto& model = robots::hrp2();
+  const ContactSequence seq = standing_sequence(1.0);
+  const Vec3d c0 = ocp::reference_com(model, seq.phase(0));
+  // sideways and downwards: 2.5 cm and 1.3 cm at the middle
+  const ocp::Trajectory tr = sway(seq, c0, 0.05, Vec3d(0.0, 0.4, -0.2));
+  const auto m = wholebody::track_plan(model, tr, seq);
+  ASSERT_EQ(m.t.size(), 101u);
+  EXPECT_EQ(m.summary.instants, 101);
+  EXPECT_EQ(m.summary.reachable, 101);
+  EXPECT_DOUBLE_EQ(m.summary.reachable_fraction, 1.0);
+  EXPECT_LT(m.summary.max_com_error, 1e-6);
+  EXPECT_LT(m.summary.max_position_error, 1e-6);
+  EXPECT_GE(m.summary.min_joint_limit_margin, 0.0);
+  EXPECT_GT(m.summary.min_capsule_distance, 0.0);
+
+  // replay: every row of wholebody.csv through forward kinematics
+  const auto rows = split_csv(wholebody::wholebody_csv_text(model, m));
+  ASSERT_EQ(rows.size(), m.t.size() + 1);
+  ASSERT_EQ(rows[0].size(), std::size_t(8 + robots::Hrp2Structure::nj));
+  EXPECT_EQ(rows[0][0], "t");
+  EXPECT_EQ(rows[0][7], "base_qw");
+  for (int j = 0; j < robots::Hrp2Structure::nj; ++j)
+    EXPECT_EQ(rows[0][std::size_t(8 + j)], model.joint_names[std::size_t(j)]);
+  robots::Hrp2Data<double> data(model);
+  double worst = 0;
+  std::size_t nodes_seen = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    ASSERT_EQ(rows[i].size(), rows[0].size());
+    const double t = std::stod(rows[i][0]);
+    robots::Hrp2Model<double>::ConfigVector q;
+    for (int k = 0; k < q.size(); ++k) q(k) = std::stod(rows[i][std::size_t(1 + k)]);
+    center_of_mass(model, data, q);
+    worst = std::max(worst, (data.com - wholebody::plan_com(tr, t)).norm());
+    for (const auto& n : tr.nodes)
+      if (n.t == t) {
+        ++nodes_seen;
+        EXPECT_LT((data.com - n.x.head<3>()).norm(), 1e-3) << "node time " << t;
+      }
+  }
+  EXPECT_EQ(nodes_seen, tr.nodes.size());
+  EXPECT_LT(worst, 1e-6);
+  // the feet never left their placements and the motion is continuous
+  for (std::size_t i = 1; i < m.q.size(); ++i)
+    EXPECT_LT((m.q[i] - m.q[i - 1]).cwiseAbs().maxCoeff(), 0.05) << i;
+}
+
+TEST(SolutionJson, ReadsBackWhatWasWrittenAndNamesABadField) {
+  const ContactSequence seq = standing_sequence(0.5);
+  const ocp::Trajectory tr = sway(seq, Vec3d(0.01, 0.02, 0.7), 0.05, Vec3d(0.1, 0.2, 0.3));
+  ocp::SolutionInfo info;
+  info.robot = "hrp2";
+  info.scenario = "sway";
+  info.proxy = "gmm";
+  info.status = "converged";
+  info.iterations = 7;
+  info.objective = -1.5;
+  const std::string text = ocp::solution_json_text(tr, info);
+  const ocp::SolutionFile back = ocp::parse_solution_json(text, "sway.json");
+  EXPECT_EQ(back.info.robot, "hrp2");
+  EXPECT_EQ(back.info.iterations, 7);
+  EXPECT_EQ(back.info.objective, -1.5);
+  ASSERT_EQ(back.trajectory.nodes.size(), tr.nodes.size());
+  EXPECT_EQ(back.trajectory.mass, tr.mass);
+  for (std::size_t k = 0; k < tr.nodes.size(); ++k) {
+    EXPECT_EQ(back.trajectory.nodes[k].t, tr.nodes[k].t);
+    EXPECT_EQ(back.trajectory.nodes[k].x, tr.nodes[k].x);  // shortest round-trip numbers: bit for bit
+    ASSERT_EQ(back.trajectory.nodes[k].contacts.size(), 2u);
+    EXPECT_EQ(back.trajectory.nodes[k].contacts[0].forces, tr.nodes[k].contacts[0].forces);
+    EXPECT_EQ(back.trajectory.nodes[k].contacts[1].placement.p, tr.nodes[k].contacts[1].placement.p);
+  }
+  // a force missing on node 2's first contact
+  ocp::Trajectory bad = tr;
+  bad.nodes[2].contacts[0].forces.pop_back();
+  try {
+    ocp::parse_solution_json(ocp::solution_json_text(bad, info), "bad.json");
+    ADD_FAILURE() << "no error";
+  } catch (const ParseError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.json: nodes[2].contacts[0].forces"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(ocp::read_solution_json("/nonexistent/solution.json"), IoError);
+}
+
+}  // namespace
+}  // namespace proxima
