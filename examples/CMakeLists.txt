@@ -96,3 +96,34 @@ else()
             "learning_figures skipped: /usr/bin/python3 with matplotlib and numpy not found (apt-get install python3-matplotlib)"
     VERBATIM)
 endif()
+
+# --- Figures of docs/results.md (paper's Figs. 5-8) ------------------------------------------------
+# Runs the three stairs examples with every proxy (whole-body check included) into the build tree,
+# places the robot's capsules at snapshot instants of the gmm plans (wholebody_frames), then
+# examples/plot/result_figures.py. Optional, never part of the test suite (about 4 minutes on 2 cores):
+# `cmake --build build --target result_figures`.
+proxima_add_example(wholebody_frames plot/wholebody_frames.cpp)
+if(_have_matplotlib)
+  set(_results_out "${CMAKE_BINARY_DIR}/results")
+  set(_result_commands)
+  foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
+    foreach(_proxy gmm none box hull)
+      list(APPEND _result_commands COMMAND ${_example} --quiet --proxy ${_proxy}
+                                           --out ${_results_out}/${_example}/${_proxy})
+    endforeach()
+    list(APPEND _result_commands COMMAND wholebody_frames --dir ${_results_out}/${_example}/gmm --every 2.0)
+  endforeach()
+  add_custom_target(result_figures
+    ${_result_commands}
+    COMMAND ${PROXIMA_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/plot/result_figures.py
+            --runs ${_results_out} --data ${PROJECT_SOURCE_DIR}/data
+            --scenarios ${CMAKE_CURRENT_SOURCE_DIR}/scenarios --out ${PROJECT_SOURCE_DIR}/docs/figures
+    DEPENDS stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail wholebody_frames
+    COMMENT "Planning and checking the three experiments with every proxy, drawing docs/figures/*.png"
+    VERBATIM)
+else()
+  add_custom_target(result_figures
+    COMMAND ${CMAKE_COMMAND} -E echo
+            "result_figures skipped: /usr/bin/python3 with matplotlib and numpy not found (apt-get install python3-matplotlib)"
+    VERBATIM)
+endif()
