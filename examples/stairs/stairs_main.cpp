@@ -5,7 +5,7 @@
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
 //       [--min-normal-force N]
 //       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only]
-//       [--no-ik] [--ik-rate HZ] [--quiet]
+//       [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration] [--quiet]
 //
 // Writes DIR/solution.json and DIR/report.json (default DIR: out/<example>), then, unless --no-ik, runs
 // the whole-body check (wholebody/check.hpp) and writes DIR/wholebody.csv and DIR/reachability.csv, with
@@ -31,6 +31,7 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   std::string proxy = "gmm", out = "out/" + name, cone = "scenario", hessian = "exact";
   bool quiet = false, no_ik = false;
   wholebody::TrackOptions ik;
+  std::string ik_scheme = "position";
   CLI::App app{name + ": plans the centroidal motion of " + default_scenario +
                " with the learned feasibility proxy (docs/ocp.md)"};
   app.add_option("--scenario", req.scenario_path, "scenario file (docs/scenarios.md)")->capture_default_str();
@@ -59,6 +60,10 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--ik-rate", ik.rate_hz, "instants per second of the whole-body check")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  app.add_option("--ik-scheme", ik_scheme,
+                 "whole-body tracking: position (IK at every instant) or acceleration (second order)")
+      ->check(CLI::IsMember({"position", "acceleration"}))
+      ->capture_default_str();
   app.add_flag("--quiet", quiet, "no iteration log");
   CLI11_PARSE(app, argc, argv);
   req.proxy = ocp::proxy_kind_from_string(proxy);
@@ -80,8 +85,11 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     std::optional<wholebody::PlanCheck> check;
     nlohmann::ordered_json extra;
     if (!no_ik) {
-      check = wholebody::check_plan(plan, ik);
+      const auto scheme = ik_scheme == "position" ? wholebody::TrackingScheme::Position
+                                                  : wholebody::TrackingScheme::Acceleration;
+      check = wholebody::check_plan(plan, ik, scheme);
       extra["ik"] = wholebody::ik_summary_json(check->summary);
+      extra["ik"]["scheme"] = ik_scheme;
       wholebody::write_check(*check, out);
     }
     const ocp::PlanReport r = ocp::write_plan(plan, out, no_ik ? nullptr : &extra);

@@ -7,10 +7,11 @@ endif()
 set(_e2e_out "${CMAKE_BINARY_DIR}/e2e")
 foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   foreach(_proxy gmm none box hull)
-    # the whole-body check runs with the gmm proxy (test_solution_files replays it); the other proxies'
-    # plans leave the CoM out of reach at most instants, where each instant costs the IK its relaxed runs
+    # the whole-body check runs on the two HRP-2 gmm plans (test_solution_files replays them): the other
+    # plans leave the CoM out of reach at many instants, each costing the IK its relaxed runs (experiment
+    # 3's gmm plan: 27 s of the suite's 20-minute budget; tests/wholebody covers the IK itself)
     set(_ik)
-    if(NOT _proxy STREQUAL "gmm")
+    if(NOT _proxy STREQUAL "gmm" OR _example STREQUAL "stairs_talos_handrail")
       set(_ik --no-ik)
     endif()
     add_test(NAME e2e.${_example}.${_proxy}

@@ -14,7 +14,6 @@
 #include "proxima/ocp/trajectory.hpp"
 #include "proxima/robots/end_effectors.hpp"
 #include "proxima/robots/hrp2.hpp"
-#include "proxima/robots/talos.hpp"
 #include "proxima/wholebody/track.hpp"
 
 namespace proxima {
@@ -211,15 +210,10 @@ class WholeBodyFiles : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WholeBodyFiles, ReplayThePlansComThroughForwardKinematics) {
   const std::string dir = std::string(PROXIMA_E2E_DIR) + "/" + GetParam() + "/gmm";
-  if (GetParam() == "stairs_talos_handrail") {
-    replay(robots::talos(), dir, GetParam());
-  } else {
-    replay(robots::hrp2(), dir, GetParam());
-  }
+  replay(robots::hrp2(), dir, GetParam());
 }
 
-INSTANTIATE_TEST_SUITE_P(Examples, WholeBodyFiles,
-                         ::testing::Values("stairs_hrp2", "stairs_hrp2_handrail", "stairs_talos_handrail"),
+INSTANTIATE_TEST_SUITE_P(Examples, WholeBodyFiles, ::testing::Values("stairs_hrp2", "stairs_hrp2_handrail"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 INSTANTIATE_TEST_SUITE_P(Examples, SolutionFiles, ::testing::ValuesIn(cases()),

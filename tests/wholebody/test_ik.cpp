@@ -140,7 +140,7 @@ TEST(InverseKinematics, ReportsAnUnreachableCoMWithinBoundedEvaluations) {
   EXPECT_GT(r.com_error, 0.2);
   EXPECT_LT(r.com_error, 0.5);        // the closest reachable CoM is higher than the standing one
   EXPECT_LT(r.position_error, 1e-6);  // the feet stay on their placements
-  EXPECT_LE(r.evaluations, 4 * o.max_evaluations);  // one constrained run and two relaxed ones
+  EXPECT_LE(r.evaluations, 6 * o.max_evaluations);  // one constrained run, at most five relaxed ones
   EXPECT_GT(r.joint_limit_margin, -1e-12);
   EXPECT_GT(target_of(model, q).com.z(), standing.z() + 0.01);  // the legs stretched toward the target
 }

@@ -7,6 +7,7 @@
 
 #include "proxima/ocp/boundary.hpp"
 #include "proxima/robots/hrp2.hpp"
+#include "proxima/wholebody/acceleration.hpp"
 #include "proxima/wholebody/track.hpp"
 
 namespace proxima {
@@ -158,6 +159,28 @@ TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
   // the feet never left their placements and the motion is continuous
   for (std::size_t i = 1; i < m.q.size(); ++i)
     EXPECT_LT((m.q[i] - m.q[i - 1]).cwiseAbs().maxCoeff(), 0.05) << i;
+}
+
+TEST(TrackPlanAccelerations, FollowsASwayingPlanWithinAMillimetre) {
+  const auto& model = robots::hrp2();
+  const ContactSequence seq = standing_sequence(1.0);
+  const Vec3d c0 = ocp::reference_com(model, seq.phase(0));
+  const ocp::Trajectory tr = sway(seq, c0, 0.05, Vec3d(0.0, 0.4, -0.2));
+  const auto m = wholebody::track_plan_accelerations(model, tr, seq);
+  ASSERT_EQ(m.t.size(), 101u);
+  EXPECT_EQ(m.summary.reachable, 101);
+  EXPECT_LT(m.summary.max_com_error, 1e-3);
+  EXPECT_LT(m.summary.max_position_error, 1e-3);
+  EXPECT_LT(m.summary.max_orientation_error, 1e-2);
+  EXPECT_EQ(m.summary.evaluations, m.reports.front().evaluations);  // NLopt only at the first instant
+  // the feet stay put: every row's feet against their placements, from the returned configurations
+  robots::Hrp2Data<double> data(model);
+  for (const auto& q : m.q) {
+    forward_kinematics(model, data, q);
+    end_effector_placements(model, data);
+    EXPECT_LT((data.end_effector_placement[0].p - seq.phase(0).contacts[0].placement.p).norm(), 1e-3);
+  }
+  EXPECT_TRUE(std::isfinite(m.summary.max_joint_acceleration));
 }
 
 TEST(SolutionJson, ReadsBackWhatWasWrittenAndNamesABadField) {

@@ -193,18 +193,23 @@ class InverseKinematics {
     bool ok = run(z, false, report);
     if (!ok || !equalities_met()) {
       // the CoM in the objective, its weight raised by 100 per run up to com_weight (continuation: a
-      // large weight alone makes the first steps of SLSQP's identity-started BFGS far too long)
-      std::array<double, nv> z2{};
-      clamp_to_bounds(z2, lb, ub);
-      double w = std::min(1e4, options_.com_weight);
-      for (;;) {
-        com_weight_ = w;
-        run(z2, true, report);
-        if (w >= options_.com_weight) break;
-        w = std::min(100 * w, options_.com_weight);
+      // large weight alone makes the first steps of SLSQP's identity-started BFGS far too long). From
+      // 1e4 first; when that leaves the CoM where the warm start had it, again from 1e2.
+      forward_kinematics(model_, data_, q_warm_);
+      const double warm_error = (center_of_mass(model_, data_) - target.com).norm();
+      for (const double w0 : {1e4, 1e2}) {
+        std::array<double, nv> z2{};
+        clamp_to_bounds(z2, lb, ub);
+        for (double w = std::min(w0, options_.com_weight);; w = std::min(100 * w, options_.com_weight)) {
+          com_weight_ = w;
+          run(z2, true, report);
+          if (w >= options_.com_weight) break;
+        }
+        z = z2;
+        evaluate(z.data());
+        if (com_error_.norm() < 0.999 * warm_error || w0 <= 1e2 || options_.com_weight <= 1e2) break;
       }
       report.com_relaxed = true;
-      z = z2;
     }
     last_step_ = scale_.cwiseProduct(Eigen::Map<const TangentVector>(z.data()));
     q = integrate(model_, q_warm_, last_step_);

@@ -48,7 +48,8 @@ struct IkSummary {
   double max_com_error = 0, max_position_error = 0, max_orientation_error = 0;
   double min_joint_limit_margin = 0, min_capsule_distance = 0;
   long evaluations = 0;
-  double time_s = 0;  ///< wall time of the whole check
+  double max_joint_acceleration = 0;  ///< rad/s^2, by second differences of the joint angles between instants
+  double time_s = 0;                  ///< wall time of the whole check
   double rate_hz = 0;
 };
 
@@ -109,6 +110,121 @@ inline IkTarget plan_target(const ocp::Trajectory& tr, const ContactSequence& se
   return target;
 }
 
+/// plan_target at every instant.
+inline std::vector<IkTarget> plan_targets(const ocp::Trajectory& tr, const ContactSequence& seq,
+                                          const std::vector<double>& t) {
+  std::vector<IkTarget> out;
+  out.reserve(t.size());
+  for (double ti : t) out.push_back(plan_target(tr, seq, ti));
+  return out;
+}
+
+namespace detail {
+
+/// The approaches of the end-effectors free before a contact (the header comment): each starts at the
+/// first instant within approach_time of the contact, from where the end-effector is then, and is a
+/// function of time until the contact begins.
+class Approaches {
+ public:
+  Approaches(const std::vector<double>& t, const std::vector<IkTarget>& targets, double approach_time)
+      : t_(t), targets_(targets), approach_time_(approach_time) {}
+
+  /// At instant i (>= 1): ends the approaches whose contact has begun and starts those beginning now,
+  /// from current(e), the placement of end-effector e at instant i - 1.
+  template <class Current>
+  void update(std::size_t i, Current&& current) {
+    for (EndEffector e : ee::all) {
+      const auto ie = std::size_t(index(e));
+      State& a = state_[ie];
+      if (targets_[i].placement[ie]) {
+        a.active = false;
+        continue;
+      }
+      if (a.active && a.contact > i) continue;
+      a.active = false;
+      for (std::size_t k = i + 1; k < t_.size() && t_[k] - t_[i] <= approach_time_ + 1e-9; ++k)
+        if (targets_[k].placement[ie]) {
+          a.active = true;
+          a.contact = k;
+          a.from = current(e);
+          a.t0 = t_[i - 1];
+          a.t1 = t_[k];
+          a.to = *targets_[k].placement[ie];
+          break;
+        }
+    }
+  }
+
+  /// Adds the active approaches' placements at target.t to target.
+  void apply(IkTarget& target) const {
+    for (std::size_t ie = 0; ie < state_.size(); ++ie) {
+      const State& a = state_[ie];
+      if (!a.active || target.placement[ie]) continue;
+      const double x = proxima::detail::blend((target.t - a.t0) / (a.t1 - a.t0))(0);
+      SE3d m;
+      m.p = a.from.p + x * (a.to.p - a.from.p);
+      m.R = a.from.R * exp3(Vec3d(x * log3(Mat3d(a.from.R.transpose() * a.to.R))));
+      target.placement[ie] = m;
+    }
+  }
+
+ private:
+  struct State {
+    bool active = false;
+    std::size_t contact = 0;
+    double t0 = 0, t1 = 0;
+    SE3d from, to;
+  };
+  const std::vector<double>& t_;
+  const std::vector<IkTarget>& targets_;
+  double approach_time_;
+  std::array<State, kNumEndEffectors> state_{};
+};
+
+}  // namespace detail
+
+namespace detail {
+
+/// The reference posture placed on the first end-effector with a placement (feet first).
+template <class St>
+typename TreeModel<double, St>::ConfigVector first_configuration(const TreeModel<double, St>& model,
+                                                                 const IkTarget& first) {
+  for (EndEffector e : {ee::RF, ee::LF, ee::RH, ee::LH})
+    if (first.placement[std::size_t(index(e))])
+      return reference_on(model, e, *first.placement[std::size_t(index(e))]);
+  PROXIMA_THROW(ValueError, "track_plan: no end-effector has a placement at t = " << first.t);
+}
+
+/// The summary of every instant's report; the largest joint acceleration by second differences of q.
+template <class St>
+void summarize(WholeBodyMotion<St>& out, double rate_hz, std::chrono::steady_clock::time_point t0) {
+  IkSummary& s = out.summary;
+  s.rate_hz = rate_hz;
+  s.instants = int(out.t.size());
+  s.min_joint_limit_margin = s.min_capsule_distance = std::numeric_limits<double>::infinity();
+  for (const IkReport& x : out.reports) {
+    s.reachable += x.reachable ? 1 : 0;
+    s.com_relaxed += x.com_relaxed ? 1 : 0;
+    s.max_com_error = std::max(s.max_com_error, x.com_error);
+    s.max_position_error = std::max(s.max_position_error, x.position_error);
+    s.max_orientation_error = std::max(s.max_orientation_error, x.orientation_error);
+    s.min_joint_limit_margin = std::min(s.min_joint_limit_margin, x.joint_limit_margin);
+    s.min_capsule_distance = std::min(s.min_capsule_distance, x.min_capsule_distance);
+    s.evaluations += x.evaluations;
+  }
+  s.reachable_fraction = double(s.reachable) / double(s.instants);
+  s.max_joint_acceleration = 0;
+  for (std::size_t i = 1; i + 1 < out.q.size(); ++i) {
+    const double h0 = out.t[i] - out.t[i - 1], h1 = out.t[i + 1] - out.t[i];
+    const auto a = (2 / (h0 + h1)) * ((out.q[i + 1] - out.q[i]) / h1 - (out.q[i] - out.q[i - 1]) / h0);
+    s.max_joint_acceleration =
+        std::max(s.max_joint_acceleration, a.template tail<St::nj>().cwiseAbs().maxCoeff());
+  }
+  s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace detail
+
 /// Inverse kinematics at every instant of the plan (tracking_instants), each warm-started from the last.
 template <class St>
 WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Trajectory& tr,
@@ -117,51 +233,14 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
   WholeBodyMotion<St> out;
   out.t = tracking_instants(tr, options.rate_hz);
   InverseKinematics<St> ik(model, options.ik);
-  // the first instant: the reference posture on the first foot in contact
   const IkTarget first = plan_target(tr, seq, out.t.front());
-  int anchor = -1;
-  for (EndEffector e : {ee::RF, ee::LF, ee::RH, ee::LH})
-    if (first.placement[std::size_t(index(e))] && anchor < 0) anchor = index(e);
-  PROXIMA_CHECK(anchor >= 0, ValueError,
-                "track_plan: no end-effector has a placement at t = " << out.t.front());
-  auto q = reference_on(model, EndEffector(anchor), *first.placement[std::size_t(anchor)]);
-  // where a free end-effector's contact begins: (instant, end-effector)
-  std::vector<IkTarget> targets;
-  targets.reserve(out.t.size());
-  targets.push_back(first);
-  for (std::size_t i = 1; i < out.t.size(); ++i) targets.push_back(plan_target(tr, seq, out.t[i]));
-  struct Approach {
-    std::size_t contact = 0;  ///< instant where the contact begins (0: none)
-    double t0 = 0;
-    SE3d from;
-  };
-  std::array<Approach, kNumEndEffectors> approach{};
+  auto q = detail::first_configuration(model, first);
+  std::vector<IkTarget> targets = plan_targets(tr, seq, out.t);
+  detail::Approaches approaches(out.t, targets, options.approach_time);
   TreeData<double, St> data(model);
-  auto approach_target = [&](std::size_t i, IkTarget& target) {
-    for (EndEffector e : ee::all) {
-      const auto ie = std::size_t(index(e));
-      if (target.placement[ie]) continue;
-      Approach& a = approach[ie];
-      if (a.contact <= i) {  // the next contact of e within approach_time
-        a.contact = 0;
-        for (std::size_t k = i + 1; k < out.t.size() && out.t[k] - out.t[i] <= options.approach_time + 1e-9;
-             ++k)
-          if (targets[k].placement[ie]) {
-            a.contact = k;
-            break;
-          }
-        if (a.contact == 0) continue;
-        forward_kinematics(model, data, q);  // q: the last instant's solution
-        a.from = frame_placement(model, data, model.end_effector_frames[ie]);
-        a.t0 = out.t[i - 1];
-      }
-      const SE3d& to = *targets[a.contact].placement[ie];
-      const double x = detail::blend((out.t[i] - a.t0) / (out.t[a.contact] - a.t0))(0);
-      SE3d m;
-      m.p = a.from.p + x * (to.p - a.from.p);
-      m.R = a.from.R * exp3(Vec3d(x * log3(Mat3d(a.from.R.transpose() * to.R))));
-      target.placement[ie] = m;
-    }
+  auto placement_now = [&](int f) {  // at q, the last instant's solution
+    forward_kinematics(model, data, q);
+    return frame_placement(model, data, f);
   };
   out.q.reserve(out.t.size());
   out.reports.reserve(out.t.size());
@@ -182,27 +261,14 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
     const double h = out.t[i] - out.t[i - 1], h_last = i >= 2 ? out.t[i - 1] - out.t[i - 2] : 0.0;
     const auto start = (h_last > 0 ? (h / h_last) * step : step).eval();
     IkTarget& target = targets[i];
-    approach_target(i, target);
+    approaches.update(
+        i, [&](EndEffector e) { return placement_now(model.end_effector_frames[std::size_t(index(e))]); });
+    approaches.apply(target);
     out.reports.push_back(ik.solve(target, q, &start));
     step = ik.last_step();
     out.q.push_back(q);
   }
-  IkSummary& s = out.summary;
-  s.rate_hz = options.rate_hz;
-  s.instants = int(out.t.size());
-  s.min_joint_limit_margin = s.min_capsule_distance = std::numeric_limits<double>::infinity();
-  for (const IkReport& x : out.reports) {
-    s.reachable += x.reachable ? 1 : 0;
-    s.com_relaxed += x.com_relaxed ? 1 : 0;
-    s.max_com_error = std::max(s.max_com_error, x.com_error);
-    s.max_position_error = std::max(s.max_position_error, x.position_error);
-    s.max_orientation_error = std::max(s.max_orientation_error, x.orientation_error);
-    s.min_joint_limit_margin = std::min(s.min_joint_limit_margin, x.joint_limit_margin);
-    s.min_capsule_distance = std::min(s.min_capsule_distance, x.min_capsule_distance);
-    s.evaluations += x.evaluations;
-  }
-  s.reachable_fraction = double(s.reachable) / double(s.instants);
-  s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  detail::summarize(out, options.rate_hz, t0);
   return out;
 }
 
@@ -261,6 +327,7 @@ inline nlohmann::ordered_json ik_summary_json(const IkSummary& s) {
   j["min_joint_limit_margin"] = num(s.min_joint_limit_margin);
   j["min_capsule_distance"] = num(s.min_capsule_distance);
   j["evaluations"] = s.evaluations;
+  j["max_joint_acceleration"] = num(s.max_joint_acceleration);
   j["time_s"] = s.time_s;
   return j;
 }
