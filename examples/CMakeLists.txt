@@ -39,7 +39,7 @@ endif()
 proxima_add_example(kinematics_demo kinematics_demo.cpp)
 # The paper's three experiments (docs/ocp.md): thin mains over ocp/planner.hpp and the command line of
 # stairs/stairs_main.cpp, compiled once into stairs_cli.
-add_library(stairs_cli STATIC stairs/stairs_main.cpp)
+add_library(stairs_cli STATIC stairs/stairs_main.cpp stairs/stairs_check_hrp2.cpp stairs/stairs_check_talos.cpp)
 target_link_libraries(stairs_cli PRIVATE proxima::proxima proxima_warnings proxima_native CLI11::CLI11)
 target_include_directories(stairs_cli PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_compile_definitions(stairs_cli PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -103,6 +103,7 @@ endif()
 # examples/plot/result_figures.py. Optional, never part of the test suite (about 4 minutes on 2 cores):
 # `cmake --build build --target result_figures`.
 proxima_add_example(wholebody_frames plot/wholebody_frames.cpp)
+set_target_properties(wholebody_frames PROPERTIES EXCLUDE_FROM_ALL ON)  # built by result_figures only
 if(_have_matplotlib)
   set(_results_out "${CMAKE_BINARY_DIR}/results")
   set(_result_commands)

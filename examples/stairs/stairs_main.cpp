@@ -1,6 +1,7 @@
 // examples/stairs/stairs_main.cpp: the command line shared by the stairs examples (stairs_hrp2,
 // stairs_hrp2_handrail, stairs_talos_handrail): parse, plan (ocp/planner.hpp), print, write. Compiled
-// once, into the stairs_cli library the three mains link (stairs_main.hpp declares it).
+// once, into the stairs_cli library the three mains link (stairs_main.hpp declares it); the whole-body
+// check's per-robot parts are stairs_check_{hrp2,talos}.cpp.
 //
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
 //       [--min-normal-force N]
@@ -19,7 +20,7 @@
 #include <string>
 
 #include "proxima/ocp/report.hpp"
-#include "proxima/wholebody/check.hpp"
+#include "stairs/stairs_check.hpp"
 
 namespace proxima {
 namespace examples {
@@ -87,7 +88,10 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     if (!no_ik) {
       const auto scheme = ik_scheme == "position" ? wholebody::TrackingScheme::Position
                                                   : wholebody::TrackingScheme::Acceleration;
-      check = wholebody::check_plan(plan, ik, scheme);
+      if (plan.robot == "hrp2")
+        check = check_hrp2(plan.trajectory, plan.sequence, ik, scheme);
+      else
+        check = check_talos(plan.trajectory, plan.sequence, ik, scheme);
       extra["ik"] = wholebody::ik_summary_json(check->summary);
       extra["ik"]["scheme"] = ik_scheme;
       wholebody::write_check(*check, out);

@@ -12,6 +12,7 @@
 #include "proxima/core/random.hpp"
 #include "proxima/kinematics/com.hpp"
 #include "proxima/kinematics/forward.hpp"
+#include "proxima/ocp/planner.hpp"
 #include "proxima/ocp/trajectory.hpp"
 #include "proxima/solver/derivative_check.hpp"
 #include "proxima/solver/sqp.hpp"

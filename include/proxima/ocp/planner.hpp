@@ -54,6 +54,40 @@ struct Plan {
   PlanTimes times;
 };
 
+/// The nodes of the OCP's primal point w (forces in newtons: s_f u).
+inline Trajectory extract_trajectory(const CentroidalOcp& ocp, const solver::Vec& w) {
+  PROXIMA_CHECK(w.size() == ocp.dims().n, DimensionError,
+                "extract_trajectory: w has size " << w.size() << ", expected " << ocp.dims().n);
+  Trajectory tr;
+  tr.mass = ocp.mass();
+  tr.gravity = ocp.options().gravity;
+  tr.rk4_substeps = ocp.options().rk4_substeps;
+  const Index N = ocp.num_intervals();
+  const auto& L = ocp.layout();
+  for (Index k = 0; k <= N; ++k) {
+    TrajectoryNode node;
+    node.t = ocp.grid().node_time(k);
+    node.x = w.segment<9>(L.x_offset(k));
+    const Index phase = ocp.grid().interval(std::min(k, N - 1)).phase;
+    Index j = 0;
+    for (const Contact& c : ocp.sequence().phase(phase).contacts) {
+      ContactState cs;
+      cs.ee = c.ee;
+      cs.placement = c.placement;
+      cs.mu = c.mu;
+      cs.max_normal_force = c.max_normal_force;
+      for (Index p = 0; p < c.num_points(); ++p, ++j) {
+        cs.points.push_back(c.world_point(p));
+        cs.normals.push_back(c.world_normal(p).normalized());
+        if (k < N) cs.forces.push_back(ocp.force_scale() * w.segment<3>(L.u_offset(k) + 3 * j));
+      }
+      node.contacts.push_back(std::move(cs));
+    }
+    tr.nodes.push_back(std::move(node));
+  }
+  return tr;
+}
+
 namespace detail {
 
 inline double seconds_since(std::chrono::steady_clock::time_point t) {

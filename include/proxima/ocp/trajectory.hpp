@@ -12,6 +12,10 @@
 //                             "mu", "points": [[x, y, z], ...], "normals": [[nx, ny, nz], ...],
 //                             "forces": [[fx, fy, fz], ...]}]}]}
 // (the last node's contacts have empty "forces").
+//
+// This header is data and files only (it does not include the OCP): extract_trajectory, which reads
+// the nodes out of the OCP's primal point, is in ocp/planner.hpp, so that readers of plans (the
+// whole-body check) compile without the OCP and the solver.
 #pragma once
 
 #include <charconv>
@@ -22,7 +26,8 @@
 #include <vector>
 
 #include "proxima/core/json.hpp"
-#include "proxima/ocp/problem.hpp"
+#include "proxima/kinematics/se3.hpp"
+#include "proxima/robots/end_effectors.hpp"
 
 namespace proxima {
 namespace ocp {
@@ -37,7 +42,7 @@ struct ContactState {
 
 struct TrajectoryNode {
   double t = 0;
-  Vec9d x = Vec9d::Zero();
+  Eigen::Matrix<double, 9, 1> x = Eigen::Matrix<double, 9, 1>::Zero();
   std::vector<ContactState> contacts;
 };
 
@@ -47,40 +52,6 @@ struct Trajectory {
   int rk4_substeps = 1;
   std::vector<TrajectoryNode> nodes;
 };
-
-/// The nodes of the OCP's primal point w (forces in newtons: s_f u).
-inline Trajectory extract_trajectory(const CentroidalOcp& ocp, const solver::Vec& w) {
-  PROXIMA_CHECK(w.size() == ocp.dims().n, DimensionError,
-                "extract_trajectory: w has size " << w.size() << ", expected " << ocp.dims().n);
-  Trajectory tr;
-  tr.mass = ocp.mass();
-  tr.gravity = ocp.options().gravity;
-  tr.rk4_substeps = ocp.options().rk4_substeps;
-  const Index N = ocp.num_intervals();
-  const auto& L = ocp.layout();
-  for (Index k = 0; k <= N; ++k) {
-    TrajectoryNode node;
-    node.t = ocp.grid().node_time(k);
-    node.x = w.segment<9>(L.x_offset(k));
-    const Index phase = ocp.grid().interval(std::min(k, N - 1)).phase;
-    Index j = 0;
-    for (const Contact& c : ocp.sequence().phase(phase).contacts) {
-      ContactState cs;
-      cs.ee = c.ee;
-      cs.placement = c.placement;
-      cs.mu = c.mu;
-      cs.max_normal_force = c.max_normal_force;
-      for (Index p = 0; p < c.num_points(); ++p, ++j) {
-        cs.points.push_back(c.world_point(p));
-        cs.normals.push_back(c.world_normal(p).normalized());
-        if (k < N) cs.forces.push_back(ocp.force_scale() * w.segment<3>(L.u_offset(k) + 3 * j));
-      }
-      node.contacts.push_back(std::move(cs));
-    }
-    tr.nodes.push_back(std::move(node));
-  }
-  return tr;
-}
 
 /// Solve-level facts written beside the trajectory.
 struct SolutionInfo {
@@ -259,7 +230,7 @@ inline SolutionFile parse_solution_json(const std::string& text, const std::stri
     node.t = nc["t"].number();
     if (k > 0 && !(node.t > tr.nodes.back().t))
       nc["t"].fail("expected a time after the previous node's (" + std::to_string(tr.nodes.back().t) + ")");
-    node.x = nc["x"].get<Vec9d>();
+    node.x = nc["x"].get<Eigen::Matrix<double, 9, 1>>();
     const JsonCursor cs = nc["contacts"];
     for (std::size_t i = 0; i < cs.array_size(); ++i) {
       const JsonCursor cc = cs.at(i);
@@ -312,7 +283,7 @@ inline double max_dynamics_defect(const Trajectory& tr) {
       }
     const Vec3d c0 = a.x.head<3>(), v0 = a.x.segment<3>(3), L0 = a.x.tail<3>();
     const Vec3d acc = F / tr.mass + tr.gravity;
-    Vec9d next;
+    Eigen::Matrix<double, 9, 1> next;
     next.head<3>() = c0 + h * v0 + 0.5 * h * h * acc;
     next.segment<3>(3) = v0 + h * acc;
     next.tail<3>() =

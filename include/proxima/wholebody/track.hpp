@@ -21,6 +21,8 @@
 #pragma once
 
 #include <chrono>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -330,6 +332,34 @@ inline nlohmann::ordered_json ik_summary_json(const IkSummary& s) {
   j["max_joint_acceleration"] = num(s.max_joint_acceleration);
   j["time_s"] = s.time_s;
   return j;
+}
+
+/// How the plan is followed: the IK at every instant (track_plan, the default) or the second-order
+/// tracking (track_plan_accelerations).
+enum class TrackingScheme { Position, Acceleration };
+
+inline const char* to_string(TrackingScheme s) {
+  return s == TrackingScheme::Position ? "position" : "acceleration";
+}
+
+struct PlanCheck {
+  IkSummary summary;
+  std::string wholebody_csv;     ///< wholebody.csv's text
+  std::string reachability_csv;  ///< reachability.csv's text
+};
+
+/// Writes DIR/wholebody.csv and DIR/reachability.csv (creating DIR).
+inline void write_check(const PlanCheck& check, const std::string& dir) {
+  std::filesystem::create_directories(dir);
+  for (const auto& [name, text] :
+       {std::pair<std::string, const std::string*>{"wholebody.csv", &check.wholebody_csv},
+        {"reachability.csv", &check.reachability_csv}}) {
+    const std::string path = dir + "/" + name;
+    std::ofstream f(path, std::ios::binary);
+    PROXIMA_CHECK(f.good(), IoError, "write_check: cannot open '" << path << "' for writing");
+    f << *text;
+    PROXIMA_CHECK(f.good(), IoError, "write_check: writing '" << path << "' failed");
+  }
 }
 
 }  // namespace wholebody
