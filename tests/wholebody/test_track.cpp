@@ -5,7 +5,6 @@
 
 #include <sstream>
 
-#include "proxima/ocp/boundary.hpp"
 #include "proxima/robots/hrp2.hpp"
 #include "proxima/wholebody/acceleration.hpp"
 #include "proxima/wholebody/track.hpp"
@@ -26,6 +25,15 @@ ContactSequence standing_sequence(double duration) {
     ph.contacts.push_back(c);
   }
   return ContactSequence({ph});
+}
+
+/// The CoM of the reference posture standing with its right foot on the sequence's first placement
+/// (the feet are 0.2 m apart, as in the reference posture).
+Vec3d reference_standing_com(const ContactSequence& seq) {
+  const auto& model = robots::hrp2();
+  const auto q = wholebody::reference_on(model, ee::RF, seq.phase(0).find(ee::RF)->placement);
+  robots::Hrp2Data<double> data(model);
+  return center_of_mass(model, data, q);
 }
 
 /// A plan swaying sideways and down then back: nodes every h s, each interval's acceleration constant
@@ -117,7 +125,7 @@ std::vector<std::vector<std::string>> split_csv(const std::string& text) {
 TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
   const auto& model = robots::hrp2();
   const ContactSequence seq = standing_sequence(1.0);
-  const Vec3d c0 = ocp::reference_com(model, seq.phase(0));
+  const Vec3d c0 = reference_standing_com(seq);
   // sideways and downwards: 2.5 cm and 1.3 cm at the middle
   const ocp::Trajectory tr = sway(seq, c0, 0.05, Vec3d(0.0, 0.4, -0.2));
   const auto m = wholebody::track_plan(model, tr, seq);
@@ -164,7 +172,7 @@ TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
 TEST(TrackPlanAccelerations, FollowsASwayingPlanWithinAMillimetre) {
   const auto& model = robots::hrp2();
   const ContactSequence seq = standing_sequence(1.0);
-  const Vec3d c0 = ocp::reference_com(model, seq.phase(0));
+  const Vec3d c0 = reference_standing_com(seq);
   const ocp::Trajectory tr = sway(seq, c0, 0.05, Vec3d(0.0, 0.4, -0.2));
   const auto m = wholebody::track_plan_accelerations(model, tr, seq);
   ASSERT_EQ(m.t.size(), 101u);
