@@ -85,16 +85,8 @@ WholeBodyMotion<St> track_plan_accelerations(const TreeModel<double, St>& model,
   InverseKinematics<St> ik(model, options.ik);
   const IkTarget first = plan_target(tr, seq, out.t.front());
   auto q = detail::first_configuration(model, first);
-  IkReport r;
-  int evaluations = 0;
-  for (int i = 0; i < std::max(1, options.first_instant_solves); ++i) {
-    r = ik.solve(first, q);
-    evaluations += r.evaluations;
-    if (r.reachable) break;
-  }
-  r.evaluations = evaluations;
+  out.reports.push_back(detail::solve_first_instant(ik, first, q, options.first_instant_solves));
   out.q.push_back(q);
-  out.reports.push_back(r);
 
   std::vector<IkTarget> targets = plan_targets(tr, seq, out.t);
   detail::Approaches approaches(out.t, targets, options.approach_time);

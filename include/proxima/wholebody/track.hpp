@@ -197,6 +197,22 @@ typename TreeModel<double, St>::ConfigVector first_configuration(const TreeModel
   PROXIMA_THROW(ValueError, "track_plan: no end-effector has a placement at t = " << first.t);
 }
 
+/// The first instant: solved from the reference posture until reachable, at most `solves` runs; the
+/// report counts the evaluations of every run.
+template <class St>
+IkReport solve_first_instant(InverseKinematics<St>& ik, const IkTarget& first,
+                             typename TreeModel<double, St>::ConfigVector& q, int solves) {
+  IkReport r;
+  int evaluations = 0;
+  for (int i = 0; i < std::max(1, solves); ++i) {
+    r = ik.solve(first, q);
+    evaluations += r.evaluations;
+    if (r.reachable) break;
+  }
+  r.evaluations = evaluations;
+  return r;
+}
+
 /// The summary of every instant's report; the largest joint acceleration by second differences of q.
 template <class St>
 void summarize(WholeBodyMotion<St>& out, double rate_hz, std::chrono::steady_clock::time_point t0) {
@@ -246,16 +262,8 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
   };
   out.q.reserve(out.t.size());
   out.reports.reserve(out.t.size());
-  IkReport r;
-  int evaluations = 0;
-  for (int i = 0; i < std::max(1, options.first_instant_solves); ++i) {
-    r = ik.solve(first, q);
-    evaluations += r.evaluations;
-    if (r.reachable) break;
-  }
-  r.evaluations = evaluations;
+  out.reports.push_back(detail::solve_first_instant(ik, first, q, options.first_instant_solves));
   out.q.push_back(q);
-  out.reports.push_back(r);
   // later instants start from the last instant's displacement, rescaled to the new time step (the
   // first-order prediction of the motion); the objective still measures the distance to the last q
   typename TreeModel<double, St>::TangentVector step = TreeModel<double, St>::TangentVector::Zero();
