@@ -45,6 +45,12 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--wx", req.ocp.wx, "weight of |xdot|^2")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--wu", req.ocp.wu, "weight of the force regularisation sum |f / (m g)|^2")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--wi", req.ocp.wi, "weight of the internal-force regularisation |P f / (m g)|^2")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--min-normal-force", req.ocp.min_normal_force, "lower bound on every normal force, N")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

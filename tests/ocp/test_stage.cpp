@@ -99,6 +99,8 @@ TEST(Stage, CostGradientAndHessianMatchFiniteDifferences) {
     s.wu = trial % 2 ? 1e-6 : 0;
     s.force_scale = trial % 3 ? 550 : 1;
     s.dynamics = Dynamics(56.0, seq.world_points(trial % seq.size()));
+    s.wi = trial % 3 == 1 ? 0 : 1e-5;
+    s.internal = std::make_shared<const MatXd>(ocp::internal_force_projector(s.dynamics.points));
     for (const auto& c : ph.contacts)
       s.frames.push_back(ocp::ContactFrame{c.ee, c.placement.R, c.placement.p});
     ocp::StageData d(s, proxy);
@@ -132,6 +134,39 @@ TEST(Stage, CostGradientAndHessianMatchFiniteDifferences) {
     H.rightCols(nu) *= s.force_scale;  // stage_cost_hessian is in force units
     H.bottomRows(nu) *= s.force_scale;
     EXPECT_LT((H - H_fd).cwiseAbs().maxCoeff(), 1e-5 * (1 + H_fd.cwiseAbs().maxCoeff())) << "trial " << trial;
+  }
+}
+
+TEST(Stage, InternalForceProjectorKeepsExactlyTheForcesWithNoNetWrench) {
+  Rng rng(16);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 1 + trial % 12;
+    const auto s = random_stage(rng, n, 0.05);
+    const MatXd P = ocp::internal_force_projector(s.dynamics.points);
+    ASSERT_EQ(P.rows(), 3 * n);
+    // an orthogonal projector
+    EXPECT_LT((P - P.transpose()).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
+    EXPECT_LT((P * P - P).cwiseAbs().maxCoeff(), 1e-12) << "trial " << trial;
+    // of rank 3n - rank(G): one point has no internal force, two have one (along their line), three or
+    // more points in general position 3n - 6
+    const int expected_rank = n == 1 ? 0 : n == 2 ? 1 : 3 * n - 6;
+    EXPECT_NEAR(P.trace(), expected_rank, 1e-9) << "trial " << trial;
+    // P f exerts no force and no torque about the origin, so the dynamics cannot see it
+    const Vec9d x = test::random_centroidal_state(rng);
+    const auto u = test::random_centroidal_control(rng, s.dynamics);
+    const VecXd pu = P * u;
+    Vec3d F = Vec3d::Zero(), tau = Vec3d::Zero();
+    for (int j = 0; j < n; ++j) {
+      F += pu.segment<3>(3 * j);
+      tau += s.dynamics.points.col(j).cross(Vec3d(pu.segment<3>(3 * j)));
+    }
+    EXPECT_LT(F.norm() + tau.norm(), 1e-9 * (1 + u.norm())) << "trial " << trial;
+    CentroidalData<double> d(s.dynamics);
+    Vec9d xdot, xdot_squeezed;
+    s.dynamics.calc(d, x, u, xdot);
+    const Dynamics::Control squeezed = u + 1e3 * pu;
+    s.dynamics.calc(d, x, squeezed, xdot_squeezed);
+    EXPECT_LT((xdot - xdot_squeezed).cwiseAbs().maxCoeff(), 1e-9 * (1 + 1e3 * u.norm())) << "trial " << trial;
   }
 }
 

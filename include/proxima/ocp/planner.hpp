@@ -28,13 +28,22 @@
 namespace proxima {
 namespace ocp {
 
+inline solver::SqpOptions plan_sqp_options() {
+  solver::SqpOptions o;
+  o.bound_relax = 0;
+  return o;
+}
+
 struct PlanRequest {
   std::string scenario_path;
   std::string data_dir;  ///< holds <robot>/gmm_<ee>.json, box_<ee>.json, hull_<ee>.json
   ProxyKind proxy = ProxyKind::Gmm;
   std::optional<ConeSpec> cone;  ///< replaces every contact's cone model (the scenario's otherwise)
   OcpOptions ocp;
-  solver::SqpOptions sqp;
+  /// The SQP's options; bound_relax 0 by default here: with the internal forces regularised, the grasps'
+  /// friction is used to its cone, and the solver's default relaxation (1e-8 of the scaled forces)
+  /// left the handrail plans' cones violated by up to 1.9e-6 N (0 with none; same iterations).
+  solver::SqpOptions sqp = plan_sqp_options();
 };
 
 struct PlanTimes {

@@ -37,7 +37,17 @@ struct OcpOptions {
   double dt = 0.05;      ///< longest interval, s
   int rk4_substeps = 1;  ///< RK4 is exact for these dynamics: more sub-steps change nothing but rounding
   double wx = 10;        ///< weight of |xdot|^2 (the paper's w_x)
-  double wu = 0;         ///< weight of |f|^2, a force regularisation
+  /// Weight of the force regularisation sum_j |f_j / (m |g|)|^2 (dimensionless: the point forces in
+  /// body weights), added to the stage integrand. It removes the internal forces the rest of the cost
+  /// cannot see (docs/ocp.md#cost): 0 leaves them free.
+  double wu = 0;
+  /// Weight of the internal-force regularisation |P f / (m |g|)|^2, P the projector onto the point
+  /// forces that exert no net wrench (ocp/stage.hpp, internal_force_projector): the squeeze between
+  /// contacts, which the dynamics and the rest of the cost cannot see. Unlike wu, it leaves the sharing
+  /// of the load between the contacts, and so the CoM, to the rest of the cost. Without it the handrail
+  /// plans squeezed the rail with up to 13 000 body weights; 2 keeps every contact within 1.1 (the scan
+  /// of docs/ocp.md#internal-forces).
+  double wi = 2;
   /// Relative weight of the angular term: |xdot|^2 = |cdot|^2 + |cddot|^2 + wl |Ldot / m|^2 (Ldot / m,
   /// m^2/s^2, is an acceleration per metre of lever arm, comparable with cddot). With the raw |Ldot|^2
   /// ((N m)^2, m^2 times larger) experiment 1 took 60 iterations and dipped below the GMM's 5th

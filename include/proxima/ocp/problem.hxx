@@ -17,6 +17,10 @@ inline CentroidalOcp::CentroidalOcp(const ContactSequence& seq, double mass, Pro
                 "CentroidalOcp: mass: expected > 0, got " << mass);
   PROXIMA_CHECK(std::isfinite(opt.wx) && opt.wx >= 0, ValueError,
                 "CentroidalOcp: wx: expected a finite value >= 0, got " << opt.wx);
+  PROXIMA_CHECK(std::isfinite(opt.wu) && opt.wu >= 0, ValueError,
+                "CentroidalOcp: wu: expected a finite value >= 0, got " << opt.wu);
+  PROXIMA_CHECK(std::isfinite(opt.wi) && opt.wi >= 0, ValueError,
+                "CentroidalOcp: wi: expected a finite value >= 0, got " << opt.wi);
   PROXIMA_CHECK(opt.rk4_substeps >= 1, ValueError,
                 "CentroidalOcp: rk4_substeps: expected >= 1, got " << opt.rk4_substeps);
   PROXIMA_CHECK(bc.c_initial.allFinite() && bc.c_final.allFinite(), ValueError,
@@ -38,6 +42,9 @@ inline void CentroidalOcp::build_stages() {
   const Index N = grid_.num_intervals();
   std::vector<Index> nu(static_cast<std::size_t>(N));
   stages_.reserve(std::size_t(N));
+  const double g = opt_.gravity.norm();
+  const double weight = mass_ * (g > 0 ? g : 1.0);  // N; the force regularisations' unit
+  std::vector<std::shared_ptr<const MatXd>> projectors(std::size_t(seq_.size()));  // one per phase
   for (Index k = 0; k < N; ++k) {
     const Interval& iv = grid_.interval(k);
     const Phase& ph = seq_.phase(iv.phase);
@@ -46,10 +53,16 @@ inline void CentroidalOcp::build_stages() {
     m.phase = iv.phase;
     m.h = iv.h;
     m.wx = opt_.wx;
-    m.wu = opt_.wu;
+    m.wu = opt_.wu / (weight * weight);  // |f / (m |g|)|^2 (OcpOptions::wu)
+    m.wi = opt_.wi / (weight * weight);
     m.wl = opt_.wl / (mass_ * mass_);  // |Ldot / m|^2 (OcpOptions::wl)
     m.substeps = opt_.rk4_substeps;
     m.dynamics = Dynamics(mass_, seq_.world_points(iv.phase), opt_.gravity);
+    if (m.wi > 0) {
+      auto& P = projectors[std::size_t(iv.phase)];
+      if (!P) P = std::make_shared<const MatXd>(internal_force_projector(m.dynamics.points));
+      m.internal = P;
+    }
     m.force_scale = force_scale_;
     for (const auto& cone : seq_.cones(iv.phase))  // the cones of u = f / s_f
       m.cones.emplace_back(FrictionConed(cone.mu(), cone.normal(), cone.tangent1(), cone.spec(),

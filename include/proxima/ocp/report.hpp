@@ -6,7 +6,8 @@
 // NLP's size; the largest dynamics defect and cone violation recomputed from the trajectory
 // (trajectory.hpp); and per end-effector, over the nodes where it is in contact, the minimum of
 // log p_i(c_i) under the learned GMM with its percentile among the training samples' log-densities
-// (density/io.hpp), and how many nodes lie below the 5th percentile.
+// (density/io.hpp), and how many nodes lie below the 5th percentile; the largest contact forces against
+// the body weight (trajectory.hpp's contact_force_summary).
 #pragma once
 
 #include <filesystem>
@@ -29,6 +30,7 @@ struct EndEffectorReport {
 struct PlanReport {
   double max_dynamics_defect = 0;  ///< max-norm, state units
   double max_cone_violation = 0;   ///< N
+  ContactForceSummary forces;
   std::array<EndEffectorReport, kNumEndEffectors> end_effectors;
 };
 
@@ -36,6 +38,7 @@ inline PlanReport make_report(const Plan& plan) {
   PlanReport r;
   r.max_dynamics_defect = max_dynamics_defect(plan.trajectory);
   r.max_cone_violation = max_cone_violation(plan.trajectory);
+  r.forces = contact_force_summary(plan.trajectory);
   for (EndEffector e : ee::all) {
     const auto& file = plan.gmm[std::size_t(index(e))];
     if (!file) continue;
@@ -104,6 +107,8 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
   J o;
   o["dt"] = p.options().dt;
   o["wx"] = p.options().wx;
+  o["wu"] = p.options().wu;
+  o["wi"] = p.options().wi;
   o["rk4_substeps"] = p.options().rk4_substeps;
   o["hessian"] = p.options().hessian == HessianMode::Exact      ? "exact"
                  : p.options().hessian == HessianMode::CostOnly ? "cost_only"
@@ -114,6 +119,16 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
   j["max_dynamics_defect"] = r.max_dynamics_defect;
   j["max_cone_violation"] = r.max_cone_violation;
   j["primal_infeasibility"] = plan.result.primal_infeasibility;
+  J cf;
+  const double weight = plan.trajectory.mass * plan.trajectory.gravity.norm();
+  cf["max_contact_force"] = r.forces.max_contact_force;
+  cf["max_contact_force_t"] = r.forces.max_contact_force_t;
+  cf["max_contact_force_end_effector"] = to_string(r.forces.max_contact_force_ee);
+  cf["max_contact_force_weights"] = r.forces.max_contact_force / weight;
+  cf["max_force_sum_weights"] = r.forces.max_force_sum / weight;
+  cf["nodes_over_three_weights"] = r.forces.nodes_over_three_weights;
+  cf["nodes"] = r.forces.nodes;
+  j["contact_forces"] = cf;
   J ees = J::object();
   for (EndEffector e : ee::all) {
     const auto& er = r.end_effectors[std::size_t(index(e))];

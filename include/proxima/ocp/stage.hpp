@@ -5,13 +5,15 @@
 // x = (c, cdot, L), u = (f_1, ..., f_n) (world forces, constant on the interval).
 //
 // Cost (the paper's eq. 5 by the rectangle rule: the integrand at the start of the interval, weight h):
-//   l_k = h [ w_x |e|^2 - sum_i log p_i(R_i^T (c - p_i)) ],
+//   l_k = h [ w_x |e|^2 - sum_i log p_i(R_i^T (c - p_i)) + w_u |f|^2 + w_i f^T P f ],
 //   e = xdot = f(x, u) = (cdot, F/m + g, tau - c x F)
 // with F = sum f_j, tau = sum p_j x f_j (the log-density only with the gmm proxy). With r_j = p_j - c,
 // J = de/dz and [a]x the cross-product matrix, the exact Hessian of w_x |e|^2 is 2 w_x (J^T J + S) with
 //   (c, c): [F]x^T [F]x   (cdot, cdot): I   (c, f_j): [F]x^T [r_j]x + [e_L]x
 //   (f_i, f_j): I/m^2 + [r_i]x^T [r_j]x
-// (S, the curvature of e_L = tau - c x F weighted by e_L itself, only in (c, f_j)).
+// (S, the curvature of e_L = tau - c x F weighted by e_L itself, only in (c, f_j)). The two force
+// regularisations are constant quadratics: w_u |f|^2 on every force, w_i f^T P f on the internal forces
+// only (P the projector of internal_force_projector, constant per phase), Hessians 2 w_u I and 2 w_i P.
 // Defect: x_{k+1} - Phi(x_k, u_k), Phi the RK4 step of centroidal/rk4.hpp (value and first derivatives).
 // For these dynamics RK4 is exact: with F and tau constant, xdot = A(F) x + b(u) with A nilpotent
 // (A^3 = 0), so the 4th-order Taylor polynomial RK4 reproduces is the exact flow, for any number of
@@ -23,6 +25,7 @@
 // the proxy rows of each end-effector in contact on c_k (box, hull; none for gmm and none).
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "proxima/centroidal/dynamics.hpp"
@@ -39,17 +42,19 @@ using Vec9d = Vec9<double>;
 struct StageModel {
   Index interval = 0;
   Index phase = 0;
-  double h = 0;                      ///< s
-  double wx = 10;                    ///< weight of |xdot|^2
-  double wu = 0;                     ///< weight of |u|^2 (force regularisation)
-  double wl = 1;                     ///< weight of |Ldot|^2 in |xdot|^2 (OcpOptions::wl / m^2)
-  int substeps = 1;                  ///< RK4 sub-steps
-  double force_scale = 1;            ///< N: the controls are the forces divided by this (u = f / s_f)
-  Dynamics dynamics{1.0};            ///< mass, gravity, the contact points (3 x n)
-  std::vector<PointCone> cones;      ///< one per contact point, in units of u
-  std::vector<int> cone_rows;        ///< rows of each cone
-  std::vector<ContactFrame> frames;  ///< end-effectors in contact
-  std::vector<int> proxy_rows;       ///< rows of each frame's proxy
+  double h = 0;    ///< s
+  double wx = 10;  ///< weight of |xdot|^2
+  double wu = 0;   ///< weight of |u|^2 (force regularisation)
+  double wl = 1;   ///< weight of |Ldot|^2 in |xdot|^2 (OcpOptions::wl / m^2)
+  double wi = 0;   ///< weight of |P f|^2, the internal forces (OcpOptions::wi / (m |g|)^2)
+  std::shared_ptr<const MatXd> internal;  ///< P (3n square), internal_force_projector of the points; with wi
+  int substeps = 1;                       ///< RK4 sub-steps
+  double force_scale = 1;                 ///< N: the controls are the forces divided by this (u = f / s_f)
+  Dynamics dynamics{1.0};                 ///< mass, gravity, the contact points (3 x n)
+  std::vector<PointCone> cones;           ///< one per contact point, in units of u
+  std::vector<int> cone_rows;             ///< rows of each cone
+  std::vector<ContactFrame> frames;       ///< end-effectors in contact
+  std::vector<int> proxy_rows;            ///< rows of each frame's proxy
   int num_cone_rows = 0;
   int num_proxy_rows = 0;
 
@@ -65,13 +70,34 @@ struct StageData {
   std::vector<GmmData<double, 3>> gmm;  ///< one per frame with a mixture (gmm proxy)
   std::vector<Mat3d> gmm_hessians;      ///< d2(-log p_i)/dc2 per frame with a mixture (stage_cost's)
   Dynamics::Control u;
+  Dynamics::Control pf;  ///< P f (with wi)
 
-  StageData(const StageModel& m, const Proxy& proxy) : rk4(m.dynamics), dyn(m.dynamics), u(m.nu()) {
+  StageData(const StageModel& m, const Proxy& proxy)
+      : rk4(m.dynamics), dyn(m.dynamics), u(m.nu()), pf(m.nu()) {
     for (const auto& f : m.frames)
       if (const auto* g = proxy.gmm(f.ee)) gmm.emplace_back(*g);
     gmm_hessians.assign(gmm.size(), Mat3d::Zero());
   }
 };
+
+/// P = I - G^+ G, the orthogonal projector onto the point forces f = (f_1, ..., f_n) that exert no net
+/// wrench, G f = (sum f_j, sum p_j x f_j) = 0: the internal forces by which contacts squeeze against
+/// each other. The dynamics see G f only, so nothing else in the OCP bounds P f. (The torque is taken
+/// about the points' centroid, which changes G by an invertible row operation, not its kernel.)
+inline MatXd internal_force_projector(const Eigen::Ref<const Eigen::Matrix3Xd>& points) {
+  const Index n = points.cols();
+  const Vec3d centroid = n > 0 ? Vec3d(points.rowwise().mean()) : Vec3d::Zero();
+  MatXd G(6, 3 * n);
+  for (Index j = 0; j < n; ++j) {
+    G.block<3, 3>(0, 3 * j).setIdentity();
+    G.block<3, 3>(3, 3 * j) = skew(Vec3d(points.col(j) - centroid));
+  }
+  Eigen::JacobiSVD<MatXd> svd(G, Eigen::ComputeFullV);
+  svd.setThreshold(1e-10);
+  const Index r = svd.rank();
+  const auto K = svd.matrixV().rightCols(3 * n - r);  // an orthonormal basis of ker G
+  return K * K.transpose();
+}
 
 namespace detail {
 inline Mat3d cross_t_cross(const Vec3d& a, const Vec3d& b) {  // [a]x^T [b]x = (a.b) I - b a^T
@@ -99,6 +125,10 @@ inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy,
   const Vec3d c = x.head<3>();
   double l = m.wx * (d.xdot.head<6>().squaredNorm() + m.wl * d.xdot.tail<3>().squaredNorm()) +
              m.wu * d.u.squaredNorm();
+  if (m.wi > 0) {
+    d.pf.noalias() = *m.internal * d.u;
+    l += m.wi * d.u.dot(d.pf);
+  }
   if (dl_dx) {
     const double s = 2 * m.wx * m.h;
     const Vec3d eL = m.wl * d.xdot.tail<3>();
@@ -113,6 +143,7 @@ inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy,
       dl_du->segment<3>(3 * j) =
           m.force_scale * (s * (ev + eL.cross(r)) + (2 * m.wu * m.h) * d.u.segment<3>(3 * j));
     }
+    if (m.wi > 0) *dl_du += (2 * m.wi * m.h * m.force_scale) * d.pf;
   }
   const bool store = dl_dx && store_gmm_hessians;
   std::size_t g = 0;
@@ -162,6 +193,7 @@ void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy,
     }
   }
   if (m.wu > 0) H.diagonal().tail(3 * n).array() += 2 * m.wu * m.h * sigma;
+  if (m.wi > 0) H.bottomRightCorner(3 * n, 3 * n) += (2 * m.wi * m.h * sigma) * *m.internal;
   if (stored_gmm_hessians && !gmm_convex) {
     for (const Mat3d& hc : d.gmm_hessians) H.template block<3, 3>(0, 0) += (sigma * m.h) * hc;
     return;

@@ -309,5 +309,43 @@ inline double max_cone_violation(const Trajectory& tr) {
   return worst;
 }
 
+/// How large the contact forces are, against the body weight m |g|: what the dynamics and the cones do
+/// not bound (two contacts may squeeze against each other, their internal forces cancelling).
+struct ContactForceSummary {
+  double max_contact_force = 0;    ///< N, the largest resultant of one contact's point forces at a node
+  double max_contact_force_t = 0;  ///< s, where it is
+  EndEffector max_contact_force_ee = EndEffector::RF;
+  double max_force_sum = 0;          ///< N, the largest sum over a node's contacts of their resultants' norms
+  int nodes_over_three_weights = 0;  ///< nodes whose sum of |resultants| exceeds 3 m |g|
+  int nodes = 0;                     ///< nodes with forces
+};
+
+inline ContactForceSummary contact_force_summary(const Trajectory& tr) {
+  ContactForceSummary s;
+  const double weight = tr.mass * tr.gravity.norm();
+  for (const auto& n : tr.nodes) {
+    double sum = 0;
+    bool any = false;
+    for (const auto& c : n.contacts) {
+      if (c.forces.empty()) continue;
+      any = true;
+      Vec3d r = Vec3d::Zero();
+      for (const Vec3d& f : c.forces) r += f;
+      const double fr = r.norm();
+      sum += fr;
+      if (fr > s.max_contact_force) {
+        s.max_contact_force = fr;
+        s.max_contact_force_t = n.t;
+        s.max_contact_force_ee = c.ee;
+      }
+    }
+    if (!any) continue;
+    ++s.nodes;
+    s.max_force_sum = std::max(s.max_force_sum, sum);
+    if (sum > 3 * weight) ++s.nodes_over_three_weights;
+  }
+  return s;
+}
+
 }  // namespace ocp
 }  // namespace proxima
