@@ -16,8 +16,8 @@ option(PROXIMA_WITH_IPOPT "Build the IPOPT adapter tests and benchmarks when IPO
 option(PROXIMA_NATIVE "Compile the project's own examples and benchmarks with -march=native (never propagated to users)" ON)
 option(PROXIMA_CHECK_MALLOC "Define EIGEN_RUNTIME_NO_MALLOC for users of proxima::proxima" OFF)
 option(PROXIMA_INIT_NAN "Initialise Eigen matrices with NaN (EIGEN_INITIALIZE_MATRICES_BY_NAN)" OFF)
-set(PROXIMA_ROBOTS_DIR "${PROJECT_SOURCE_DIR}/../shared/robots"
-    CACHE PATH "Folder holding talos/ and hrp2/ URDF data, read by the tests and the converter")
+set(PROXIMA_ROBOTS_DIR "${PROJECT_SOURCE_DIR}/data/robots"
+    CACHE PATH "Folder holding talos/ and hrp2/ URDF data, read by the tests and the converter (data/robots/SOURCES.md)")
 
 if(PROXIMA_MASTER_PROJECT AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

@@ -6,14 +6,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The robot data ship with the repository (data/robots, the default PROXIMA_ROBOTS_DIR): a suite that
+# silently left out the tests comparing the models with their URDF would pass for the wrong reason.
 set(PROXIMA_HAVE_ROBOTS OFF)
 if(EXISTS "${PROXIMA_ROBOTS_DIR}/talos/urdf/talos_reduced.urdf"
    AND EXISTS "${PROXIMA_ROBOTS_DIR}/hrp2/derived/hrp2_klampt_derived.urdf")
   set(PROXIMA_HAVE_ROBOTS ON)
 else()
-  message(WARNING "PROXIMA_ROBOTS_DIR='${PROXIMA_ROBOTS_DIR}' has no talos/ and hrp2/ URDF data: "
-                  "the tests that compare the robot models with their URDF are not built. "
-                  "Set -DPROXIMA_ROBOTS_DIR=<path to shared/robots>.")
+  message(FATAL_ERROR "PROXIMA_ROBOTS_DIR='${PROXIMA_ROBOTS_DIR}' has no talos/ and hrp2/ URDF data, which "
+                      "the tests compare the robot models with. The repository ships them in data/robots "
+                      "(the default); set -DPROXIMA_ROBOTS_DIR=<folder> for another copy, or "
+                      "-DPROXIMA_BUILD_TESTS=OFF.")
 endif()
 # urdfdom (liburdfdom-dev) reads the URDFs for the independent reference model (kinematics/urdf_reference.hpp).
 find_package(urdfdom CONFIG QUIET)

@@ -1,7 +1,7 @@
 // urdf2hpp: writes a proxima robot header (compile-time structure + transcribed numbers) from a URDF
 // and an SRDF. See docs/adding_a_robot.md.
 //
-//   urdf2hpp --data-root ../shared/robots --urdf talos/urdf/talos_reduced.urdf
+//   urdf2hpp --data-root data/robots --urdf talos/urdf/talos_reduced.urdf
 //            --srdf talos/srdf/talos.srdf --name talos --rf right_sole_link --lf left_sole_link
 //            --rh gripper_right_base_link --lh gripper_left_base_link
 //            --package example-robot-data/robots/talos_data=talos --out include/proxima/robots/talos.hpp
@@ -410,7 +410,7 @@ struct Converter {
           "root:\n";
     os << "//   build/examples/urdf2hpp --data-root <robots> --out include/proxima/robots/" << fn
        << ".hpp\n//      " << opt.command << "\n";
-    os << "// where <robots> is the robot data folder (../shared/robots here; CMake: PROXIMA_ROBOTS_DIR), or "
+    os << "// where <robots> is the robot data folder (data/robots; CMake: PROXIMA_ROBOTS_DIR), or "
           "run\n"
           "// `cmake --build build --target regenerate_robots`.\n//\n";
     if (!opt.source.empty()) {

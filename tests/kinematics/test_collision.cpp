@@ -153,7 +153,7 @@ TYPED_TEST(SelfCollision, PairsSkipAdjacentBodiesAndAreValid) {
 }
 
 /// The bounding box of a link's collision geometry, from
-/// shared/robots/<robot>/derived/collision_aabb_link_frames.csv.
+/// data/robots/<robot>/derived/collision_aabb_link_frames.csv.
 bool read_aabb(const std::string& file, const std::string& link, Vec3d& lo, Vec3d& hi) {
   std::ifstream in(file);
   std::string line;

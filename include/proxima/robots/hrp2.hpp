@@ -14,8 +14,8 @@
 //       --lh l_gripper_grasp
 //       --never-samples 100000
 //       --seed 1
-//       --source 'HRP-2 (AIST/Kawada), the best public substitute: no official HRP-2 URDF is public (LAAS's hrp2_14|description is private). hrp2_klampt_derived.urdf: kinematics, masses and CoMs of Klampt's hrp2.rob|(krishauser/Klampt @6e665f9, BSD-3, numbers from the AIST HRP-2 model), joint limits of LAAS HRP-2 No.14|(stack-of-tasks/sot-torque-control @3fd593b), CHEST_JOINT0 z = 0.3507 from hpp-rbprm-robot-data, collision|boxes fitted to Klampt's meshes, half_sitting from stack-of-tasks/sot-hrp2. Provenance in|shared/robots/hrp2/SOURCES.md.'
-// where <robots> is the robot data folder (../shared/robots here; CMake: PROXIMA_ROBOTS_DIR), or run
+//       --source 'HRP-2 (AIST/Kawada), the best public substitute: no official HRP-2 URDF is public (LAAS's hrp2_14|description is private). hrp2_klampt_derived.urdf: kinematics, masses and CoMs of Klampt's hrp2.rob|(krishauser/Klampt @6e665f9, BSD-3, numbers from the AIST HRP-2 model), joint limits of LAAS HRP-2 No.14|(stack-of-tasks/sot-torque-control @3fd593b), CHEST_JOINT0 z = 0.3507 from hpp-rbprm-robot-data, collision|boxes fitted to Klampt's meshes, half_sitting from stack-of-tasks/sot-hrp2. Provenance in|data/robots/SOURCES.md.'
+// where <robots> is the robot data folder (data/robots; CMake: PROXIMA_ROBOTS_DIR), or run
 // `cmake --build build --target regenerate_robots`.
 //
 // HRP-2 (AIST/Kawada), the best public substitute: no official HRP-2 URDF is public (LAAS's hrp2_14
@@ -23,7 +23,7 @@
 // (krishauser/Klampt @6e665f9, BSD-3, numbers from the AIST HRP-2 model), joint limits of LAAS HRP-2 No.14
 // (stack-of-tasks/sot-torque-control @3fd593b), CHEST_JOINT0 z = 0.3507 from hpp-rbprm-robot-data, collision
 // boxes fitted to Klampt's meshes, half_sitting from stack-of-tasks/sot-hrp2. Provenance in
-// shared/robots/hrp2/SOURCES.md.
+// data/robots/SOURCES.md.
 //
 // 30 actuated joints, 31 bodies, 37 frames (one per URDF link, plus 2 added), nq = 37, nv = 36, total mass 56.03715771000002 kg.
 // Joint order: depth first from the root link, the children of a link by joint name (the order of

@@ -13,13 +13,13 @@
 //       --rh gripper_right_grasp
 //       --lh gripper_left_grasp
 //       --package example-robot-data/robots/talos_data=talos
-//       --source 'TALOS (PAL Robotics). talos_reduced.urdf and talos.srdf from Gepetto/example-robot-data|@39aa94379908fa743da90b21dc9e1fb8308f746b (robots/talos_data, LGPL-3.0), collision meshes from the same|commit. Provenance in shared/robots/talos/SOURCES.md.'
-// where <robots> is the robot data folder (../shared/robots here; CMake: PROXIMA_ROBOTS_DIR), or run
+//       --source 'TALOS (PAL Robotics). talos_reduced.urdf and talos.srdf from Gepetto/example-robot-data|@39aa94379908fa743da90b21dc9e1fb8308f746b (robots/talos_data, LGPL-3.0), collision meshes from the same|commit. Provenance in data/robots/SOURCES.md.'
+// where <robots> is the robot data folder (data/robots; CMake: PROXIMA_ROBOTS_DIR), or run
 // `cmake --build build --target regenerate_robots`.
 //
 // TALOS (PAL Robotics). talos_reduced.urdf and talos.srdf from Gepetto/example-robot-data
 // @39aa94379908fa743da90b21dc9e1fb8308f746b (robots/talos_data, LGPL-3.0), collision meshes from the same
-// commit. Provenance in shared/robots/talos/SOURCES.md.
+// commit. Provenance in data/robots/SOURCES.md.
 //
 // 32 actuated joints, 33 bodies, 62 frames (one per URDF link, plus 2 added), nq = 39, nv = 38, total mass 90.272192 kg.
 // Joint order: depth first from the root link, the children of a link by joint name (the order of
