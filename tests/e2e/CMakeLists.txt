@@ -21,6 +21,15 @@ foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
     set_tests_properties(e2e.${_example}.${_proxy} PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 300)
   endforeach()
 endforeach()
+# Determinism: experiment 2's plan again with 1 and with 2 threads for OpenMP and OpenBLAS (CHOLMOD and
+# the BLAS it calls), compared by test_solution_files with the default run above, bit for bit.
+foreach(_threads 1 2)
+  add_test(NAME e2e.stairs_hrp2_handrail.threads${_threads}
+           COMMAND stairs_hrp2_handrail --quiet --no-ik --out ${_e2e_out}/determinism/threads${_threads})
+  set_tests_properties(e2e.stairs_hrp2_handrail.threads${_threads} PROPERTIES
+                       FIXTURES_SETUP e2e_runs TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=${_threads};OPENBLAS_NUM_THREADS=${_threads}")
+endforeach()
 add_executable(test_solution_files test_solution_files.cpp)
 target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warnings GTest::gtest GTest::gtest_main)
 target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")

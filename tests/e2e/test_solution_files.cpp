@@ -230,6 +230,31 @@ void replay(const Model& model, const std::string& dir, const std::string& examp
   }
 }
 
+/// solution.json without its two wall times: what must not depend on the run.
+Json without_times(Json s) {
+  s.erase("solve_time_s");
+  s.erase("setup_time_s");
+  return s;
+}
+
+// The same plan, bit for bit, from three runs: the default environment, then 1 and 2 threads for
+// OpenMP and OpenBLAS (tests/e2e/CMakeLists.txt). Numbers compare as doubles: the files hold each in
+// its shortest round-trip form, so equal doubles are equal bits.
+TEST(Determinism, ThePlanDoesNotDependOnTheRunOrTheThreads) {
+  const std::string e2e = PROXIMA_E2E_DIR;
+  const Json a = without_times(read_json(e2e + "/stairs_hrp2_handrail/gmm/solution.json"));
+  const Json one = without_times(read_json(e2e + "/determinism/threads1/solution.json"));
+  const Json two = without_times(read_json(e2e + "/determinism/threads2/solution.json"));
+  ASSERT_FALSE(a["nodes"].empty());
+  EXPECT_TRUE(a == one) << "the default run and the 1-thread run differ";
+  EXPECT_TRUE(one == two) << "the 1-thread and 2-thread runs differ";
+  // and the comparison sees a change in the last bit of one force
+  Json changed = one;
+  Json& f = changed["nodes"][0]["contacts"][0]["forces"][0][2];
+  f = std::nextafter(f.get<double>(), 1e300);
+  EXPECT_FALSE(changed == one);
+}
+
 class WholeBodyFiles : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WholeBodyFiles, ReplayThePlansComThroughForwardKinematics) {
