@@ -44,7 +44,7 @@ struct StageModel {
   Index phase = 0;
   double h = 0;    ///< s
   double wx = 10;  ///< weight of |xdot|^2
-  double wu = 0;   ///< weight of |u|^2 (force regularisation)
+  double wu = 0;   ///< weight of |f|^2, the forces in N (OcpOptions::wu / (m |g|)^2)
   double wl = 1;   ///< weight of |Ldot|^2 in |xdot|^2 (OcpOptions::wl / m^2)
   double wi = 0;   ///< weight of |P f|^2, the internal forces (OcpOptions::wi / (m |g|)^2)
   std::shared_ptr<const MatXd> internal;  ///< P (3n square), internal_force_projector of the points; with wi
