@@ -1,6 +1,6 @@
 // examples/stairs/stairs_check_talos.cpp: the whole-body check with the talos model (stairs_check.hpp).
 #include "proxima/robots/talos.hpp"
-#include "proxima/wholebody/acceleration.hpp"
+#include "proxima/wholebody/check_with.hpp"
 #include "stairs/stairs_check.hpp"
 
 namespace proxima {
@@ -8,12 +8,7 @@ namespace examples {
 
 wholebody::PlanCheck check_talos(const ocp::Trajectory& trajectory, const ContactSequence& seq,
                                  const wholebody::TrackOptions& options, wholebody::TrackingScheme scheme) {
-  const auto& model = robots::talos();
-  const auto m = scheme == wholebody::TrackingScheme::Position
-                     ? wholebody::track_plan(model, trajectory, seq, options)
-                     : wholebody::track_plan_accelerations(model, trajectory, seq, options);
-  return wholebody::PlanCheck{m.summary, wholebody::wholebody_csv_text(model, m),
-                              wholebody::reachability_csv_text(m)};
+  return wholebody::check_with(robots::talos(), trajectory, seq, options, scheme);
 }
 
 }  // namespace examples

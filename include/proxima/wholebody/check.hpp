@@ -8,23 +8,10 @@
 #include "proxima/ocp/planner.hpp"
 #include "proxima/robots/hrp2.hpp"
 #include "proxima/robots/talos.hpp"
-#include "proxima/wholebody/acceleration.hpp"
-#include "proxima/wholebody/track.hpp"
+#include "proxima/wholebody/check_with.hpp"
 
 namespace proxima {
 namespace wholebody {
-
-/// The check with one robot's model (the per-robot part of check_plan, which a program can compile
-/// in a translation unit of its own).
-template <class St>
-PlanCheck check_with(const TreeModel<double, St>& model, const ocp::Trajectory& trajectory,
-                     const ContactSequence& seq, const TrackOptions& options = {},
-                     TrackingScheme scheme = TrackingScheme::Position) {
-  const auto m = scheme == TrackingScheme::Position
-                     ? track_plan(model, trajectory, seq, options)
-                     : track_plan_accelerations(model, trajectory, seq, options);
-  return PlanCheck{m.summary, wholebody_csv_text(model, m), reachability_csv_text(m)};
-}
 
 /// Tracks a solved plan's trajectory with its robot's inverse kinematics (ValueError for a robot
 /// proxima has no model of).
