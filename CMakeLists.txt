@@ -15,6 +15,7 @@ option(PROXIMA_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ${PROXIMA_
 option(PROXIMA_WITH_IPOPT "Build the IPOPT adapter tests and benchmarks when IPOPT is found" ON)
 option(PROXIMA_NATIVE "Compile the project's own examples and benchmarks with -march=native (never propagated to users)" ON)
 option(PROXIMA_CHECK_MALLOC "Define EIGEN_RUNTIME_NO_MALLOC for users of proxima::proxima" OFF)
+option(PROXIMA_BUILD_FUZZERS "Build the libFuzzer targets of the readers and the target 'fuzz' (clang)" OFF)
 option(PROXIMA_INIT_NAN "Initialise Eigen matrices with NaN (EIGEN_INITIALIZE_MATRICES_BY_NAN)" OFF)
 set(PROXIMA_ROBOTS_DIR "${PROJECT_SOURCE_DIR}/data/robots"
     CACHE PATH "Folder holding talos/ and hrp2/ URDF data, read by the tests and the converter (data/robots/SOURCES.md)")
@@ -121,4 +122,8 @@ if(PROXIMA_BUILD_TESTS)
 endif()
 if(PROXIMA_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+# The fuzz targets' harnesses: replayed on their seeds by the tests, fuzzed with PROXIMA_BUILD_FUZZERS.
+if(PROXIMA_BUILD_TESTS OR PROXIMA_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

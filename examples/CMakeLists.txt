@@ -47,6 +47,8 @@ foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   proxima_add_example(${_example} ${_example}.cpp)
   target_link_libraries(${_example} PRIVATE stairs_cli)
 endforeach()
+# The randomized scenario campaign (docs/reliability.md#campaign; tests/e2e runs it and checks its file).
+proxima_add_example(stairs_campaign stairs_campaign.cpp)
 proxima_add_example(solve_hs71 solve_hs71.cpp)  # the NLP solver in one file (docs/solver.md#api)
 
 # --- learn_proxy: the learned CoM proxies (docs/learning.md) and their figures ---------------------

@@ -102,9 +102,19 @@ struct UrdfText {
   std::vector<Element> links, joints;
 };
 
-inline UrdfText read_urdf_text(const std::string& file) {
+/// A file's whole text; IoError naming it (and `what` it is: "URDF", "SRDF") when it cannot be read.
+inline std::string read_file_text(const std::string& file, const char* what) {
+  std::ifstream in(file, std::ios::binary);
+  PROXIMA_CHECK(in.good(), IoError, "cannot read " << what << " '" << file << "': cannot open the file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// `xml` is the text of the URDF `file` (which names it in the errors; it is not read).
+inline UrdfText urdf_text_from_xml(const std::string& xml, const std::string& file) {
   tinyxml2::XMLDocument doc;
-  PROXIMA_CHECK(doc.LoadFile(file.c_str()) == tinyxml2::XML_SUCCESS, ParseError,
+  PROXIMA_CHECK(doc.Parse(xml.data(), xml.size()) == tinyxml2::XML_SUCCESS, ParseError,
                 "cannot read URDF '" << file << "': " << doc.ErrorStr());
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   PROXIMA_CHECK(robot, ParseError, "URDF '" << file << "' has no <robot> element");
@@ -137,13 +147,14 @@ inline UrdfText read_urdf_text(const std::string& file) {
 /// urdfdom read them (rpy as written, see UrdfText). Throws ParseError naming the file and saying
 /// what urdfdom, or proxima (joint types other than revolute, continuous and fixed; mimic joints),
 /// found wrong.
-inline Urdf read_urdf(const std::string& file) {
+/// From the URDF's text `xml`; `file` names it in the errors (it is not read).
+inline Urdf parse_urdf(const std::string& xml, const std::string& file) {
   Urdf u;
   u.file = file;
   {
     UrdfdomLog log;
     try {
-      u.model = urdf::parseURDFFile(file);
+      u.model = urdf::parseURDF(xml);
     } catch (const std::exception& e) {
       PROXIMA_THROW(ParseError, "cannot read URDF '" << file << "': urdfdom: " << e.what());
     }
@@ -151,7 +162,7 @@ inline Urdf read_urdf(const std::string& file) {
         u.model, ParseError,
         "cannot read URDF '" << file << "': urdfdom: " << (log.errors().empty() ? "failed" : log.errors()));
   }
-  const UrdfText text = read_urdf_text(file);
+  const UrdfText text = urdf_text_from_xml(xml, file);
   PROXIMA_CHECK(text.links.size() == u.model->links_.size() && text.joints.size() == u.model->joints_.size(),
                 ParseError,
                 "URDF '" << file << "': urdfdom read " << u.model->links_.size() << " links and "
@@ -214,9 +225,14 @@ inline Urdf read_urdf(const std::string& file) {
   return u;
 }
 
-inline Srdf read_srdf(const std::string& file, const std::string& posture) {
+inline Urdf read_urdf(const std::string& file) {
+  return parse_urdf(read_file_text(file, "URDF"), file);
+}
+
+/// From the SRDF's text `xml`; `file` names it in the errors (it is not read).
+inline Srdf parse_srdf(const std::string& xml, const std::string& file, const std::string& posture) {
   tinyxml2::XMLDocument doc;
-  PROXIMA_CHECK(doc.LoadFile(file.c_str()) == tinyxml2::XML_SUCCESS, ParseError,
+  PROXIMA_CHECK(doc.Parse(xml.data(), xml.size()) == tinyxml2::XML_SUCCESS, ParseError,
                 "cannot read SRDF '" << file << "': " << doc.ErrorStr());
   const tinyxml2::XMLElement* robot = doc.FirstChildElement("robot");
   PROXIMA_CHECK(robot, ParseError, "SRDF '" << file << "' has no <robot> element");
@@ -241,6 +257,10 @@ inline Srdf read_srdf(const std::string& file, const std::string& posture) {
         {d->Attribute("link1"), d->Attribute("link2"), d->Attribute("reason") ? d->Attribute("reason") : ""});
   }
   return s;
+}
+
+inline Srdf read_srdf(const std::string& file, const std::string& posture) {
+  return parse_srdf(read_file_text(file, "SRDF"), file, posture);
 }
 
 // --- Meshes -----------------------------------------------------------------------------------------

@@ -30,6 +30,12 @@ foreach(_threads 1 2)
                        FIXTURES_SETUP e2e_runs TIMEOUT 300
                        ENVIRONMENT "OMP_NUM_THREADS=${_threads};OPENBLAS_NUM_THREADS=${_threads}")
 endforeach()
+# The randomized campaign (issue #14): 200 perturbed scenarios through the OCP, each bounded in time;
+# test_solution_files checks campaign.json (outcomes, time bounds, tolerances).
+if(TARGET stairs_campaign)
+  add_test(NAME e2e.stairs_campaign COMMAND stairs_campaign --quiet --runs 200 --out ${_e2e_out}/campaign)
+  set_tests_properties(e2e.stairs_campaign PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 900)
+endif()
 add_executable(test_solution_files test_solution_files.cpp)
 target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warnings GTest::gtest GTest::gtest_main)
 target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")

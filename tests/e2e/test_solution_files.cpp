@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -253,6 +254,60 @@ TEST(Determinism, ThePlanDoesNotDependOnTheRunOrTheThreads) {
   Json& f = changed["nodes"][0]["contacts"][0]["forces"][0][2];
   f = std::nextafter(f.get<double>(), 1e300);
   EXPECT_FALSE(changed == one);
+}
+
+// The randomized campaign (examples/stairs_campaign.cpp, docs/reliability.md#campaign): every run ended
+// with a status or a clear rejection, within its time bound; every solved run meets the dynamics and the
+// cones; the runs made infeasible on purpose are never reported solved.
+TEST(Campaign, EveryRunEndsWithAStatusWithinItsTimeAndTolerances) {
+  const Json doc = read_json(std::string(PROXIMA_E2E_DIR) + "/campaign/campaign.json");
+  const Json& runs = doc.at("results");
+  ASSERT_GE(runs.size(), 200u);
+  ASSERT_EQ(runs.size(), doc.at("runs").get<std::size_t>());
+  const double time_bound = doc.at("max_time_s").get<double>() + doc.at("time_margin_s").get<double>();
+  const std::set<std::string> statuses = {"converged",  "acceptable",      "iteration_limit",
+                                          "time_limit", "infeasible",      "numerical_failure",
+                                          "rejected",   "non_finite_value"};
+  int solved = 0, rejected = 0, on_purpose = 0;
+  for (const Json& r : runs) {
+    const int i = r.at("index").get<int>();
+    const std::string outcome = r.at("outcome").get<std::string>();
+    EXPECT_TRUE(statuses.count(outcome))
+        << "run " << i << ": outcome '" << outcome << "' " << r.value("message", std::string());
+    EXPECT_LE(r.at("wall_time_s").get<double>(), time_bound) << "run " << i;
+    EXPECT_FALSE(r.contains("failure")) << "run " << i << ": " << r.value("failure", std::string());
+    const bool ok = outcome == "converged" || outcome == "acceptable";
+    if (ok) {
+      ++solved;
+      ASSERT_TRUE(r.at("max_dynamics_defect").is_number()) << "run " << i;
+      ASSERT_TRUE(r.at("max_cone_violation").is_number()) << "run " << i;
+      // the solver's primal tolerance (1e-8), or its acceptable one (1e-6) for an acceptable point
+      const double tol = outcome == "converged" ? 1e-8 : 1e-6;
+      EXPECT_LE(r.at("max_dynamics_defect").get<double>(), tol) << "run " << i;
+      EXPECT_LE(r.at("max_cone_violation").get<double>(), tol) << "run " << i;
+    }
+    if (outcome == "rejected") {
+      ++rejected;
+      // a rejection names the scenario and the field
+      const std::string message = r.at("message").get<std::string>();
+      EXPECT_NE(message.find("scenario 'campaign_" + std::to_string(i) + "': "), std::string::npos)
+          << message;
+      EXPECT_NE(message.find("stairs."), std::string::npos) << message;
+    }
+    if (r.at("infeasible_on_purpose").get<bool>()) {
+      ++on_purpose;
+      // the friction's bound on the distance from rest to rest, mu g T^2 / 2 (examples/stairs_campaign.cpp),
+      // is below the 0.62 m from the first support to the last
+      ASSERT_TRUE(r.contains("duration_s")) << "run " << i << " was not planned: " << r.value("message", "");
+      const double T = r.at("duration_s").get<double>();
+      EXPECT_LT(r.at("mu").get<double>() * 9.81 * T * T / 2, 0.62) << "run " << i;
+      EXPECT_FALSE(ok) << "run " << i << " (mu = " << r.at("mu") << ") cannot be feasible";
+    }
+  }
+  // the campaign exercises the solver, not only the readers' checks
+  EXPECT_GE(solved, int(runs.size()) / 2);
+  EXPECT_GT(rejected, 0);
+  EXPECT_GT(on_purpose, 0);
 }
 
 class WholeBodyFiles : public ::testing::TestWithParam<std::string> {};

@@ -23,7 +23,7 @@ if(TARGET urdf2hpp)
            COMMAND urdf2hpp ${_toy_args} --urdf toy.urdf --out ${CMAKE_CURRENT_BINARY_DIR}/toy.hpp)
   # <file stem> <expected message (regular expression)>
   set(_cases
-      missing "cannot read URDF '[^']*/missing[.]urdf': urdfdom: .*does not exist"
+      missing "cannot read URDF '[^']*/missing[.]urdf': cannot open the file"
       not_xml "cannot read URDF '[^']*/not_xml[.]urdf': urdfdom: "
       revolute_without_limit "cannot read URDF '[^']*/revolute_without_limit[.]urdf': urdfdom: .*j1.*limits"
       unconnected_link "cannot read URDF '[^']*/unconnected_link[.]urdf': urdfdom: .*root.*lonely"

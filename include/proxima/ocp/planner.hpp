@@ -121,15 +121,18 @@ inline std::array<bool, kNumEndEffectors> end_effectors_in_contact(const Contact
   return used;
 }
 
-/// Reads the scenario and the proxies, builds the OCP and its solver (not solved yet: solve_plan).
-inline Plan prepare_plan(const PlanRequest& req) {
+/// For a scenario already in memory (`req.scenario_path` is not read; it names the scenario in the
+/// errors when set): reads the proxies, builds the OCP and its solver (not solved yet: solve_plan).
+/// `read_seconds` is added to the plan's read time (the scenario's, when the caller read it).
+inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_seconds = 0) {
   using clock = std::chrono::steady_clock;
   Plan plan;
   auto t = clock::now();
-  plan.scenario = read_scenario(req.scenario_path);
+  plan.scenario = std::move(scenario);
   plan.robot = plan.scenario.robot;
+  const std::string& source = req.scenario_path.empty() ? plan.scenario.name : req.scenario_path;
   PROXIMA_CHECK(plan.robot == "hrp2" || plan.robot == "talos", ValueError,
-                "scenario '" << req.scenario_path << "': robot.name: '" << plan.robot
+                "scenario '" << source << "': robot.name: '" << plan.robot
                              << "' has no model in proxima (expected hrp2 or talos)");
   const bool hrp2 = plan.robot == "hrp2";
   const ContactGeometry& geometry = hrp2 ? robots::hrp2_contact_geometry() : robots::talos_contact_geometry();
@@ -181,7 +184,7 @@ inline Plan prepare_plan(const PlanRequest& req) {
       proxy = Proxy(hp);
       break;
   }
-  plan.times.read = detail::seconds_since(t);
+  plan.times.read = read_seconds + detail::seconds_since(t);
 
   t = clock::now();
   const BoundaryConditions bc = hrp2 ? reference_boundary(robots::hrp2(), plan.sequence)
@@ -190,6 +193,14 @@ inline Plan prepare_plan(const PlanRequest& req) {
   plan.solver = std::make_unique<solver::SqpSolver>(*plan.problem, req.sqp);
   plan.times.setup = detail::seconds_since(t);
   return plan;
+}
+
+/// Reads the scenario `req.scenario_path` and the proxies, builds the OCP and its solver (not solved
+/// yet: solve_plan).
+inline Plan prepare_plan(const PlanRequest& req) {
+  const auto t = std::chrono::steady_clock::now();
+  Scenario scenario = read_scenario(req.scenario_path);
+  return prepare_plan(std::move(scenario), req, detail::seconds_since(t));
 }
 
 /// Solves a prepared plan from the OCP's initial guess and extracts the trajectory.
