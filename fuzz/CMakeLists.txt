@@ -3,8 +3,9 @@
 #   - fuzz_replay (with the tests): every seed of the corpora and every input that once broke a reader
 #     (fuzz/regressions/<target>/) through the harnesses, as tests fuzz.replay.<target>;
 #   - libFuzzer (PROXIMA_BUILD_FUZZERS=ON, clang; preset "fuzz"): executables fuzz_<target> built with
-#     -fsanitize=fuzzer,address,undefined, and the target `fuzz`, which runs each for
-#     PROXIMA_FUZZ_SECONDS from its seeds and writes build-fuzz/fuzz/<target>.log.
+#     -fsanitize=fuzzer,address,undefined, and the target `fuzz`, which runs each from its seeds for
+#     PROXIMA_FUZZ_RUNS executions (10^6) or PROXIMA_FUZZ_SECONDS (180 s), whichever comes first, and
+#     writes build-fuzz/fuzz/<target>.log.
 set(_fuzz_targets gmm_json proxy_json scenario_json)
 find_package(urdfdom CONFIG QUIET)
 find_package(tinyxml2 CONFIG QUIET)
@@ -52,7 +53,8 @@ if(PROXIMA_BUILD_FUZZERS)
     message(FATAL_ERROR "PROXIMA_BUILD_FUZZERS needs clang (libFuzzer): configure with the 'fuzz' preset "
                         "or -DCMAKE_CXX_COMPILER=clang++-14 (Debian clang-14, libclang-rt-14-dev)")
   endif()
-  set(PROXIMA_FUZZ_SECONDS 60 CACHE STRING "Seconds of each fuzz target's run by the target 'fuzz'")
+  set(PROXIMA_FUZZ_RUNS 1000000 CACHE STRING "Executions of each fuzz target's run by the target 'fuzz'")
+  set(PROXIMA_FUZZ_SECONDS 180 CACHE STRING "The longest run of each fuzz target by the target 'fuzz', s")
   set(_runs)
   foreach(_t ${_fuzz_targets})
     add_executable(fuzz_${_t} fuzz_${_t}.cpp)
@@ -61,8 +63,9 @@ if(PROXIMA_BUILD_FUZZERS)
                                               -fno-sanitize-recover=all)
     target_link_options(fuzz_${_t} PRIVATE -fsanitize=fuzzer,address,undefined)
     list(APPEND _runs COMMAND "${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh" $<TARGET_FILE:fuzz_${_t}> ${_t}
-         "${CMAKE_CURRENT_BINARY_DIR}" ${PROXIMA_FUZZ_SECONDS} ${_seeds_${_t}})
+         "${CMAKE_CURRENT_BINARY_DIR}" ${PROXIMA_FUZZ_RUNS} ${PROXIMA_FUZZ_SECONDS}
+         ${_seeds_${_t}})
   endforeach()
   add_custom_target(fuzz ${_runs} USES_TERMINAL
-                    COMMENT "Fuzzing each target for ${PROXIMA_FUZZ_SECONDS} s (fuzz/run_fuzz.sh)")
+                    COMMENT "Fuzzing each target for ${PROXIMA_FUZZ_RUNS} executions or ${PROXIMA_FUZZ_SECONDS} s (fuzz/run_fuzz.sh)")
 endif()

@@ -28,6 +28,11 @@ find_package(urdfdom CONFIG QUIET)
 # level reassociates floating-point arithmetic, and the tests build for the baseline ISA (no FMA).
 set(PROXIMA_TEST_OPTIMIZATION "-O1" CACHE STRING
     "Optimisation flag of the test executables (after the build type's; empty: the build type's own)")
+# The suite's long runs at full size: learn_proxy's regeneration of the shipped proxies (compared byte for
+# byte) and the 200-scenario campaign. The sanitizer preset turns it off: under ASan and UBSan these runs
+# take 10 and 8 minutes instead of 50 and 30 s, so there learn_proxy runs a small problem through the same
+# code (2 000 samples, K <= 6; its files are not compared) and the campaign draws 40 scenarios.
+option(PROXIMA_TEST_LONG_RUNS "Run learn_proxy and the scenario campaign at full size in the tests" ON)
 # One precompiled header for every test executable (the heaviest headers they all parse), built once by
 # test_core and reused by the others.
 set(PROXIMA_TEST_PCH ON CACHE BOOL "Precompile gtest, Eigen and nlohmann/json once for the tests")

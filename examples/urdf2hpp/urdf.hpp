@@ -111,6 +111,27 @@ inline std::string read_file_text(const std::string& file, const char* what) {
   return ss.str();
 }
 
+/// ParseError naming `what` ("URDF"), the file and the byte unless `text` is valid UTF-8. urdfdom's XML
+/// parser (TinyXML 2.6) trusts a multi-byte sequence's lead byte and reads past the end of the text when
+/// the sequence is cut short (an AddressSanitizer report found by the fuzz target urdf).
+inline void check_utf8(const std::string& text, const char* what, const std::string& file) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const std::size_t n = text.size();
+  for (std::size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    const std::size_t len = c < 0x80           ? 1
+                            : (c >> 5) == 0x6  ? 2
+                            : (c >> 4) == 0xE  ? 3
+                            : (c >> 3) == 0x1E ? 4
+                                               : 0;
+    bool ok = len > 0 && i + len <= n;
+    for (std::size_t k = 1; ok && k < len; ++k) ok = (p[i + k] & 0xC0) == 0x80;
+    PROXIMA_CHECK(ok, ParseError,
+                  "cannot read " << what << " '" << file << "': byte " << i << " is not valid UTF-8");
+    i += len;
+  }
+}
+
 /// `xml` is the text of the URDF `file` (which names it in the errors; it is not read).
 inline UrdfText urdf_text_from_xml(const std::string& xml, const std::string& file) {
   tinyxml2::XMLDocument doc;
@@ -128,8 +149,12 @@ inline UrdfText urdf_text_from_xml(const std::string& xml, const std::string& fi
     }
     return std::array<double, 3>{{x.x, x.y, x.z}};
   };
-  auto name_of = [](const tinyxml2::XMLElement* e) {
-    return e->Attribute("name") ? e->Attribute("name") : "";
+  // urdfdom accepts a link or joint without a name (as ""), which no model can refer to
+  auto name_of = [&](const tinyxml2::XMLElement* e) {
+    const char* name = e->Attribute("name");
+    PROXIMA_CHECK(name && *name, ParseError,
+                  where_of(file, e, std::string("<") + e->Name() + "> without a name attribute"));
+    return std::string(name);
   };
   UrdfText t;
   for (auto* l = robot->FirstChildElement("link"); l; l = l->NextSiblingElement("link")) {
@@ -151,6 +176,9 @@ inline UrdfText urdf_text_from_xml(const std::string& xml, const std::string& fi
 inline Urdf parse_urdf(const std::string& xml, const std::string& file) {
   Urdf u;
   u.file = file;
+  // valid UTF-8 and well-formed XML (tinyxml2) before urdfdom's own parser sees the text
+  check_utf8(xml, "URDF", file);
+  const UrdfText text = urdf_text_from_xml(xml, file);
   {
     UrdfdomLog log;
     try {
@@ -162,7 +190,6 @@ inline Urdf parse_urdf(const std::string& xml, const std::string& file) {
         u.model, ParseError,
         "cannot read URDF '" << file << "': urdfdom: " << (log.errors().empty() ? "failed" : log.errors()));
   }
-  const UrdfText text = urdf_text_from_xml(xml, file);
   PROXIMA_CHECK(text.links.size() == u.model->links_.size() && text.joints.size() == u.model->joints_.size(),
                 ParseError,
                 "URDF '" << file << "': urdfdom read " << u.model->links_.size() << " links and "
@@ -231,6 +258,7 @@ inline Urdf read_urdf(const std::string& file) {
 
 /// From the SRDF's text `xml`; `file` names it in the errors (it is not read).
 inline Srdf parse_srdf(const std::string& xml, const std::string& file, const std::string& posture) {
+  check_utf8(xml, "SRDF", file);
   tinyxml2::XMLDocument doc;
   PROXIMA_CHECK(doc.Parse(xml.data(), xml.size()) == tinyxml2::XML_SUCCESS, ParseError,
                 "cannot read SRDF '" << file << "': " << doc.ErrorStr());

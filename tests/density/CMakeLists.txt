@@ -11,6 +11,13 @@ if(TARGET learn_proxy)
     set(_ref "${PROJECT_SOURCE_DIR}/data/${_robot}")
     if(EXISTS "${_ref}/gmm_rf.json")
       set(_out "${CMAKE_CURRENT_BINARY_DIR}/regenerated/${_robot}")
+      if(NOT PROXIMA_TEST_LONG_RUNS)  # a small problem through the same code (tests/CMakeLists.txt)
+        add_test(NAME learning.learn_proxy_${_robot}_small
+                 COMMAND learn_proxy --robot ${_robot} --out ${_out}_small --quiet --samples 2000 --kmax 6
+                         --kl-samples 2000)
+        set_tests_properties(learning.learn_proxy_${_robot}_small PROPERTIES TIMEOUT 900)
+        continue()
+      endif()
       add_test(NAME learning.learn_proxy_${_robot} COMMAND learn_proxy --robot ${_robot} --out ${_out} --quiet)
       set_tests_properties(learning.learn_proxy_${_robot} PROPERTIES FIXTURES_SETUP learned_${_robot} TIMEOUT 900)
       foreach(_file gmm_rf.json gmm_lf.json gmm_rh.json gmm_lh.json box_rf.json box_lf.json box_rh.json box_lh.json

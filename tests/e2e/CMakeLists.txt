@@ -32,16 +32,27 @@ foreach(_threads 1 2)
 endforeach()
 # The randomized campaign (issue #14): 200 perturbed scenarios through the OCP, each bounded in time;
 # test_solution_files checks campaign.json (outcomes, time bounds, tolerances).
+set(_campaign_runs 200)
+if(NOT PROXIMA_TEST_LONG_RUNS)  # under the sanitizers (tests/CMakeLists.txt)
+  set(_campaign_runs 40)
+endif()
 if(TARGET stairs_campaign)
-  add_test(NAME e2e.stairs_campaign COMMAND stairs_campaign --quiet --runs 200 --out ${_e2e_out}/campaign)
+  add_test(NAME e2e.stairs_campaign COMMAND stairs_campaign --quiet --runs ${_campaign_runs}
+                                    --out ${_e2e_out}/campaign)
   set_tests_properties(e2e.stairs_campaign PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 900)
 endif()
+# and experiment 1 with its whole-body check again, with 1 thread: the same plan and joint trajectory
+add_test(NAME e2e.stairs_hrp2.threads1
+         COMMAND stairs_hrp2 --quiet --out ${_e2e_out}/determinism/stairs_hrp2_threads1)
+set_tests_properties(e2e.stairs_hrp2.threads1 PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 300
+                     ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")
 add_executable(test_solution_files test_solution_files.cpp)
 target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warnings GTest::gtest GTest::gtest_main)
 target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")
 target_compile_definitions(test_solution_files PRIVATE PROXIMA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        PROXIMA_ROBOTS_DIR="${PROXIMA_ROBOTS_DIR}"
-                                                       PROXIMA_E2E_DIR="${_e2e_out}")
+                                                       PROXIMA_E2E_DIR="${_e2e_out}"
+                                                       PROXIMA_CAMPAIGN_RUNS=${_campaign_runs})
 proxima_test_build_flags(test_solution_files)
 gtest_discover_tests(test_solution_files DISCOVERY_TIMEOUT 60
                      PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED e2e_runs)

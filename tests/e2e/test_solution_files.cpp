@@ -262,7 +262,7 @@ TEST(Determinism, ThePlanDoesNotDependOnTheRunOrTheThreads) {
 TEST(Campaign, EveryRunEndsWithAStatusWithinItsTimeAndTolerances) {
   const Json doc = read_json(std::string(PROXIMA_E2E_DIR) + "/campaign/campaign.json");
   const Json& runs = doc.at("results");
-  ASSERT_GE(runs.size(), 200u);
+  ASSERT_GE(runs.size(), std::size_t(PROXIMA_CAMPAIGN_RUNS));  // 200 (40 under the sanitizers)
   ASSERT_EQ(runs.size(), doc.at("runs").get<std::size_t>());
   const double time_bound = doc.at("max_time_s").get<double>() + doc.at("time_margin_s").get<double>();
   const std::set<std::string> statuses = {"converged",  "acceptable",      "iteration_limit",
@@ -308,6 +308,27 @@ TEST(Campaign, EveryRunEndsWithAStatusWithinItsTimeAndTolerances) {
   EXPECT_GE(solved, int(runs.size()) / 2);
   EXPECT_GT(rejected, 0);
   EXPECT_GT(on_purpose, 0);
+}
+
+std::string file_text(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f.good()) ADD_FAILURE() << "cannot open " << path;
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+// Experiment 1 with its whole-body check, from the default run and from a 1-thread run: the same plan
+// and, byte for byte, the same joint trajectory and reachability report.
+TEST(Determinism, TheWholeBodyTrajectoryDoesNotDependOnTheRunOrTheThreads) {
+  const std::string e2e = PROXIMA_E2E_DIR;
+  const std::string a = e2e + "/stairs_hrp2/gmm/", b = e2e + "/determinism/stairs_hrp2_threads1/";
+  EXPECT_TRUE(without_times(read_json(a + "solution.json")) == without_times(read_json(b + "solution.json")));
+  for (const char* f : {"wholebody.csv", "reachability.csv"}) {
+    const std::string ta = file_text(a + f), tb = file_text(b + f);
+    EXPECT_GT(ta.size(), 1000u) << f;
+    EXPECT_TRUE(ta == tb) << f << " differs between the two runs";
+  }
 }
 
 class WholeBodyFiles : public ::testing::TestWithParam<std::string> {};

@@ -24,12 +24,14 @@ if(TARGET urdf2hpp)
   # <file stem> <expected message (regular expression)>
   set(_cases
       missing "cannot read URDF '[^']*/missing[.]urdf': cannot open the file"
-      not_xml "cannot read URDF '[^']*/not_xml[.]urdf': urdfdom: "
+      not_xml "cannot read URDF '[^']*/not_xml[.]urdf': "
+      not_utf8 "cannot read URDF '[^']*/not_utf8[.]urdf': byte [0-9]+ is not valid UTF-8"
       revolute_without_limit "cannot read URDF '[^']*/revolute_without_limit[.]urdf': urdfdom: .*j1.*limits"
       unconnected_link "cannot read URDF '[^']*/unconnected_link[.]urdf': urdfdom: .*root.*lonely"
       missing_child "cannot read URDF '[^']*/missing_child[.]urdf': urdfdom: .*l1.*j1"
       prismatic "URDF '[^']*/prismatic[.]urdf': joint 'j1': joint type 'prismatic' is not supported"
       mimic "URDF '[^']*/mimic[.]urdf': joint 'j1': mimic joints are not supported"
+      link_without_name "[^']*/link_without_name[.]urdf:4: <link> without a name attribute"
       unmapped_package "URDF '[^']*/unmapped_package[.]urdf': link 'l1': mesh 'package://toy_description/[^']*': no --package mapping"
       no_surface "body 'l1': its collision geometry has no surface")
   while(_cases)

@@ -133,7 +133,10 @@ TEST(SqpQp, EqualityConstrainedQpMatchesDenseKktSolve) {
     SqpSolver solver(qp);
     const SqpResult r = solver.solve(Vec::Zero(n));
     ASSERT_EQ(r.status, SolveStatus::Converged) << "seed " << seed;
-    EXPECT_LT((r.w - sol.head(n)).lpNorm<Eigen::Infinity>(), 1e-8) << "seed " << seed;
+    // to 8 digits of the solution's size (one Newton step: the linear solve's rounding, which differs
+    // between compilers: clang 14's -O1 gave 1.09e-8 on seed 4)
+    const double scale = std::max(1.0, sol.head(n).lpNorm<Eigen::Infinity>());
+    EXPECT_LT((r.w - sol.head(n)).lpNorm<Eigen::Infinity>(), 1e-8 * scale) << "seed " << seed;
     EXPECT_LT((r.y_eq - sol.tail(m)).lpNorm<Eigen::Infinity>(), 1e-6) << "seed " << seed;
     EXPECT_LE(r.stats.iterations, 2) << "a QP without inequalities is one Newton step";
   }

@@ -72,6 +72,22 @@ void* operator new[](std::size_t n) {
   if (void* p = std::malloc(n ? n : 1)) return p;
   throw std::bad_alloc();
 }
+// the nothrow forms too (std::stable_sort's buffer uses them): each is freed by the delete below, and
+// a new from the runtime paired with this delete is a mismatch that AddressSanitizer reports
+void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
+  ++proxima::test::allocation_counter();
+  return std::malloc(n ? n : 1);
+}
+void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
+  ++proxima::test::allocation_counter();
+  return std::malloc(n ? n : 1);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  std::free(p);
+}
 void operator delete(void* p) noexcept {
   std::free(p);
 }

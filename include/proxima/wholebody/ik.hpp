@@ -65,18 +65,14 @@ class InverseKinematics {
   using PairMatrix = Eigen::Matrix<double, Eigen::Dynamic, nv, Eigen::RowMajor, kMaxPairs, nv>;
   using PairVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxPairs, 1>;
 
+  // The options are checked before NLopt's object is created (options_ is initialised first): a bad
+  // option throws without leaving it behind (LeakSanitizer found the leak).
   explicit InverseKinematics(const Model& model, const IkOptions& options = {})
-      : model_(model), data_(model), options_(options), opt_(nlopt_create(NLOPT_LD_SLSQP, unsigned(nv))) {
+      : model_(model),
+        data_(model),
+        options_(checked(options)),
+        opt_(nlopt_create(NLOPT_LD_SLSQP, unsigned(nv))) {
     PROXIMA_CHECK(opt_ != nullptr, Error, "InverseKinematics: nlopt_create failed");
-    PROXIMA_CHECK(options.w_previous > 0 && options.w_reference >= 0, ValueError,
-                  "IkOptions: w_previous must be > 0 and w_reference >= 0, got "
-                      << options.w_previous << " and " << options.w_reference);
-    PROXIMA_CHECK(options.max_evaluations > 0, ValueError,
-                  "IkOptions: max_evaluations must be > 0, got " << options.max_evaluations);
-    PROXIMA_CHECK(options.max_collision_constraints >= 0 && options.max_collision_constraints <= kMaxPairs,
-                  ValueError,
-                  "IkOptions: max_collision_constraints must be in [0, "
-                      << kMaxPairs << "], got " << options.max_collision_constraints);
     for (int i = 0; i < nv; ++i) {
       const double h = options.w_previous + (i >= 6 ? options.w_reference : 0.0);
       scale_(i) = 1.0 / std::sqrt(h);
@@ -87,6 +83,18 @@ class InverseKinematics {
     pair_tol_.fill(0.0);
   }
   ~InverseKinematics() { nlopt_destroy(opt_); }
+  static const IkOptions& checked(const IkOptions& options) {
+    PROXIMA_CHECK(options.w_previous > 0 && options.w_reference >= 0, ValueError,
+                  "IkOptions: w_previous must be > 0 and w_reference >= 0, got "
+                      << options.w_previous << " and " << options.w_reference);
+    PROXIMA_CHECK(options.max_evaluations > 0, ValueError,
+                  "IkOptions: max_evaluations must be > 0, got " << options.max_evaluations);
+    PROXIMA_CHECK(options.max_collision_constraints >= 0 && options.max_collision_constraints <= kMaxPairs,
+                  ValueError,
+                  "IkOptions: max_collision_constraints must be in [0, "
+                      << kMaxPairs << "], got " << options.max_collision_constraints);
+    return options;
+  }
   InverseKinematics(const InverseKinematics&) = delete;
   InverseKinematics& operator=(const InverseKinematics&) = delete;
 
