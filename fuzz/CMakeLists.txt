@@ -22,7 +22,9 @@ file(GLOB _seeds_proxy_json "${_src}/data/*/box_*.json" "${_src}/data/*/hull_*.j
 file(GLOB _seeds_scenario_json "${_src}/examples/scenarios/*.json")
 file(GLOB _seeds_urdf "${_src}/tests/robots/urdf2hpp/*.urdf" "${_src}/tests/robots/urdf2hpp/*.srdf")
 foreach(_t ${_fuzz_targets})
-  list(PREPEND _seeds_${_t} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${_t}")
+  if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${_t}")  # git keeps no empty folder
+    list(PREPEND _seeds_${_t} "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${_t}")
+  endif()
   if(IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${_t}")
     list(APPEND _seeds_${_t} "${CMAKE_CURRENT_SOURCE_DIR}/regressions/${_t}")
   endif()
