@@ -24,6 +24,7 @@
 // tolerance, 1e-8 (its acceptable one, 1e-6), of the dynamics and the cones; 1 otherwise. tests/e2e
 // checks the same from the file.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -104,26 +105,12 @@ Scenario make_scenario(const RunSpec& r, const Bases& b) {
   return s;
 }
 
+/// The status as an identifier: "converged", "iteration_limit", ..., "non_finite_value".
 std::string outcome_name(SolveStatus s) {
-  switch (s) {
-    case SolveStatus::Converged:
-      return "converged";
-    case SolveStatus::Acceptable:
-      return "acceptable";
-    case SolveStatus::IterationLimit:
-      return "iteration_limit";
-    case SolveStatus::TimeLimit:
-      return "time_limit";
-    case SolveStatus::Infeasible:
-      return "infeasible";
-    case SolveStatus::NumericalFailure:
-      return "numerical_failure";
-    case SolveStatus::NonFiniteValue:
-      return "non_finite_value";
-    case SolveStatus::InvalidProblem:
-      return "invalid_problem";
-  }
-  return "unknown";
+  if (s == SolveStatus::NonFiniteValue) return "non_finite_value";
+  std::string name = to_string(s);
+  std::replace(name.begin(), name.end(), ' ', '_');
+  return name;
 }
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
