@@ -62,7 +62,7 @@ RunSpec draw_run(std::uint64_t seed, int i) {
   r.handrail = rng.uniform() < 0.5;
   r.steps = 1 + int(rng.index(3));
   r.riser = rng.uniform(0.0, 0.35);
-  r.tread = rng.uniform(0.22, 0.42);  // HRP-2's sole with its margins needs 0.2812 m, TALOS's 0.2500 m
+  r.tread = rng.uniform(0.22, 0.42);  // HRP-2's sole with its margins needs 0.2812 m, TALOS's 0.2442 m
   r.time_scale = rng.uniform(0.5, 1.5);
   r.mu = rng.uniform(0.05, 1.0);
   const double p = rng.uniform();
