@@ -41,7 +41,7 @@ namespace {
 
 struct RunSpec {
   int index = 0;
-  std::string robot, base;  ///< base: the shipped scenario perturbed
+  std::string robot;
   bool handrail = false, infeasible_on_purpose = false;
   int steps = 1;
   double riser = 0, tread = 0, mu = 0, time_scale = 1;
@@ -94,7 +94,7 @@ Scenario make_scenario(const RunSpec& r, const Bases& b) {
   if (!r.handrail) {
     s.plan.gait = StairsGait::TwoFeet;
     g.has_handrail = false;
-    if (&base != &b.hrp2_two_feet) t = std::get<StairsTiming>(b.hrp2_two_feet.sequence);
+    t = std::get<StairsTiming>(b.hrp2_two_feet.sequence);  // experiment 1's timing, for either robot
   }
   t.single_support *= r.time_scale;
   t.double_support *= r.time_scale;
@@ -111,10 +111,6 @@ std::string outcome_name(SolveStatus s) {
   std::string name = to_string(s);
   std::replace(name.begin(), name.end(), ' ', '_');
   return name;
-}
-
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
 }  // namespace
@@ -216,7 +212,7 @@ int main(int argc, char** argv) {
       run["message"] = e.what();
       ++failures;
     }
-    const double wall = seconds_since(start);
+    const double wall = ocp::detail::seconds_since(start);
     run["outcome"] = outcome;
     run["wall_time_s"] = wall;
     if (wall > max_time + kTimeMargin) {
@@ -241,7 +237,7 @@ int main(int argc, char** argv) {
   nlohmann::ordered_json summary;
   for (const auto& [name, count] : outcomes) summary["outcomes"][name] = count;
   summary["failures"] = failures;
-  summary["wall_time_s"] = seconds_since(campaign_start);
+  summary["wall_time_s"] = ocp::detail::seconds_since(campaign_start);
   doc["summary"] = summary;
   try {
     std::filesystem::create_directories(out);

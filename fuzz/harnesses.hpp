@@ -7,7 +7,7 @@
 //   gmm_json       parse_gmm_json<3>: the mixture evaluates to a finite log-density and gradient at
 //                  its first mean (weights > 0, covariances positive definite, all finite);
 //   proxy_json     parse_box_json, then parse_hull_json, of the same text: an accepted box holds its
-//                  centre; an accepted hull evaluates to finite margins;
+//                  centre; an accepted hull has finite normals and offsets;
 //   scenario_json  scenario_from_json, then the contact sequence (to_contact_sequence, with the
 //                  robot's geometry for hrp2 and talos, the file's otherwise): phases of positive,
 //                  finite duration; and writing the scenario and reading it back gives it again;
@@ -90,8 +90,8 @@ inline int proxy_json(const std::uint8_t* data, std::size_t size) {
   });
   return guarded("proxy_json", [&] {
     const HullFile f = parse_hull_json(text, "fuzz_hull.json");
-    const Eigen::VectorXd margins = f.model.b - f.model.A * Eigen::Vector3d::Zero();
-    if (!margins.allFinite()) broken("proxy_json", "an accepted hull has non-finite offsets");
+    if (!f.model.A.allFinite() || !f.model.b.allFinite())
+      broken("proxy_json", "an accepted hull has non-finite normals or offsets");
   });
 }
 

@@ -170,9 +170,9 @@ inline UrdfText urdf_text_from_xml(const std::string& xml, const std::string& fi
 
 /// Reads a URDF with urdfdom; the links and joints come out in file order, with their numbers as
 /// urdfdom read them (rpy as written, see UrdfText). Throws ParseError naming the file and saying
-/// what urdfdom, or proxima (joint types other than revolute, continuous and fixed; mimic joints),
-/// found wrong.
-/// From the URDF's text `xml`; `file` names it in the errors (it is not read).
+/// what urdfdom, or proxima (joint types other than revolute, continuous and fixed; mimic joints;
+/// unnamed links and joints; text that is not UTF-8), found wrong. `xml` is the URDF's text; `file`
+/// names it in the errors (parse_urdf does not read it; read_urdf does).
 inline Urdf parse_urdf(const std::string& xml, const std::string& file) {
   Urdf u;
   u.file = file;

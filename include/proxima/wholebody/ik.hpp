@@ -83,18 +83,6 @@ class InverseKinematics {
     pair_tol_.fill(0.0);
   }
   ~InverseKinematics() { nlopt_destroy(opt_); }
-  static const IkOptions& checked(const IkOptions& options) {
-    PROXIMA_CHECK(options.w_previous > 0 && options.w_reference >= 0, ValueError,
-                  "IkOptions: w_previous must be > 0 and w_reference >= 0, got "
-                      << options.w_previous << " and " << options.w_reference);
-    PROXIMA_CHECK(options.max_evaluations > 0, ValueError,
-                  "IkOptions: max_evaluations must be > 0, got " << options.max_evaluations);
-    PROXIMA_CHECK(options.max_collision_constraints >= 0 && options.max_collision_constraints <= kMaxPairs,
-                  ValueError,
-                  "IkOptions: max_collision_constraints must be in [0, "
-                      << kMaxPairs << "], got " << options.max_collision_constraints);
-    return options;
-  }
   InverseKinematics(const InverseKinematics&) = delete;
   InverseKinematics& operator=(const InverseKinematics&) = delete;
 
@@ -361,6 +349,19 @@ class InverseKinematics {
     self->evaluate(z);
     for (unsigned i = 0; i < m; ++i) result[i] = self->pair_value_(Index(i));
     if (grad) std::memcpy(grad, self->pair_grad_.data(), sizeof(double) * m * n);
+  }
+
+  static const IkOptions& checked(const IkOptions& options) {
+    PROXIMA_CHECK(options.w_previous > 0 && options.w_reference >= 0, ValueError,
+                  "IkOptions: w_previous must be > 0 and w_reference >= 0, got "
+                      << options.w_previous << " and " << options.w_reference);
+    PROXIMA_CHECK(options.max_evaluations > 0, ValueError,
+                  "IkOptions: max_evaluations must be > 0, got " << options.max_evaluations);
+    PROXIMA_CHECK(options.max_collision_constraints >= 0 && options.max_collision_constraints <= kMaxPairs,
+                  ValueError,
+                  "IkOptions: max_collision_constraints must be in [0, "
+                      << kMaxPairs << "], got " << options.max_collision_constraints);
+    return options;
   }
 
   const Model& model_;
