@@ -23,6 +23,7 @@
 #include "proxima/core/config.hpp"
 #include "proxima/core/exception.hpp"
 #include "proxima/kinematics/description.hpp"
+#include "text.hpp"
 
 namespace urdf2hpp {
 
@@ -101,36 +102,6 @@ struct UrdfText {
   };
   std::vector<Element> links, joints;
 };
-
-/// A file's whole text; IoError naming it (and `what` it is: "URDF", "SRDF") when it cannot be read.
-inline std::string read_file_text(const std::string& file, const char* what) {
-  std::ifstream in(file, std::ios::binary);
-  PROXIMA_CHECK(in.good(), IoError, "cannot read " << what << " '" << file << "': cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// ParseError naming `what` ("URDF"), the file and the byte unless `text` is valid UTF-8. urdfdom's XML
-/// parser (TinyXML 2.6) trusts a multi-byte sequence's lead byte and reads past the end of the text when
-/// the sequence is cut short (an AddressSanitizer report found by the fuzz target urdf).
-inline void check_utf8(const std::string& text, const char* what, const std::string& file) {
-  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
-  const std::size_t n = text.size();
-  for (std::size_t i = 0; i < n;) {
-    const unsigned char c = p[i];
-    const std::size_t len = c < 0x80           ? 1
-                            : (c >> 5) == 0x6  ? 2
-                            : (c >> 4) == 0xE  ? 3
-                            : (c >> 3) == 0x1E ? 4
-                                               : 0;
-    bool ok = len > 0 && i + len <= n;
-    for (std::size_t k = 1; ok && k < len; ++k) ok = (p[i + k] & 0xC0) == 0x80;
-    PROXIMA_CHECK(ok, ParseError,
-                  "cannot read " << what << " '" << file << "': byte " << i << " is not valid UTF-8");
-    i += len;
-  }
-}
 
 /// `xml` is the text of the URDF `file` (which names it in the errors; it is not read).
 inline UrdfText urdf_text_from_xml(const std::string& xml, const std::string& file) {
