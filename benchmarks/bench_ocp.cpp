@@ -5,12 +5,15 @@
 // docs/benchmarks.md#ocp, e.g.
 //   bench_ocp --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 // Arguments: the experiment (0: stairs_hrp2, 1: stairs_hrp2_handrail, 2: stairs_talos_handrail) and the
-// proxy (0 none, 1 gmm, 2 box, 3 hull).
+// proxy (0 none, 1 gmm, 2 box, 3 hull). As the examples, it first prepares the process's heap
+// (core/heap.hpp) unless given --default_heap; the context line "heap" says which.
 #include <benchmark/benchmark.h>
 
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
+#include "proxima/core/heap.hpp"
 #include "proxima/ocp/report.hpp"
 #ifdef PROXIMA_HAVE_IPOPT
 #include "proxima/solver/ipopt_adapter.hpp"
@@ -124,4 +127,26 @@ BENCHMARK(BM_OcpIpopt)->Apply(gmm_only)->Unit(benchmark::kMillisecond)->Iteratio
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  bool default_heap = false;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--default_heap") == 0)
+      default_heap = true;
+    else
+      argv[kept++] = argv[i];
+  }
+  argc = kept;
+  std::string heap = "glibc's default (--default_heap)";
+  if (!default_heap) {
+    const HeapPreparation h = prepare_heap();
+    heap =
+        h.note.empty() ? "prepared: huge pages advised, no unmapping (core/heap.hpp)" : "as it is: " + h.note;
+  }
+  benchmark::AddCustomContext("heap", heap);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

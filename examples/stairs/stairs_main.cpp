@@ -6,7 +6,11 @@
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
 //       [--min-normal-force N]
 //       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only]
-//       [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration] [--quiet]
+//       [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration] [--default-heap] [--quiet]
+//
+// Unless --default-heap, the process's heap is first prepared for the plan (core/heap.hpp: no
+// unmapping of freed blocks, transparent huge pages where the kernel allows them): on the 2-core KVM
+// host of docs/benchmarks.md#ocp-heap it takes experiment 1's process from 13 000 page faults to ~1 000.
 //
 // Writes DIR/solution.json and DIR/report.json (default DIR: out/<example>), then, unless --no-ik, runs
 // the whole-body check (wholebody/check.hpp) and writes DIR/wholebody.csv and DIR/reachability.csv, with
@@ -19,6 +23,7 @@
 #include <optional>
 #include <string>
 
+#include "proxima/core/heap.hpp"
 #include "proxima/ocp/report.hpp"
 #include "stairs/stairs_check.hpp"
 
@@ -30,7 +35,7 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   req.scenario_path = std::string(PROXIMA_SOURCE_DIR) + "/examples/scenarios/" + default_scenario;
   req.data_dir = std::string(PROXIMA_SOURCE_DIR) + "/data";
   std::string proxy = "gmm", out = "out/" + name, cone = "scenario", hessian = "exact";
-  bool quiet = false, no_ik = false;
+  bool quiet = false, no_ik = false, default_heap = false;
   wholebody::TrackOptions ik;
   std::string ik_scheme = "position";
   CLI::App app{name + ": plans the centroidal motion of " + default_scenario +
@@ -71,8 +76,14 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
                  "whole-body tracking: position (IK at every instant) or acceleration (second order)")
       ->check(CLI::IsMember({"position", "acceleration"}))
       ->capture_default_str();
+  app.add_flag("--default-heap", default_heap,
+               "leave glibc's heap as it is (no huge pages, freed blocks unmapped): for comparisons");
   app.add_flag("--quiet", quiet, "no iteration log");
   CLI11_PARSE(app, argc, argv);
+  if (!default_heap) {
+    const HeapPreparation h = prepare_heap();
+    if (!quiet && !h.note.empty()) std::printf("%s: heap left as it is: %s\n", name.c_str(), h.note.c_str());
+  }
   req.proxy = ocp::proxy_kind_from_string(proxy);
   if (cone != "scenario")
     req.cone = ConeSpec{cone == "quadratic" ? ConeModel::Quadratic : ConeModel::Pyramid, 4};

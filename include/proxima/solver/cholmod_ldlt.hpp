@@ -140,6 +140,15 @@ class CholmodLdlt {
                   "CholmodLdlt::analyze: expected a simplicial factor in the natural ordering");
   }
 
+  /// Frees A and the factor, so that analyze() may be called again (another ordering chosen after the
+  /// natural one was analysed).
+  void release() {
+    if (factor_) cholmod_free_factor(&factor_, &common_);
+    if (A_) cholmod_free_sparse(&A_, &common_);
+    n_ = 0;
+    flops_ = lnz_ = 0;
+  }
+
   Index size() const { return n_; }
   Index nnz() const { return A_ ? Index(static_cast<const int*>(A_->p)[n_]) : 0; }
   double* values() { return static_cast<double*>(A_->x); }

@@ -183,7 +183,7 @@ class KktSystem {
                   const std::vector<int>& block_of, const std::vector<std::vector<Index>>& neighbours);
   /// What the fallback's analysis reads, kept from the constructor until it is done.
   struct FallbackInputs {
-    std::vector<detail::UnknownPair> entries;
+    std::vector<int> colptr, rowind;  ///< K's upper pattern in unknown order (its entries once each)
     std::vector<Index> natural;
     detail::OrderedPattern pattern;
     std::vector<int> block_of;

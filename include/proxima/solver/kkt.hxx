@@ -25,7 +25,7 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
   // the entries of K as unknown pairs
   std::vector<detail::UnknownPair> pair_cols;  // columns of each PairTerm's two J_g entries
   detail::collect_pair_terms(jac_ineq, mi_, maps_.pairs, pair_cols);
-  std::vector<detail::UnknownPair> entries = detail::kkt_entries(hess, jac_eq, pair_cols, n_);
+  const detail::KktEntries entries{hess, jac_eq, pair_cols, n_};
 
   // --- blocks to eliminate and their neighbours ------------------------------------------------------
   std::vector<int> block_of(static_cast<std::size_t>(n_), -1);
@@ -33,15 +33,6 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
   const Index B = Index(elimination_.blocks().size());
   auto blk = [&](Index u) { return u < n_ ? block_of[std::size_t(u)] : -1; };
   std::vector<std::vector<Index>> neighbours(static_cast<std::size_t>(B));
-  for (const auto& e : entries) {
-    const int ba = blk(e.first), bb = blk(e.second);
-    if (ba >= 0 && bb < 0) neighbours[std::size_t(ba)].push_back(e.second);
-    if (bb >= 0 && ba < 0) neighbours[std::size_t(bb)].push_back(e.first);
-  }
-  for (auto& nb : neighbours) {
-    std::sort(nb.begin(), nb.end());
-    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-  }
   // natural positions of the kept unknowns (the eliminated ones are dropped from the order)
   std::vector<int> pos(static_cast<std::size_t>(dim_), -1);
   factorized_dim_ = 0;
@@ -50,33 +41,52 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     if (blk(u) < 0) pos[std::size_t(u)] = int(factorized_dim_++);
   }
   // pattern of the factorised matrix: the kept entries of K and the cliques N_b x N_b
-  std::vector<detail::UnknownPair> schur_entries;
+  std::vector<int> cp_full, ri_full;  // K's upper pattern in unknown order: its entries once each
   if (B > 0) {
     std::vector<int> all(static_cast<std::size_t>(dim_));
     std::iota(all.begin(), all.end(), 0);
-    std::vector<int> cp_full, ri_full;
     detail::build_upper_pattern(entries, all, dim_, cp_full, ri_full);
     info_.nnz = Index(cp_full.back());
-    // from here on K's entries once each (the triplets and pair terms repeat many), as the same pattern
-    entries.clear();
-    entries.shrink_to_fit();
-    entries.reserve(ri_full.size());
+    // N_b: the kept unknowns sharing an entry with block b (column j ascending: a row's block sees
+    // its columns in order; a column's block sees rows of several columns and is sorted after)
+    for (Index j = 0; j < dim_; ++j) {
+      const int bj = blk(j);
+      for (int q = cp_full[std::size_t(j)]; q < cp_full[std::size_t(j) + 1]; ++q) {
+        const Index i = ri_full[std::size_t(q)];
+        const int bi = blk(i);
+        if (bi >= 0 && bj < 0) {
+          std::vector<Index>& nb = neighbours[std::size_t(bi)];
+          if (nb.empty() || nb.back() != j) nb.push_back(j);
+        } else if (bj >= 0 && bi < 0) {
+          neighbours[std::size_t(bj)].push_back(i);
+        }
+      }
+    }
+    for (auto& nb : neighbours) {
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+    }
+  }
+  // the entries of S: K's entries between kept unknowns (once each), then each block's clique
+  auto schur_entries = [&](auto&& f) {
     for (Index j = 0; j < dim_; ++j)
-      for (int q = cp_full[std::size_t(j)]; q < cp_full[std::size_t(j) + 1]; ++q)
-        entries.emplace_back(Index(ri_full[std::size_t(q)]), j);
-    for (const auto& e : entries)
-      if (blk(e.first) < 0 && blk(e.second) < 0) schur_entries.push_back(e);
+      if (blk(j) < 0)
+        for (int q = cp_full[std::size_t(j)]; q < cp_full[std::size_t(j) + 1]; ++q)
+          if (blk(ri_full[std::size_t(q)]) < 0) f(Index(ri_full[std::size_t(q)]), j);
     for (const auto& nb : neighbours)
       for (std::size_t j = 0; j < nb.size(); ++j)
-        for (std::size_t i = j + 1; i < nb.size(); ++i) schur_entries.emplace_back(nb[i], nb[j]);
-  }
+        for (std::size_t i = j + 1; i < nb.size(); ++i) f(nb[i], nb[j]);
+  };
   detail::OrderedPattern pattern;
   ldlt_.reset(new CholmodLdlt());
   info_.dim = dim_;
   const bool staged = !stages.empty();
-  detail::analyse_ordering(*ldlt_, B > 0 ? schur_entries : entries, pos, factorized_dim_, opt_.ordering,
-                           staged, opt_.pivot_floor, pattern, info_.natural, info_.amd, info_.metis,
-                           info_.chosen);
+  if (B > 0)
+    detail::analyse_ordering(*ldlt_, schur_entries, pos, factorized_dim_, opt_.ordering, staged,
+                             opt_.pivot_floor, pattern, info_.natural, info_.amd, info_.metis, info_.chosen);
+  else
+    detail::analyse_ordering(*ldlt_, entries, pos, factorized_dim_, opt_.ordering, staged, opt_.pivot_floor,
+                             pattern, info_.natural, info_.amd, info_.metis, info_.chosen);
   factorized_nnz_ = ldlt_->nnz();
   if (B == 0) info_.nnz = factorized_nnz_;
   info_.lnz = ldlt_->factor_nnz();
@@ -102,8 +112,10 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     elimination_.map_neighbours(neighbours, pattern);
   }
   if (B > 0 && opt_.full_factorization_fallback) {
-    fallback_inputs_.reset(new FallbackInputs{std::move(entries), std::move(natural), std::move(pattern),
-                                              std::move(block_of), std::move(neighbours), staged});
+    ri_full.shrink_to_fit();
+    fallback_inputs_.reset(new FallbackInputs{std::move(cp_full), std::move(ri_full), std::move(natural),
+                                              std::move(pattern), std::move(block_of), std::move(neighbours),
+                                              staged});
   }
   maps_.mark_first_contributors(num_values());
   base_diag_.setZero(dim_);
@@ -186,7 +198,7 @@ inline void KktSystem::map_values(const SparsityPattern& hess, const SparsityPat
 
 inline void KktSystem::set_up_full_factorization() {
   const std::unique_ptr<FallbackInputs> in = std::move(fallback_inputs_);
-  const std::vector<detail::UnknownPair>& entries = in->entries;
+  const detail::CscEntries entries{in->colptr, in->rowind};
   const std::vector<Index>& natural = in->natural;
   const detail::OrderedPattern& pattern = in->pattern;
   const std::vector<int>& block_of = in->block_of;

@@ -84,63 +84,90 @@ inline std::vector<Index> natural_order(const SparsityPattern& jac_eq, const std
 /// J_g (ca <= cb) in pair_cols.
 inline void collect_pair_terms(const SparsityPattern& jg, Index m_ineq, std::vector<PairTerm>& pairs,
                                std::vector<UnknownPair>& pair_cols) {
-  // nonzeros of each inequality row
-  std::vector<std::vector<int>> row_entries(static_cast<std::size_t>(m_ineq));
-  for (Index k = 0; k < jg.nnz(); ++k) row_entries[std::size_t(jg.rows[std::size_t(k)])].push_back(int(k));
+  // nonzeros of each inequality row, as a CSR of J_g's entry indices (a counting sort by row)
+  const std::size_t mi = std::size_t(m_ineq);
+  std::vector<int> row_start(mi + 1, 0);
+  for (Index k = 0; k < jg.nnz(); ++k) ++row_start[std::size_t(jg.rows[std::size_t(k)]) + 1];
+  std::size_t count = 0;
+  for (std::size_t i = 0; i < mi; ++i) {
+    const std::size_t d = std::size_t(row_start[i + 1]);
+    count += d * (d + 1) / 2;  // exact when a row repeats no column (a reservation only otherwise)
+    row_start[i + 1] += row_start[i];
+  }
+  std::vector<int> row_entries(std::size_t(jg.nnz()));
+  std::vector<int> next(row_start.begin(), row_start.end() - 1);
+  for (Index k = 0; k < jg.nnz(); ++k)
+    row_entries[std::size_t(next[std::size_t(jg.rows[std::size_t(k)])]++)] = int(k);
   pairs.clear();
   pair_cols.clear();
-  for (Index i = 0; i < m_ineq; ++i) {
-    const auto& e = row_entries[std::size_t(i)];
-    for (int a : e)
-      for (int b : e) {
-        const Index ca = jg.cols[std::size_t(a)], cb = jg.cols[std::size_t(b)];
+  pairs.reserve(count);
+  pair_cols.reserve(count);
+  for (std::size_t i = 0; i < mi; ++i) {
+    const int* first = row_entries.data() + row_start[i];
+    const int* last = row_entries.data() + row_start[i + 1];
+    for (const int* pa = first; pa != last; ++pa)
+      for (const int* pb = first; pb != last; ++pb) {
+        const Index ca = jg.cols[std::size_t(*pa)], cb = jg.cols[std::size_t(*pb)];
         // one orientation per unordered pair of distinct columns; every (a, b) on a shared column
         if (ca < cb || ca == cb) {
-          pairs.push_back(PairTerm{-1, int(i), a, b});
+          pairs.push_back(PairTerm{-1, int(i), *pa, *pb});
           pair_cols.emplace_back(ca, cb);
         }
       }
   }
 }
 
-/// The entries of K: H, J_c (row r is unknown n + r) and the pair terms' columns, in this order.
-inline std::vector<UnknownPair> kkt_entries(const SparsityPattern& hess, const SparsityPattern& jac_eq,
-                                            const std::vector<UnknownPair>& pair_cols, Index n) {
-  std::vector<UnknownPair> entries;
-  entries.reserve(std::size_t(hess.nnz() + jac_eq.nnz()) + pair_cols.size());
-  for (Index k = 0; k < hess.nnz(); ++k)
-    entries.emplace_back(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
-  for (Index k = 0; k < jac_eq.nnz(); ++k)
-    entries.emplace_back(n + jac_eq.rows[std::size_t(k)], jac_eq.cols[std::size_t(k)]);
-  for (const auto& pc : pair_cols) entries.push_back(pc);
-  return entries;
-}
+/// The entries of K as a visitor each(f), calling f(a, b) for every entry's pair of unknowns: H, J_c
+/// (row r is unknown n + r) and the pair terms' columns, in this order, repeats included (a Hessian
+/// triplet and a pair term on the same entry are two calls). Nothing is copied: the set-up of a
+/// 500-stage OCP has ~600 000 of them.
+struct KktEntries {
+  const SparsityPattern& hess;
+  const SparsityPattern& jac_eq;
+  const std::vector<UnknownPair>& pair_cols;
+  Index n;
+
+  template <class F>
+  void operator()(F&& f) const {
+    for (Index k = 0; k < hess.nnz(); ++k) f(hess.rows[std::size_t(k)], hess.cols[std::size_t(k)]);
+    for (Index k = 0; k < jac_eq.nnz(); ++k) f(n + jac_eq.rows[std::size_t(k)], jac_eq.cols[std::size_t(k)]);
+    for (const auto& pc : pair_cols) f(pc.first, pc.second);
+  }
+};
+
+/// The entries of an upper-triangular CSC pattern (row, column), column by column, as a visitor.
+struct CscEntries {
+  const std::vector<int>& colptr;
+  const std::vector<int>& rowind;
+
+  template <class F>
+  void operator()(F&& f) const {
+    for (std::size_t j = 0; j + 1 < colptr.size(); ++j)
+      for (int q = colptr[j]; q < colptr[j + 1]; ++q) f(Index(rowind[std::size_t(q)]), Index(j));
+  }
+};
 
 /// Upper-triangular CSC (sorted, unique rows) of the entries (pos[a], pos[b]) for the unknown pairs
-/// of `entries` (unknowns with pos < 0 are skipped), plus every diagonal entry 0..dim-1.
-inline void build_upper_pattern(const std::vector<UnknownPair>& entries, const std::vector<int>& pos,
-                                Index dim, std::vector<int>& colptr, std::vector<int>& rowind) {
-  // bucketed by column (a counting sort: the set-up of a 500-stage KKT sorts over a million entries),
-  // then each column's rows sorted and deduplicated in place; the diagonal is always present
+/// that each(f) visits (unknowns with pos < 0 are skipped), plus every diagonal entry 0..dim-1.
+template <class Entries>
+void build_upper_pattern(const Entries& each, const std::vector<int>& pos, Index dim,
+                         std::vector<int>& colptr, std::vector<int>& rowind) {
+  // bucketed by column (a counting sort: the set-up of a 500-stage KKT sorts over half a million
+  // entries), then each column's rows sorted and deduplicated in place; the diagonal is always present
   const std::size_t nd = std::size_t(dim);
-  auto upper = [&](const UnknownPair& ed, int& row, int& col) {
-    int a = pos[std::size_t(ed.first)], b = pos[std::size_t(ed.second)];
-    if (a < 0 || b < 0) return false;
-    if (a > b) std::swap(a, b);
-    row = a;
-    col = b;
-    return true;
-  };
   colptr.assign(nd + 1, 0);
-  int r = 0, c = 0;
-  for (const auto& ed : entries)
-    if (upper(ed, r, c)) ++colptr[std::size_t(c) + 1];
+  each([&](Index ua, Index ub) {
+    const int a = pos[std::size_t(ua)], b = pos[std::size_t(ub)];
+    if (a >= 0 && b >= 0) ++colptr[std::size_t(std::max(a, b)) + 1];
+  });
   for (std::size_t u = 0; u < nd; ++u) ++colptr[u + 1];
   for (std::size_t j = 0; j < nd; ++j) colptr[j + 1] += colptr[j];
   rowind.resize(std::size_t(colptr[nd]));
   std::vector<int> next(colptr.begin(), colptr.end() - 1);
-  for (const auto& ed : entries)
-    if (upper(ed, r, c)) rowind[std::size_t(next[std::size_t(c)]++)] = r;
+  each([&](Index ua, Index ub) {
+    const int a = pos[std::size_t(ua)], b = pos[std::size_t(ub)];
+    if (a >= 0 && b >= 0) rowind[std::size_t(next[std::size_t(std::max(a, b))]++)] = std::min(a, b);
+  });
   for (std::size_t u = 0; u < nd; ++u) rowind[std::size_t(next[u]++)] = int(u);
   std::size_t out = 0;
   for (std::size_t j = 0; j < nd; ++j) {
@@ -170,22 +197,32 @@ struct OrderedPattern {
   }
 };
 
-/// The orderings of the pattern `entries` restricted to the unknowns with natural_pos >= 0 (dim of
+/// The orderings of the pattern of `entries` (a visitor, as KktEntries) restricted to the unknowns with natural_pos >= 0 (dim of
 /// them), the choice among them for `requested` (see the header comment; `staged`: the natural
 /// ordering is stage-wise), the final pattern and CHOLMOD's symbolic analysis of it (pivots floored at
 /// pivot_floor).
-inline void analyse_ordering(CholmodLdlt& ldlt, const std::vector<UnknownPair>& entries,
-                             const std::vector<int>& natural_pos, Index dim, Ordering requested, bool staged,
-                             double pivot_floor, OrderedPattern& pattern, OrderingInfo& natural,
-                             OrderingInfo& amd, OrderingInfo& metis, Ordering& chosen) {
+template <class Entries>
+void analyse_ordering(CholmodLdlt& ldlt, const Entries& entries, const std::vector<int>& natural_pos,
+                      Index dim, Ordering requested, bool staged, double pivot_floor, OrderedPattern& pattern,
+                      OrderingInfo& natural, OrderingInfo& amd, OrderingInfo& metis, Ordering& chosen) {
   std::vector<int>& colptr = pattern.colptr;
   std::vector<int>& rowind = pattern.rowind;
   build_upper_pattern(entries, natural_pos, dim, colptr, rowind);
   ldlt.common().dbound = pivot_floor;
-  std::vector<int> perm_nat, perm_amd, perm_metis;
   auto want = [&](Ordering o) { return requested == o || requested == Ordering::Best; };
-  if (want(Ordering::Natural))
-    natural = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Natural, perm_nat);
+  // the natural ordering's analysis is the final one when it is kept: it is run once, on the pattern
+  // CHOLMOD will factorise
+  bool analysed = false;
+  auto analyse_natural = [&] {
+    ldlt.analyze(dim, colptr, rowind);
+    analysed = true;
+    natural.ordering = Ordering::Natural;
+    natural.flops = ldlt.predicted_flops();
+    natural.lnz = ldlt.factor_nnz();
+    natural.available = true;
+  };
+  std::vector<int> perm_amd, perm_metis;
+  if (want(Ordering::Natural)) analyse_natural();
   if (want(Ordering::Amd)) amd = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Amd, perm_amd);
   if ((requested == Ordering::Metis || (requested == Ordering::Best && !staged)) && dim > 1)
     metis = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Metis, perm_metis);
@@ -197,25 +234,24 @@ inline void analyse_ordering(CholmodLdlt& ldlt, const std::vector<UnknownPair>& 
     if (oi->available && (!best || oi->flops < best->flops)) best = oi;
   if (best && natural.available && natural.flops <= 1.05 * best->flops) best = &natural;
   if (!best) {  // METIS requested on a 1x1 system, or CHOLMOD refused: fall back to natural
-    natural = ldlt.compute_ordering(dim, colptr, rowind, Ordering::Natural, perm_nat);
+    analyse_natural();
     best = &natural;
   }
   chosen = best->ordering;
-  const std::vector<int>& perm = best->ordering == Ordering::Natural
-                                     ? perm_nat
-                                     : (best->ordering == Ordering::Amd ? perm_amd : perm_metis);
   // position of unknown u in the factorised matrix: natural position p = natural_pos[u], final q with
   // perm[q] = p (-1 for the unknowns it does not hold)
-  if (chosen == Ordering::Natural) {  // the identity: the pattern built above is the final one
+  if (chosen == Ordering::Natural) {  // the identity: the pattern built and analysed above is the final one
     pattern.position = natural_pos;
-  } else {
-    std::vector<int> inv(static_cast<std::size_t>(dim));
-    for (Index q = 0; q < dim; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
-    pattern.position.assign(natural_pos.size(), -1);
-    for (std::size_t u = 0; u < natural_pos.size(); ++u)
-      if (natural_pos[u] >= 0) pattern.position[u] = inv[std::size_t(natural_pos[u])];
-    build_upper_pattern(entries, pattern.position, dim, colptr, rowind);
+    return;
   }
+  const std::vector<int>& perm = chosen == Ordering::Amd ? perm_amd : perm_metis;
+  std::vector<int> inv(static_cast<std::size_t>(dim));
+  for (Index q = 0; q < dim; ++q) inv[std::size_t(perm[std::size_t(q)])] = int(q);
+  pattern.position.assign(natural_pos.size(), -1);
+  for (std::size_t u = 0; u < natural_pos.size(); ++u)
+    if (natural_pos[u] >= 0) pattern.position[u] = inv[std::size_t(natural_pos[u])];
+  build_upper_pattern(entries, pattern.position, dim, colptr, rowind);
+  if (analysed) ldlt.release();
   ldlt.analyze(dim, colptr, rowind);
 }
 
