@@ -6,7 +6,8 @@
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
 //       [--min-normal-force N]
 //       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only]
-//       [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration] [--default-heap] [--quiet]
+//       [--log-density-floor PERCENTILE] [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration]
+//       [--default-heap] [--quiet]
 //
 // Unless --default-heap, the process's heap is first prepared for the plan (core/heap.hpp: no
 // unmapping of freed blocks, transparent huge pages where the kernel allows them): on the 2-core KVM
@@ -68,6 +69,11 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--hessian", hessian, "exact (with the constraints' curvature) or cost_only")
       ->check(CLI::IsMember({"exact", "cost_only"}))
       ->capture_default_str();
+  double floor = -1;
+  app.add_option("--log-density-floor", floor,
+                 "with gmm: keep log p_i(c_i) at or above this percentile (0-100) of the training samples' "
+                 "log-densities at every contact node (default: no floor, the paper's cost alone)")
+      ->check(CLI::Range(0.0, 100.0));
   app.add_flag("--no-ik", no_ik, "skip the whole-body check (inverse kinematics along the plan)");
   app.add_option("--ik-rate", ik.rate_hz, "instants per second of the whole-body check")
       ->check(CLI::PositiveNumber)
@@ -85,6 +91,7 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     if (!quiet && !h.note.empty()) std::printf("%s: heap left as it is: %s\n", name.c_str(), h.note.c_str());
   }
   req.proxy = ocp::proxy_kind_from_string(proxy);
+  if (app.count("--log-density-floor")) req.log_density_floor = floor;
   if (cone != "scenario")
     req.cone = ConeSpec{cone == "quadratic" ? ConeModel::Quadratic : ConeModel::Pyramid, 4};
   req.ocp.hessian = hessian == "exact" ? ocp::HessianMode::Exact : ocp::HessianMode::CostOnly;

@@ -77,6 +77,61 @@ TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
   }
 }
 
+// The gmm proxy with its floor rows log p_i(c_i) - tau_i >= 0 (tau_i each file's 50th percentile, so
+// that some rows are violated and some not at a random point near the initial guess): the rows' values
+// against the mixture evaluated independently, their Jacobian and curvature against central differences.
+TEST(CentroidalOcp, LogDensityFloorRowsAndTheirDerivativesMatchFiniteDifferences) {
+  Rng rng(22);
+  for (const auto& e : test::kExperiments) {
+    const ContactSequence seq = test::sequence_of(e);
+    ocp::GmmProxy g;
+    for (EndEffector x : ee::all) {
+      const auto file = read_gmm_json<3>(
+          test::source_path("data/" + std::string(e.robot) + "/gmm_" + to_string(x) + ".json"));
+      g.models[std::size_t(index(x))] = file.model;
+      g.floors[std::size_t(index(x))] = log_density_at_percentile(file.info, 50);
+      ASSERT_TRUE(std::isfinite(g.floors[std::size_t(index(x))]));
+    }
+    ocp::OcpOptions opt;
+    opt.dt = 0.6;
+    opt.min_normal_force = 2;
+    ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, ocp::Proxy(g), test::boundary_of(e, seq), opt);
+    const auto d = p.dims();
+    const solver::Vec w = random_point(p, rng);
+    // the rows: one per end-effector in contact per interval, after each stage's cone rows
+    solver::Vec gv(d.m_ineq);
+    ASSERT_TRUE(p.constraints_ineq(w, gv));
+    int rows = 0, violated = 0;
+    for (Index k = 0; k < p.num_intervals(); ++k) {
+      const auto& s = p.stage(k);
+      ASSERT_EQ(Index(s.num_proxy_rows), Index(s.frames.size()));
+      const Vec3d c = w.segment<3>(p.layout().x_offset(k));
+      for (std::size_t i = 0; i < s.frames.size(); ++i) {
+        const auto& f = s.frames[i];
+        const auto& m = *g.models[std::size_t(index(f.ee))];
+        GmmData<double, 3> md(m);
+        const double expected =
+            log_pdf(m, md, Vec3d(f.R.transpose() * (c - f.p))) - g.floors[std::size_t(index(f.ee))];
+        EXPECT_NEAR(gv(p.ineq_row(k) + s.num_cone_rows + Index(i)), expected,
+                    1e-12 * (1 + std::abs(expected)));
+        ++rows;
+        violated += expected < 0;
+      }
+    }
+    SCOPED_TRACE(std::string(e.scenario) + ": " + std::to_string(violated) + " of " + std::to_string(rows) +
+                 " floor rows violated");
+    EXPECT_GT(violated, 0);  // the derivatives are checked on both sides of the floors
+    EXPECT_LT(violated, rows);
+    solver::Vec ye(d.m_eq), yi(d.m_ineq);
+    for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
+    for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
+    const auto err = solver::check_derivatives(p, w, 0.8, ye, yi);
+    EXPECT_LT(err.gradient, 1e-7);
+    EXPECT_LT(err.jacobian_ineq, 1e-7);
+    EXPECT_LT(err.hessian, 1e-6);
+  }
+}
+
 // gradient() evaluates the mixtures' Hessians with their gradients and hessian() at the same point uses
 // them: the values are bit for bit those of a Hessian evaluated alone, and after a new point (without a
 // gradient there) the stored ones are not used.
@@ -199,6 +254,45 @@ TEST(CentroidalOcp, SolvesACoarseExperimentOne) {
   for (const auto& ct : tr.nodes[tr.nodes.size() - 2].contacts)
     for (const auto& f : ct.forces) F += f;
   EXPECT_LT((F / tr.mass + tr.gravity).norm(), 1e-7);
+}
+
+// The planner's floor at the 5th percentile: on a coarse experiment 2 (the one whose gmm plan dips below
+// it without the floor, docs/ocp.md#log-density-floor), the solve converges with every contact node's
+// log p_i(c_i) at or above the 5th percentile of end-effector i's training samples; a percentile outside
+// [0, 100], or a floor on another proxy, is refused.
+TEST(Planner, LogDensityFloorHoldsAtEveryContactNode) {
+  ocp::PlanRequest req;
+  req.scenario_path = test::source_path("examples/scenarios/hrp2_handrail_15cm.json");
+  req.data_dir = test::source_path("data");
+  req.ocp.dt = 0.2;
+  req.log_density_floor = 150;
+  try {
+    ocp::prepare_plan(req);
+    ADD_FAILURE() << "a floor at the 150th percentile was accepted";
+  } catch (const ValueError& err) {
+    EXPECT_NE(std::string(err.what()).find("log_density_floor"), std::string::npos) << err.what();
+  }
+  req.log_density_floor = 5;
+  req.proxy = ProxyKind::Box;
+  EXPECT_THROW(ocp::prepare_plan(req), ValueError);  // a floor on a proxy without a density
+  req.proxy = ProxyKind::Gmm;
+  ocp::Plan plan = ocp::prepare_plan(req);
+  ocp::solve_plan(plan);
+  ASSERT_EQ(plan.result.status, SolveStatus::Converged);
+  int checked = 0;
+  for (const auto& node : plan.trajectory.nodes) {
+    if (node.contacts.empty() || &node == &plan.trajectory.nodes.back()) continue;
+    const Vec3d c = node.x.head<3>();
+    for (const auto& ct : node.contacts) {
+      const auto& file = *plan.gmm[std::size_t(index(ct.ee))];
+      GmmData<double, 3> d(file.model);
+      const double lp = log_pdf(file.model, d, Vec3d(ct.placement.R.transpose() * (c - ct.placement.p)));
+      EXPECT_GE(lp, log_density_at_percentile(file.info, 5) - 1e-7)
+          << to_string(ct.ee) << " at t = " << node.t;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 100);
 }
 
 }  // namespace

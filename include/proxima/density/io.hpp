@@ -58,6 +58,17 @@ inline double log_density_percentile(const GmmFileInfo& info, double v) {
   return 100;
 }
 
+/// The log-density at percentile q (0 to 100) of the training samples, interpolated linearly between the
+/// stored percentiles (the inverse of log_density_percentile); NaN if none are stored or q is outside
+/// [0, 100].
+inline double log_density_at_percentile(const GmmFileInfo& info, double q) {
+  const auto& P = info.log_density_percentiles;
+  if (P.size() < 2 || !(q >= 0 && q <= 100)) return std::numeric_limits<double>::quiet_NaN();
+  const double pos = q / 100.0 * double(P.size() - 1);
+  const std::size_t lo = std::min(std::size_t(pos), P.size() - 2);
+  return P[lo] + (pos - double(lo)) * (P[lo + 1] - P[lo]);
+}
+
 /// The 101 percentiles of log-densities (any order): value i is the i-th percentile (linear
 /// interpolation between order statistics).
 inline std::vector<double> percentiles_of(std::vector<double> values) {

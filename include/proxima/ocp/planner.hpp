@@ -12,6 +12,8 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -40,6 +42,10 @@ struct PlanRequest {
   ProxyKind proxy = ProxyKind::Gmm;
   std::optional<ConeSpec> cone;  ///< replaces every contact's cone model (the scenario's otherwise)
   OcpOptions ocp;
+  /// With the gmm proxy: the floor rows log p_i(c_i) >= tau_i at every contact node, tau_i the
+  /// log-density at this percentile (0 to 100) of end-effector i's training samples (its file's
+  /// log_density_percentiles); NaN: no floor, the paper's cost alone (docs/ocp.md#log-density-floor).
+  double log_density_floor = std::numeric_limits<double>::quiet_NaN();
   /// The SQP's options; bound_relax 0 by default here: with the internal forces regularised, the grasps'
   /// friction is used to its cone, and the solver's default relaxation (1e-8 of the scaled forces)
   /// left the handrail plans' cones violated by up to 1.9e-6 N (0 with none; same iterations).
@@ -145,6 +151,10 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
     plan.sequence = ContactSequence(std::move(phases));
     plan.sequence.set_swings(swings);
   }
+  PROXIMA_CHECK(std::isnan(req.log_density_floor) || req.proxy == ProxyKind::Gmm, ValueError,
+                "log_density_floor: " << req.log_density_floor
+                                      << " is a floor on the gmm proxy's log-density; the "
+                                      << to_string(req.proxy) << " proxy has none");
   const auto used = end_effectors_in_contact(plan.sequence);
   const std::string dir = req.data_dir + "/" + plan.robot + "/";
   Proxy proxy;
@@ -158,6 +168,15 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
     plan.gmm[std::size_t(index(e))] = read_gmm_json<3>(gpath);
     detail::check_provenance(plan.gmm[std::size_t(index(e))]->info, gpath, plan.robot, e);
     gp.models[std::size_t(index(e))] = plan.gmm[std::size_t(index(e))]->model;
+    if (req.proxy == ProxyKind::Gmm && !std::isnan(req.log_density_floor)) {
+      PROXIMA_CHECK(req.log_density_floor >= 0 && req.log_density_floor <= 100, ValueError,
+                    "log_density_floor: " << req.log_density_floor << " is not a percentile (0 to 100)");
+      const double tau =
+          log_density_at_percentile(plan.gmm[std::size_t(index(e))]->info, req.log_density_floor);
+      PROXIMA_CHECK(std::isfinite(tau), ValueError,
+                    "'" << gpath << "' has no log_density_percentiles: the log-density floor needs them");
+      gp.floors[std::size_t(index(e))] = tau;
+    }
     if (req.proxy == ProxyKind::Box) {
       const std::string path = dir + "box_" + ee + ".json";
       const BoxFile f = read_box_json(path);

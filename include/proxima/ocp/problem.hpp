@@ -164,6 +164,7 @@ class CentroidalOcp : public solver::Nlp {
   /// gradient() evaluated the log-densities' Hessians with their gradients at the current point
   /// (StageData::gmm_hessians); hessian() at the same point uses them (Nlp::new_point resets it).
   bool gmm_hessians_stored_ = false;
+  bool has_floors_ = false;  ///< the gmm proxy has a floor row for some end-effector
   solver::NlpDims dims_;
   solver::SparsityPattern jac_eq_, jac_in_, hess_;
   // work

@@ -34,6 +34,14 @@ inline CentroidalOcp::CentroidalOcp(const ContactSequence& seq, double mass, Pro
                     "CentroidalOcp: the " << to_string(proxy_.kind()) << " proxy has no model for "
                                           << to_string(c.ee) << ", in contact in phases[" << s << "]");
   }
+  if (const auto* g = std::get_if<GmmProxy>(&proxy_.variant()))
+    for (EndEffector e : ee::all) {
+      const double tau = g->floors[std::size_t(index(e))];
+      PROXIMA_CHECK(std::isnan(tau) || std::isfinite(tau), ValueError,
+                    "CentroidalOcp: the gmm floor of " << to_string(e) << " is " << tau
+                                                       << "; expected a finite log-density or NaN (none)");
+      has_floors_ = has_floors_ || proxy_.gmm_floor(e) != nullptr;
+    }
   build_stages();
   build_patterns();
 }
@@ -45,6 +53,13 @@ inline void CentroidalOcp::build_stages() {
   const double g = opt_.gravity.norm();
   const double weight = mass_ * (g > 0 ? g : 1.0);  // N; the force regularisations' unit
   std::vector<std::shared_ptr<const MatXd>> projectors(std::size_t(seq_.size()));  // one per phase
+  // each phase's points and cones, computed once (a phase spans tens of intervals)
+  std::vector<Mat3X<double>> phase_points(std::size_t(seq_.size()));
+  std::vector<std::vector<FrictionConed>> phase_cones(std::size_t(seq_.size()));
+  for (Index s = 0; s < seq_.size(); ++s) {
+    phase_points[std::size_t(s)] = seq_.world_points(s);
+    phase_cones[std::size_t(s)] = seq_.cones(s);
+  }
   for (Index k = 0; k < N; ++k) {
     const Interval& iv = grid_.interval(k);
     const Phase& ph = seq_.phase(iv.phase);
@@ -57,14 +72,17 @@ inline void CentroidalOcp::build_stages() {
     m.wi = opt_.wi / (weight * weight);
     m.wl = opt_.wl / (mass_ * mass_);  // |Ldot / m|^2 (OcpOptions::wl)
     m.substeps = opt_.rk4_substeps;
-    m.dynamics = Dynamics(mass_, seq_.world_points(iv.phase), opt_.gravity);
+    m.dynamics = Dynamics(mass_, phase_points[std::size_t(iv.phase)], opt_.gravity);
     if (m.wi > 0) {
       auto& P = projectors[std::size_t(iv.phase)];
       if (!P) P = std::make_shared<const MatXd>(internal_force_projector(m.dynamics.points));
       m.internal = P;
     }
     m.force_scale = force_scale_;
-    for (const auto& cone : seq_.cones(iv.phase))  // the cones of u = f / s_f
+    const std::vector<FrictionConed>& cones = phase_cones[std::size_t(iv.phase)];
+    m.cones.reserve(cones.size());
+    m.cone_rows.reserve(cones.size());
+    for (const auto& cone : cones)  // the cones of u = f / s_f
       m.cones.emplace_back(FrictionConed(cone.mu(), cone.normal(), cone.tangent1(), cone.spec(),
                                          cone.max_normal_force() / force_scale_),
                            opt_.cone_form, opt_.min_normal_force / force_scale_);
@@ -253,7 +271,9 @@ inline bool CentroidalOcp::constraints_eq(const VecCRef& w, VecRef c) {
 inline bool CentroidalOcp::constraints_ineq(const VecCRef& w, VecRef g) {
   for (Index k = 0; k < grid_.num_intervals(); ++k) {
     const StageModel& m = stages_[std::size_t(k)];
-    if (!stage_ineq(m, proxy_, x_of(w, k), u_of(w, k), g.segment(ineq_row(k), m.num_ineq()))) return false;
+    if (!stage_ineq(m, data_[std::size_t(k)], proxy_, x_of(w, k), u_of(w, k),
+                    g.segment(ineq_row(k), m.num_ineq())))
+      return false;
   }
   return g.allFinite();
 }
@@ -291,12 +311,19 @@ inline bool CentroidalOcp::jacobian_ineq(const VecCRef& w, VecRef v) {
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3>> J(v.data() + o.cone_jac[std::size_t(j)], nr, 3);
       m.cones[std::size_t(j)].calc_diff(u.segment<3>(3 * j), J);
     }
+    std::size_t gi = 0;  // the frame's mixture workspace
     for (std::size_t i = 0; i < m.frames.size(); ++i) {
       const int nr = m.proxy_rows[i];
-      if (!nr) continue;
-      auto Jr = Jrows_.topRows(nr);
-      proxy_.rows_jacobian(m.frames[i], Jr);
-      solver::write_block(v, o.proxy_jac[i], Jr);
+      const bool mixture = proxy_.gmm(m.frames[i].ee) != nullptr;
+      if (nr) {
+        auto Jr = Jrows_.topRows(nr);
+        if (proxy_.gmm_floor(m.frames[i].ee))
+          Jr = stage_floor_jacobian(m, data_[std::size_t(k)], proxy_, i, gi, Vec3d(x_of(w, k).head<3>()));
+        else
+          proxy_.rows_jacobian(m.frames[i], Jr);
+        solver::write_block(v, o.proxy_jac[i], Jr);
+      }
+      if (mixture) ++gi;
     }
   }
   return v.allFinite();
@@ -319,6 +346,10 @@ inline bool CentroidalOcp::hessian(const VecCRef& w, double sigma, const VecCRef
     H.bottomRows(m.nu()) *= force_scale_;
     if (opt_.hessian != HessianMode::CostOnly) {
       stage_cone_hessian(m, u_of(w, k), y_ineq.segment(ineq_row(k), m.num_cone_rows), H);
+      if (has_floors_)
+        stage_floor_hessian(m, data_[std::size_t(k)], proxy_, Vec3d(x_of(w, k).head<3>()),
+                            y_ineq.segment(ineq_row(k) + m.num_cone_rows, m.num_proxy_rows),
+                            gmm_hessians_stored_ && !opt_.gmm_convex, H);
     }
     solver::write_lower_block(v, off_[std::size_t(k)].hessian, H);
   }

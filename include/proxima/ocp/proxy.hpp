@@ -6,13 +6,17 @@
 //                                                Hessian R_i H_i R_i^T, a world Jacobian row J_i R_i^T).
 // The four proxies:
 //   none  no term (the paper's Fig. 5 without the log-density);
-//   gmm   the cost -log p_i(c_i) of the learned mixture (density/gmm.hpp), with its exact Hessian;
+//   gmm   the cost -log p_i(c_i) of the learned mixture (density/gmm.hpp), with its exact Hessian, and
+//         optionally the floor rows g = log p_i(c_i) - tau_i >= 0 (GmmProxy::floors, NaN: none;
+//         docs/ocp.md#log-density-floor), evaluated by the stage (stage.hpp) with its mixture workspace;
 //   box   the rows g = (c_i - lower, upper - c_i) >= 0 of the samples' bounding box (density/box.hpp);
 //   hull  the rows g = b - A c_i >= 0 of the samples' convex hull (density/hull.hpp).
 // A proxy holds the models of all four end-effectors (an end-effector never in contact may have none).
 #pragma once
 
 #include <array>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <variant>
@@ -54,6 +58,9 @@ using PerEndEffector = std::array<std::optional<M>, kNumEndEffectors>;
 struct NoProxy {};
 struct GmmProxy {
   PerEndEffector<GmmModel<double, 3>> models;
+  static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  /// tau_i of the floor row log p_i(c_i) - tau_i >= 0 of each end-effector in contact; NaN: no row.
+  std::array<double, kNumEndEffectors> floors{kNaN, kNaN, kNaN, kNaN};
 };
 struct BoxProxy {
   PerEndEffector<BoxModel<3>> models;
@@ -90,8 +97,9 @@ class Proxy {
         },
         v_);
   }
-  /// Inequality rows g >= 0 for end-effector e in contact (0 for none and gmm).
+  /// Inequality rows g >= 0 for end-effector e in contact (0 for none, 1 for gmm with a floor).
   int rows(EndEffector e) const {
+    if (gmm_floor(e)) return 1;
     if (const auto* b = std::get_if<BoxProxy>(&v_)) return b->models[std::size_t(index(e))] ? 6 : 0;
     if (const auto* h = std::get_if<HullProxy>(&v_)) {
       const auto& m = h->models[std::size_t(index(e))];
@@ -99,13 +107,19 @@ class Proxy {
     }
     return 0;
   }
+  /// tau_e of the floor row log p_e(c_e) - tau_e >= 0 (gmm with a model and a floor for e), else null.
+  const double* gmm_floor(EndEffector e) const {
+    const auto* g = std::get_if<GmmProxy>(&v_);
+    const auto i = std::size_t(index(e));
+    return g && g->models[i] && !std::isnan(g->floors[i]) ? &g->floors[i] : nullptr;
+  }
   const GmmModel<double, 3>* gmm(EndEffector e) const {
     const auto* g = std::get_if<GmmProxy>(&v_);
     return g && g->models[std::size_t(index(e))] ? &*g->models[std::size_t(index(e))] : nullptr;
   }
 
-  /// The rows g(c) >= 0 of frame f at the world CoM c (rows(f.ee) values), and optionally their
-  /// Jacobian with respect to c (rows x 3).
+  /// The linear rows g(c) >= 0 of frame f (box, hull) at the world CoM c (rows(f.ee) values); their
+  /// Jacobian with respect to c (rows x 3) is rows_jacobian's. The gmm floor is the stage's (stage.hpp).
   template <class Dg>
   void calc_rows(const ContactFrame& f, const Vec3d& c, Eigen::MatrixBase<Dg>& g) const {
     const Vec3d ci = f.com_in_frame(c);

@@ -139,6 +139,8 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
     je["min_log_density_percentile"] = detail::number_or_null(er.min_log_density_percentile);
     je["training_log_density_p5"] = detail::number_or_null(er.log_density_p5);
     je["nodes_below_p5"] = er.nodes_below_p5;
+    if (const double* floor = p.proxy().gmm_floor(e))
+      je["log_density_floor"] = *floor;  // its floor row's tau
     ees[to_string(e)] = je;
   }
   j["end_effectors"] = ees;

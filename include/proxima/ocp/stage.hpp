@@ -74,6 +74,7 @@ struct StageData {
 
   StageData(const StageModel& m, const Proxy& proxy)
       : rk4(m.dynamics), dyn(m.dynamics), u(m.nu()), pf(m.nu()) {
+    gmm.reserve(m.frames.size());
     for (const auto& f : m.frames)
       if (const auto* g = proxy.gmm(f.ee)) gmm.emplace_back(*g);
     gmm_hessians.assign(gmm.size(), Mat3d::Zero());
@@ -245,9 +246,10 @@ void stage_cone_hessian(const StageModel& m, const Eigen::Ref<const VecXd>& u,
 }
 
 /// The stage's inequality rows g >= 0 (cones, then proxies), num_ineq() values; false where a cone row
-/// is undefined.
-inline bool stage_ineq(const StageModel& m, const Proxy& proxy, const Eigen::Ref<const Vec9d>& x,
-                       const Eigen::Ref<const VecXd>& u, Eigen::Ref<VecXd> g) {
+/// is undefined. A gmm floor row is log p_i(c_i) - tau_i, evaluated with the frame's mixture workspace.
+inline bool stage_ineq(const StageModel& m, StageData& d, const Proxy& proxy,
+                       const Eigen::Ref<const Vec9d>& x, const Eigen::Ref<const VecXd>& u,
+                       Eigen::Ref<VecXd> g) {
   Index r = 0;
   for (Index j = 0; j < m.num_points(); ++j) {
     const int nr = m.cone_rows[std::size_t(j)];
@@ -256,12 +258,53 @@ inline bool stage_ineq(const StageModel& m, const Proxy& proxy, const Eigen::Ref
     r += nr;
   }
   const Vec3d c = x.head<3>();
+  std::size_t gi = 0;  // the frame's mixture workspace
   for (std::size_t i = 0; i < m.frames.size(); ++i) {
-    auto gi = g.segment(r, m.proxy_rows[i]);
-    proxy.calc_rows(m.frames[i], c, gi);
+    const ContactFrame& f = m.frames[i];
+    if (const double* tau = proxy.gmm_floor(f.ee)) {
+      g(r) = -neg_log_density(*proxy.gmm(f.ee), d.gmm[gi], f, c) - *tau;
+    } else {
+      auto gf = g.segment(r, m.proxy_rows[i]);
+      proxy.calc_rows(f, c, gf);
+    }
+    if (proxy.gmm(f.ee)) ++gi;
     r += m.proxy_rows[i];
   }
   return true;
+}
+
+/// The gmm floor rows' Jacobian with respect to c at frame i: d(log p_i)/dc = R_i grad_i (1 x 3).
+inline Eigen::RowVector3d stage_floor_jacobian(const StageModel& m, StageData& d, const Proxy& proxy,
+                                               std::size_t frame, std::size_t workspace, const Vec3d& c) {
+  const ContactFrame& f = m.frames[frame];
+  Vec3d grad;
+  neg_log_density(*proxy.gmm(f.ee), d.gmm[workspace], f, c, &grad);
+  return -grad.transpose();
+}
+
+/// H(c, c) += sum over the floor rows of y_r d2(log p_i)/dc2 (y: the stage's proxy rows' multipliers,
+/// after its cone rows). stored: the Hessians of -log p_i that stage_cost stored at this same point
+/// (d.gmm_hessians) are used instead of evaluating the mixtures again.
+template <class DH>
+void stage_floor_hessian(const StageModel& m, StageData& d, const Proxy& proxy, const Vec3d& c,
+                         const Eigen::Ref<const VecXd>& y, bool stored, Eigen::MatrixBase<DH>& H) {
+  Index r = 0;
+  std::size_t gi = 0;
+  for (std::size_t i = 0; i < m.frames.size(); ++i) {
+    const ContactFrame& f = m.frames[i];
+    if (proxy.gmm_floor(f.ee) && y(r) != 0) {
+      Mat3d hc;  // d2(-log p_i)/dc2
+      if (stored) {
+        hc = d.gmm_hessians[gi];
+      } else {
+        Vec3d grad;
+        neg_log_density(*proxy.gmm(f.ee), d.gmm[gi], f, c, &grad, &hc);
+      }
+      H.template block<3, 3>(0, 0) -= y(r) * hc;
+    }
+    if (proxy.gmm(f.ee)) ++gi;
+    r += m.proxy_rows[i];
+  }
 }
 
 }  // namespace ocp
