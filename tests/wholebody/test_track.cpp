@@ -1,6 +1,7 @@
 // Tracking a plan (wholebody/track.hpp): the instants hold every node time, the CoM target is the
 // plan's exact flow, a swaying plan is tracked to the last instant, and wholebody.csv replayed through
-// the library's forward kinematics gives back the plan's CoM; solution.json reads back what was written.
+// the library's forward kinematics gives back the plan's CoM; an instant the warm start missed is
+// recovered from the reference posture; solution.json reads back what was written.
 #include <gtest/gtest.h>
 
 #include <sstream>
@@ -167,6 +168,52 @@ TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
   // the feet never left their placements and the motion is continuous
   for (std::size_t i = 1; i < m.q.size(); ++i)
     EXPECT_LT((m.q[i] - m.q[i - 1]).cwiseAbs().maxCoeff(), 0.05) << i;
+}
+
+// The recovery of an instant the warm start missed (detail::recover): from a warm start a metre away
+// and turned half a turn, a target made by forward kinematics near the reference posture is reached
+// from the reference posture on the right foot, q and the report replaced, the evaluations of both
+// counted; a CoM half a metre above the standing one is not, and q is left as it was.
+TEST(TrackPlan, RecoveryReachesFromTheReferencePostureOrLeavesTheWarmSolution) {
+  const auto& model = robots::hrp2();
+  using St = robots::Hrp2Structure;
+  wholebody::InverseKinematics<St> ik(model);
+  const SE3d rf(Mat3d::Identity(), Vec3d(0.3, -0.1, 0.15));
+  auto q_true = wholebody::reference_on(model, ee::RF, rf);
+  for (int j = 0; j < St::nj; ++j) q_true(7 + j) += 0.02 * std::sin(1.0 + j);  // off the reference
+  robots::Hrp2Data<double> data(model);
+  com_in_end_effectors(model, data, q_true);
+  wholebody::IkTarget target;
+  target.com = data.com;
+  for (EndEffector e : {ee::RF, ee::LF})
+    target.placement[std::size_t(index(e))] = data.end_effector_placement[std::size_t(index(e))];
+  auto q = model.reference;
+  q.head<3>() = Vec3d(1.3, 0.8, 0.9);
+  q.segment<4>(3) << 0, 0, 1, 0;  // half a turn about z
+  const auto q_far = q;
+  wholebody::IkReport report;
+  report.evaluations = 7;  // what the warm start spent
+  ASSERT_TRUE(wholebody::detail::recover(model, ik, target, 4, q, report));
+  EXPECT_TRUE(report.reachable);
+  EXPECT_LT(report.com_error, 1e-6);
+  EXPECT_LT(report.position_error, 1e-6);
+  EXPECT_GT(report.evaluations, 7);
+  com_in_end_effectors(model, data, q);  // q itself reaches the target
+  EXPECT_LT((data.com - target.com).norm(), 1e-6);
+  for (EndEffector e : {ee::RF, ee::LF})
+    EXPECT_LT(
+        (data.end_effector_placement[std::size_t(index(e))].p - target.placement[std::size_t(index(e))]->p)
+            .norm(),
+        1e-6);
+
+  target.com.z() += 0.5;  // out of reach with both feet down
+  q = q_far;
+  report = wholebody::IkReport{};
+  report.evaluations = 3;
+  EXPECT_FALSE(wholebody::detail::recover(model, ik, target, 2, q, report));
+  EXPECT_FALSE(report.reachable);
+  EXPECT_GT(report.evaluations, 3);
+  EXPECT_EQ(q, q_far);
 }
 
 TEST(TrackPlanAccelerations, FollowsASwayingPlanWithinAMillimetre) {

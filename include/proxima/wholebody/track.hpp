@@ -14,6 +14,11 @@
 //               has no jump where the contact begins
 //   first instant  the reference posture placed on the first foot in contact (reference_on), then
 //               solved until reachable or first_instant_solves runs
+//   recovery    an instant the warm start cannot reach is solved again from the reference posture on
+//               each foot in contact (TrackOptions::recovery_solves runs each; after a failed recovery
+//               none for recovery_interval instants): the local IK can lose its way where the plan is
+//               reachable (docs/wholebody.md#recovery). A recovered instant starts a new posture: the
+//               joint trajectory jumps there, as it does at an instant that stays unreachable.
 //
 // The outputs: wholebody.csv (t, base position, base quaternion (x, y, z, w), the actuated joints by
 // their URDF names; shortest round-trip numbers), reachability.csv (the IkReport of every instant), and
@@ -38,6 +43,13 @@ struct TrackOptions {
   double rate_hz = 100;          ///< IK instants per second
   double approach_time = 1.0;    ///< s an end-effector free before a contact takes to reach it
   int first_instant_solves = 8;  ///< SLSQP runs allowed to bring the reference posture onto the first target
+  /// An instant the warm start cannot reach is solved again from the reference posture placed on each
+  /// foot in contact, at most recovery_solves SLSQP runs each (0: never); the first reachable solution
+  /// replaces the warm-started one (IkSummary::recovered counts them). After a failed recovery the
+  /// next is tried recovery_interval instants later, so that a stretch the robot cannot reach costs a
+  /// bounded number of runs.
+  int recovery_solves = 4;
+  int recovery_interval = 25;
   IkOptions ik;
 };
 
@@ -47,6 +59,7 @@ struct IkSummary {
   int reachable = 0;
   double reachable_fraction = 0;
   int com_relaxed = 0;  ///< instants where the CoM had to be moved into the objective
+  int recovered = 0;    ///< instants reached from the reference posture after the warm start failed
   double max_com_error = 0, max_position_error = 0, max_orientation_error = 0;
   double min_joint_limit_margin = 0, min_capsule_distance = 0;
   long evaluations = 0;
@@ -213,6 +226,29 @@ IkReport solve_first_instant(InverseKinematics<St>& ik, const IkTarget& first,
   return r;
 }
 
+/// An unreachable instant solved again from the reference posture on each foot with a target (right
+/// first), at most `solves` runs each: true, with q and report replaced, if one is reachable.
+template <class St>
+bool recover(const TreeModel<double, St>& model, InverseKinematics<St>& ik, const IkTarget& target,
+             int solves, typename TreeModel<double, St>::ConfigVector& q, IkReport& report) {
+  int evaluations = report.evaluations;
+  for (EndEffector foot : {ee::RF, ee::LF}) {
+    const auto& placement = target.placement[std::size_t(index(foot))];
+    if (!placement) continue;
+    auto qr = reference_on(model, foot, *placement);
+    IkReport r = solve_first_instant(ik, target, qr, solves);
+    evaluations += r.evaluations;
+    if (r.reachable) {
+      q = qr;
+      report = r;
+      report.evaluations = evaluations;
+      return true;
+    }
+  }
+  report.evaluations = evaluations;
+  return false;
+}
+
 /// The summary of every instant's report; the largest joint acceleration by second differences of q.
 template <class St>
 void summarize(WholeBodyMotion<St>& out, double rate_hz, std::chrono::steady_clock::time_point t0) {
@@ -267,6 +303,7 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
   // later instants start from the last instant's displacement, rescaled to the new time step (the
   // first-order prediction of the motion); the objective still measures the distance to the last q
   typename TreeModel<double, St>::TangentVector step = TreeModel<double, St>::TangentVector::Zero();
+  std::size_t next_recovery = 1;  // the first instant a recovery may be tried at
   for (std::size_t i = 1; i < out.t.size(); ++i) {
     const double h = out.t[i] - out.t[i - 1], h_last = i >= 2 ? out.t[i - 1] - out.t[i - 2] : 0.0;
     const auto start = (h_last > 0 ? (h / h_last) * step : step).eval();
@@ -274,8 +311,17 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
     approaches.update(
         i, [&](EndEffector e) { return placement_now(model.end_effector_frames[std::size_t(index(e))]); });
     approaches.apply(target);
-    out.reports.push_back(ik.solve(target, q, &start));
+    IkReport report = ik.solve(target, q, &start);
     step = ik.last_step();
+    if (!report.reachable && options.recovery_solves > 0 && i >= next_recovery) {
+      if (detail::recover(model, ik, target, options.recovery_solves, q, report)) {
+        step.setZero();  // no motion to predict from: the posture is a new one
+        ++out.summary.recovered;
+      } else {
+        next_recovery = i + std::size_t(std::max(1, options.recovery_interval));
+      }
+    }
+    out.reports.push_back(report);
     out.q.push_back(q);
   }
   detail::summarize(out, options.rate_hz, t0);
@@ -331,6 +377,7 @@ inline nlohmann::ordered_json ik_summary_json(const IkSummary& s) {
   j["reachable_instants"] = s.reachable;
   j["rate_hz"] = s.rate_hz;
   j["com_relaxed_instants"] = s.com_relaxed;
+  j["recovered_instants"] = s.recovered;
   j["max_com_error"] = num(s.max_com_error);
   j["max_position_error"] = num(s.max_position_error);
   j["max_orientation_error"] = num(s.max_orientation_error);
