@@ -197,10 +197,10 @@ struct OrderedPattern {
   }
 };
 
-/// The orderings of the pattern of `entries` (a visitor, as KktEntries) restricted to the unknowns with natural_pos >= 0 (dim of
-/// them), the choice among them for `requested` (see the header comment; `staged`: the natural
-/// ordering is stage-wise), the final pattern and CHOLMOD's symbolic analysis of it (pivots floored at
-/// pivot_floor).
+/// The orderings of the pattern of `entries` (a visitor, as KktEntries) restricted to the unknowns with
+/// natural_pos >= 0 (dim of them), the choice among them for `requested` (see the header comment;
+/// `staged`: the natural ordering is stage-wise), the final pattern and CHOLMOD's symbolic analysis of
+/// it (pivots floored at pivot_floor).
 template <class Entries>
 void analyse_ordering(CholmodLdlt& ldlt, const Entries& entries, const std::vector<int>& natural_pos,
                       Index dim, Ordering requested, bool staged, double pivot_floor, OrderedPattern& pattern,
