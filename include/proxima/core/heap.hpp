@@ -18,6 +18,7 @@
 // live). Resident memory grows by whole 2 MiB pages as they are touched.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -41,7 +42,7 @@ struct HeapPreparation {
 };
 
 /// Prepares the process's heap as the header comment says; `reserve` bytes of address space for the
-/// heap to grow into (96 MiB: the largest of the paper's three plans peaks at ~80 MB). Call it before
+/// heap to grow into (96 MiB: the largest of the paper's three plans peaks at ~80 MB; at most 1 GiB). Call it before
 /// the first large allocation; calling it again does nothing more.
 inline HeapPreparation prepare_heap(std::size_t reserve = std::size_t(96) << 20) {
   HeapPreparation h;
@@ -54,7 +55,8 @@ inline HeapPreparation prepare_heap(std::size_t reserve = std::size_t(96) << 20)
   done = true;
   const int mmap_threshold = 32 << 20;  // glibc's maximum on 64-bit systems
   h.heap_settings = mallopt(M_MMAP_THRESHOLD, mmap_threshold) == 1 &&
-                    mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1 && mallopt(M_TOP_PAD, int(reserve)) == 1;
+                    mallopt(M_TRIM_THRESHOLD, 1 << 30) == 1 &&
+                    mallopt(M_TOP_PAD, int(std::min<std::size_t>(reserve, std::size_t(1) << 30))) == 1;
   if (!h.heap_settings) {
     h.note = "mallopt refused the settings";
     return h;
