@@ -42,8 +42,8 @@ struct HeapPreparation {
 };
 
 /// Prepares the process's heap as the header comment says; `reserve` bytes of address space for the
-/// heap to grow into (96 MiB: the largest of the paper's three plans peaks at ~80 MB; at most 1 GiB). Call it before
-/// the first large allocation; calling it again does nothing more.
+/// heap to grow into (96 MiB: the largest of the paper's three plans peaks at ~80 MB; at most 1 GiB).
+/// Call it before the first large allocation; calling it again does nothing more.
 inline HeapPreparation prepare_heap(std::size_t reserve = std::size_t(96) << 20) {
   HeapPreparation h;
 #ifdef PROXIMA_HAVE_GLIBC_HEAP
