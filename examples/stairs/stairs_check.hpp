@@ -4,7 +4,7 @@
 #pragma once
 
 #include "proxima/ocp/trajectory.hpp"
-#include "proxima/wholebody/track.hpp"
+#include "proxima/wholebody/outputs.hpp"
 
 namespace proxima {
 namespace examples {

@@ -8,6 +8,7 @@
 
 #include "proxima/robots/hrp2.hpp"
 #include "proxima/wholebody/acceleration.hpp"
+#include "proxima/wholebody/outputs.hpp"
 #include "proxima/wholebody/track.hpp"
 
 namespace proxima {

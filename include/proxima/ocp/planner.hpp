@@ -155,6 +155,9 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
                 "log_density_floor: " << req.log_density_floor
                                       << " is a floor on the gmm proxy's log-density; the "
                                       << to_string(req.proxy) << " proxy has none");
+  PROXIMA_CHECK(
+      std::isnan(req.log_density_floor) || (req.log_density_floor >= 0 && req.log_density_floor <= 100),
+      ValueError, "log_density_floor: " << req.log_density_floor << " is not a percentile (0 to 100)");
   const auto used = end_effectors_in_contact(plan.sequence);
   const std::string dir = req.data_dir + "/" + plan.robot + "/";
   Proxy proxy;
@@ -168,9 +171,7 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
     plan.gmm[std::size_t(index(e))] = read_gmm_json<3>(gpath);
     detail::check_provenance(plan.gmm[std::size_t(index(e))]->info, gpath, plan.robot, e);
     gp.models[std::size_t(index(e))] = plan.gmm[std::size_t(index(e))]->model;
-    if (req.proxy == ProxyKind::Gmm && !std::isnan(req.log_density_floor)) {
-      PROXIMA_CHECK(req.log_density_floor >= 0 && req.log_density_floor <= 100, ValueError,
-                    "log_density_floor: " << req.log_density_floor << " is not a percentile (0 to 100)");
+    if (!std::isnan(req.log_density_floor)) {  // the gmm proxy's (checked above)
       const double tau =
           log_density_at_percentile(plan.gmm[std::size_t(index(e))]->info, req.log_density_floor);
       PROXIMA_CHECK(std::isfinite(tau), ValueError,

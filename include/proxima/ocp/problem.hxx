@@ -90,8 +90,10 @@ inline void CentroidalOcp::build_stages() {
       m.cone_rows.push_back(cone.rows());
       m.num_cone_rows += cone.rows();
     }
+    int mixtures = 0;  // StageData makes one mixture workspace per frame with a mixture, in this order
     for (const auto& c : ph.contacts) {
       m.frames.push_back(ContactFrame{c.ee, c.placement.R, c.placement.p});
+      m.mixture.push_back(proxy_.gmm(c.ee) ? mixtures++ : -1);
       m.proxy_rows.push_back(proxy_.rows(c.ee));
       m.num_proxy_rows += proxy_.rows(c.ee);
     }
@@ -311,19 +313,15 @@ inline bool CentroidalOcp::jacobian_ineq(const VecCRef& w, VecRef v) {
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3>> J(v.data() + o.cone_jac[std::size_t(j)], nr, 3);
       m.cones[std::size_t(j)].calc_diff(u.segment<3>(3 * j), J);
     }
-    std::size_t gi = 0;  // the frame's mixture workspace
     for (std::size_t i = 0; i < m.frames.size(); ++i) {
       const int nr = m.proxy_rows[i];
-      const bool mixture = proxy_.gmm(m.frames[i].ee) != nullptr;
-      if (nr) {
-        auto Jr = Jrows_.topRows(nr);
-        if (proxy_.gmm_floor(m.frames[i].ee))
-          Jr = stage_floor_jacobian(m, data_[std::size_t(k)], proxy_, i, gi, Vec3d(x_of(w, k).head<3>()));
-        else
-          proxy_.rows_jacobian(m.frames[i], Jr);
-        solver::write_block(v, o.proxy_jac[i], Jr);
-      }
-      if (mixture) ++gi;
+      if (!nr) continue;
+      auto Jr = Jrows_.topRows(nr);
+      if (proxy_.gmm_floor(m.frames[i].ee))
+        Jr = stage_floor_jacobian(m, data_[std::size_t(k)], proxy_, i, Vec3d(x_of(w, k).head<3>()));
+      else
+        proxy_.rows_jacobian(m.frames[i], Jr);
+      solver::write_block(v, o.proxy_jac[i], Jr);
     }
   }
   return v.allFinite();

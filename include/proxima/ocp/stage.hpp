@@ -55,6 +55,7 @@ struct StageModel {
   std::vector<int> cone_rows;             ///< rows of each cone
   std::vector<ContactFrame> frames;       ///< end-effectors in contact
   std::vector<int> proxy_rows;            ///< rows of each frame's proxy
+  std::vector<int> mixture;               ///< index in StageData::gmm of each frame's mixture (-1: none)
   int num_cone_rows = 0;
   int num_proxy_rows = 0;
 
@@ -258,16 +259,14 @@ inline bool stage_ineq(const StageModel& m, StageData& d, const Proxy& proxy,
     r += nr;
   }
   const Vec3d c = x.head<3>();
-  std::size_t gi = 0;  // the frame's mixture workspace
   for (std::size_t i = 0; i < m.frames.size(); ++i) {
     const ContactFrame& f = m.frames[i];
     if (const double* tau = proxy.gmm_floor(f.ee)) {
-      g(r) = -neg_log_density(*proxy.gmm(f.ee), d.gmm[gi], f, c) - *tau;
+      g(r) = -neg_log_density(*proxy.gmm(f.ee), d.gmm[std::size_t(m.mixture[i])], f, c) - *tau;
     } else {
       auto gf = g.segment(r, m.proxy_rows[i]);
       proxy.calc_rows(f, c, gf);
     }
-    if (proxy.gmm(f.ee)) ++gi;
     r += m.proxy_rows[i];
   }
   return true;
@@ -275,10 +274,10 @@ inline bool stage_ineq(const StageModel& m, StageData& d, const Proxy& proxy,
 
 /// The gmm floor rows' Jacobian with respect to c at frame i: d(log p_i)/dc = R_i grad_i (1 x 3).
 inline Eigen::RowVector3d stage_floor_jacobian(const StageModel& m, StageData& d, const Proxy& proxy,
-                                               std::size_t frame, std::size_t workspace, const Vec3d& c) {
+                                               std::size_t frame, const Vec3d& c) {
   const ContactFrame& f = m.frames[frame];
   Vec3d grad;
-  neg_log_density(*proxy.gmm(f.ee), d.gmm[workspace], f, c, &grad);
+  neg_log_density(*proxy.gmm(f.ee), d.gmm[std::size_t(m.mixture[frame])], f, c, &grad);
   return -grad.transpose();
 }
 
@@ -289,10 +288,10 @@ template <class DH>
 void stage_floor_hessian(const StageModel& m, StageData& d, const Proxy& proxy, const Vec3d& c,
                          const Eigen::Ref<const VecXd>& y, bool stored, Eigen::MatrixBase<DH>& H) {
   Index r = 0;
-  std::size_t gi = 0;
   for (std::size_t i = 0; i < m.frames.size(); ++i) {
     const ContactFrame& f = m.frames[i];
     if (proxy.gmm_floor(f.ee) && y(r) != 0) {
+      const auto gi = std::size_t(m.mixture[i]);
       Mat3d hc;  // d2(-log p_i)/dc2
       if (stored) {
         hc = d.gmm_hessians[gi];
@@ -302,7 +301,6 @@ void stage_floor_hessian(const StageModel& m, StageData& d, const Proxy& proxy, 
       }
       H.template block<3, 3>(0, 0) -= y(r) * hc;
     }
-    if (proxy.gmm(f.ee)) ++gi;
     r += m.proxy_rows[i];
   }
 }

@@ -47,25 +47,7 @@ inline KktSystem::KktSystem(const SparsityPattern& hess, const SparsityPattern& 
     std::iota(all.begin(), all.end(), 0);
     detail::build_upper_pattern(entries, all, dim_, cp_full, ri_full);
     info_.nnz = Index(cp_full.back());
-    // N_b: the kept unknowns sharing an entry with block b (column j ascending: a row's block sees
-    // its columns in order; a column's block sees rows of several columns and is sorted after)
-    for (Index j = 0; j < dim_; ++j) {
-      const int bj = blk(j);
-      for (int q = cp_full[std::size_t(j)]; q < cp_full[std::size_t(j) + 1]; ++q) {
-        const Index i = ri_full[std::size_t(q)];
-        const int bi = blk(i);
-        if (bi >= 0 && bj < 0) {
-          std::vector<Index>& nb = neighbours[std::size_t(bi)];
-          if (nb.empty() || nb.back() != j) nb.push_back(j);
-        } else if (bj >= 0 && bi < 0) {
-          neighbours[std::size_t(bj)].push_back(i);
-        }
-      }
-    }
-    for (auto& nb : neighbours) {
-      std::sort(nb.begin(), nb.end());
-      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-    }
+    detail::block_neighbours(cp_full, ri_full, blk, neighbours);
   }
   // the entries of S: K's entries between kept unknowns (once each), then each block's clique
   auto schur_entries = [&](auto&& f) {

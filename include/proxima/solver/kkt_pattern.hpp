@@ -181,6 +181,32 @@ void build_upper_pattern(const Entries& each, const std::vector<int>& pos, Index
   rowind.resize(out);
 }
 
+/// N_b, sorted: for each eliminated block b, the kept unknowns sharing an entry of K with it, from K's
+/// upper pattern in unknown order (colptr, rowind); block_of(u) is u's block, or -1 if u is kept.
+template <class BlockOf>
+void block_neighbours(const std::vector<int>& colptr, const std::vector<int>& rowind, BlockOf&& block_of,
+                      std::vector<std::vector<Index>>& neighbours) {
+  // column j ascending: a row's block sees its columns in order; a column's block sees the rows of
+  // several columns and is sorted after
+  for (std::size_t j = 0; j + 1 < colptr.size(); ++j) {
+    const int bj = block_of(Index(j));
+    for (int q = colptr[j]; q < colptr[j + 1]; ++q) {
+      const Index i = rowind[std::size_t(q)];
+      const int bi = block_of(i);
+      if (bi >= 0 && bj < 0) {
+        std::vector<Index>& nb = neighbours[std::size_t(bi)];
+        if (nb.empty() || nb.back() != Index(j)) nb.push_back(Index(j));
+      } else if (bj >= 0 && bi < 0) {
+        neighbours[std::size_t(bj)].push_back(i);
+      }
+    }
+  }
+  for (auto& nb : neighbours) {
+    std::sort(nb.begin(), nb.end());
+    nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+  }
+}
+
 /// The pattern of a factorised matrix in its final ordering.
 struct OrderedPattern {
   std::vector<int> position;        ///< unknown -> row and column in the factorised matrix (-1: not in it)

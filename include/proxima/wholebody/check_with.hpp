@@ -5,7 +5,7 @@
 #pragma once
 
 #include "proxima/wholebody/acceleration.hpp"
-#include "proxima/wholebody/track.hpp"
+#include "proxima/wholebody/outputs.hpp"
 
 namespace proxima {
 namespace wholebody {
