@@ -102,8 +102,8 @@ endif()
 # --- Figures of docs/results.md (paper's Figs. 5-8) ------------------------------------------------
 # Runs the three stairs examples with every proxy (whole-body check included) into the build tree,
 # places the robot's capsules at snapshot instants of the gmm plans (wholebody_frames), then
-# examples/plot/result_figures.py. Optional, never part of the test suite (about 14 minutes on the Zen 1 host:
-# the runs are sequential, the handrail checks 45-75 s each): `cmake --build build --target result_figures`.
+# examples/plot/result_figures.py. Optional, never part of the test suite (about 5 minutes on the Zen 5 host:
+# the runs are sequential, the slowest checks 25-55 s each): `cmake --build build --target result_figures`.
 proxima_add_example(wholebody_frames plot/wholebody_frames.cpp)
 set_target_properties(wholebody_frames PROPERTIES EXCLUDE_FROM_ALL ON)  # built by result_figures only
 if(_have_matplotlib)

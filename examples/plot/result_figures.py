@@ -157,6 +157,12 @@ def fig_filmstrip(runs, scenarios, example, scenario, title, out, panels=6):
     com = np.array([n["x"][:3] for n in sol["nodes"]])
     node_t = np.array([n["t"] for n in sol["nodes"]])
     times = sorted(frames)
+    reach = {}  # instant -> reachable, to mark the snapshots the IK could not reach
+    rpath = os.path.join(d, "reachability.csv")
+    if os.path.exists(rpath):
+        with open(rpath) as fh:
+            for row in csv.DictReader(fh):
+                reach[float(row["t"])] = row["reachable"] == "1"
     pick = [times[int(round(i * (len(times) - 1) / (panels - 1)))] for i in range(panels)]
     zmax = max(max(max(a[2], b[2]) for _, a, b, _ in frames[t]) for t in pick) + 0.1
     width = 1.3
@@ -191,7 +197,9 @@ def fig_filmstrip(runs, scenarios, example, scenario, title, out, panels=6):
             for p, f in zip(ct["points"], ct["forces"]):
                 ax.annotate("", xy=(p[0] + 0.0006 * f[0], p[2] + 0.0006 * f[2]), xytext=(p[0], p[2]),
                             arrowprops=dict(arrowstyle="-|>", color="tab:red", lw=0.8), zorder=5)
-        ax.set_title("t = %.1f s" % t, fontsize=9)
+        ok = reach[min(reach, key=lambda x: abs(x - t))] if reach else True
+        ax.set_title("t = %.1f s" % t + ("" if ok else " (unreachable)"), fontsize=9,
+                     color="black" if ok else "tab:red")
         ax.set_xlabel("x (m)", fontsize=8)
         ax.tick_params(labelsize=7)
     axes[0].set_ylabel("z (m)", fontsize=8)

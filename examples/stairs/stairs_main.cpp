@@ -143,7 +143,7 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     if (check) {
       const auto& s = check->summary;
       std::printf(
-          "  whole body: %d of %d instants reachable (%.1f %%, %d recovered from the reference posture) at "
+          "  whole body: %d of %d instants reachable (%.1f %%, %d recovered from a fresh posture) at "
           "%.0f Hz; largest CoM error %.2e m, "
           "end-effector "
           "errors %.2e m and %.2e rad; smallest joint-limit margin %.2e rad, capsule distance %.2e m; %.2f "

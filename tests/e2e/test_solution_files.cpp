@@ -185,8 +185,8 @@ std::vector<std::vector<double>> read_csv(const std::string& path, std::vector<s
 
 /// wholebody.csv (the gmm runs, which run the whole-body check) replayed through the library's
 /// forward kinematics: the CoM of every row against the plan's (solution.json's exact flow), equal to
-/// the error reachability.csv reports for the instant; within 1 mm at every reachable instant, and
-/// every instant of experiment 1 reachable.
+/// the error reachability.csv reports for the instant; within 1 mm at every reachable instant, every
+/// instant of experiment 1 reachable and 99 % of experiment 2's.
 template <class Model>
 void replay(const Model& model, const std::string& dir, const std::string& example) {
   const ocp::SolutionFile sol = ocp::read_solution_json(dir + "/solution.json");
@@ -228,6 +228,11 @@ void replay(const Model& model, const std::string& dir, const std::string& examp
   std::printf("%s gmm: %zu of %zu instants reachable\n", example.c_str(), reachable, rows.size());
   if (example == "stairs_hrp2") {
     EXPECT_EQ(reachable, rows.size());
+  }
+  if (example == "stairs_hrp2_handrail") {
+    // every instant on the Zen 5 host of 2026-12-23 (docs/results.md); the IK is a local method whose
+    // outcome moves with the host's rounding, hence the margin of 28 instants
+    EXPECT_GE(double(reachable), 0.99 * double(rows.size()));
   }
 }
 

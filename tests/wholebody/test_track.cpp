@@ -1,7 +1,9 @@
 // Tracking a plan (wholebody/track.hpp): the instants hold every node time, the CoM target is the
 // plan's exact flow, a swaying plan is tracked to the last instant, and wholebody.csv replayed through
 // the library's forward kinematics gives back the plan's CoM; an instant the warm start missed is
-// recovered from the reference posture; solution.json reads back what was written.
+// recovered from the reference posture or from postures drawn around it; a hand reaches its first
+// contact along the straight joint-space path of posture_path; solution.json reads back what was
+// written.
 #include <gtest/gtest.h>
 
 #include <sstream>
@@ -194,7 +196,10 @@ TEST(TrackPlan, RecoveryReachesFromTheReferencePostureOrLeavesTheWarmSolution) {
   const auto q_far = q;
   wholebody::IkReport report;
   report.evaluations = 7;  // what the warm start spent
-  ASSERT_TRUE(wholebody::detail::recover(model, ik, target, 4, q, report));
+  wholebody::TrackOptions options;
+  options.recovery_solves = 4;
+  options.recovery_starts = 0;  // the reference posture alone
+  ASSERT_TRUE(wholebody::detail::recover(model, ik, target, options, 1, q, report));
   EXPECT_TRUE(report.reachable);
   EXPECT_LT(report.com_error, 1e-6);
   EXPECT_LT(report.position_error, 1e-6);
@@ -211,10 +216,134 @@ TEST(TrackPlan, RecoveryReachesFromTheReferencePostureOrLeavesTheWarmSolution) {
   q = q_far;
   report = wholebody::IkReport{};
   report.evaluations = 3;
-  EXPECT_FALSE(wholebody::detail::recover(model, ik, target, 2, q, report));
+  options.recovery_solves = 2;
+  options.recovery_starts = 2;
+  EXPECT_FALSE(wholebody::detail::recover(model, ik, target, options, 1, q, report));
   EXPECT_FALSE(report.reachable);
   EXPECT_GT(report.evaluations, 3);
   EXPECT_EQ(q, q_far);
+}
+
+// The postures a recovery draws after the reference one (TrackOptions::recovery_starts): tried only
+// when the reference posture failed, each a run of its own, and drawn from the instant's stream, so
+// that the same instant spends the same evaluations and leaves the same q whatever came before.
+TEST(TrackPlan, RecoveryDrawsItsPosturesFromTheInstantsStreamOnlyAfterTheReferenceFailed) {
+  const auto& model = robots::hrp2();
+  using St = robots::Hrp2Structure;
+  wholebody::InverseKinematics<St> ik(model);
+  const SE3d rf(Mat3d::Identity(), Vec3d(0.3, -0.1, 0.15));
+  auto q_true = wholebody::reference_on(model, ee::RF, rf);
+  for (int j = 0; j < St::nj; ++j) q_true(7 + j) += 0.02 * std::sin(1.0 + j);
+  robots::Hrp2Data<double> data(model);
+  com_in_end_effectors(model, data, q_true);
+  wholebody::IkTarget target;
+  target.com = data.com;
+  for (EndEffector e : {ee::RF, ee::LF})
+    target.placement[std::size_t(index(e))] = data.end_effector_placement[std::size_t(index(e))];
+  auto q_far = model.reference;
+  q_far.head<3>() = Vec3d(1.3, 0.8, 0.9);
+  auto run = [&](const wholebody::TrackOptions& o, std::size_t instant, bool& found) {
+    auto q = q_far;
+    wholebody::IkReport r;
+    found = wholebody::detail::recover(model, ik, target, o, instant, q, r);
+    return std::make_pair(q, r.evaluations);
+  };
+  wholebody::TrackOptions none, drawn;
+  none.recovery_starts = 0;
+  drawn.recovery_starts = 3;
+  bool f0 = false, f1 = false;
+  // reachable from the reference posture: the drawn postures are never tried
+  const auto a = run(none, 7, f0), b = run(drawn, 7, f1);
+  EXPECT_TRUE(f0 && f1);
+  EXPECT_EQ(a.second, b.second);
+  EXPECT_EQ(a.first, b.first);
+
+  target.com.z() += 0.5;  // out of reach: every drawn posture is a run of its own
+  const auto c = run(none, 7, f0), d = run(drawn, 7, f1), e = run(drawn, 7, f1), g = run(drawn, 8, f1);
+  EXPECT_FALSE(f0 || f1);
+  EXPECT_GT(d.second, c.second);
+  // c tried the reference posture on each of the two feet: each drawn posture costs at most twice that
+  EXPECT_LE(d.second - c.second, 3 * 2 * (c.second / 2));
+  EXPECT_EQ(d.second, e.second);  // the same instant, the same draws
+  EXPECT_EQ(d.first, q_far);      // q left as it was
+  EXPECT_NE(d.second, g.second);  // another instant, other draws
+}
+
+// posture_path: the placement of a frame along the straight joint-space path between two postures
+// starts at the first posture's placement, ends at the second's and moves continuously.
+TEST(PosturePath, RunsFromTheFirstPosturesPlacementToTheSecondsContinuously) {
+  const auto& model = robots::hrp2();
+  const SE3d rf(Mat3d::Identity(), Vec3d(0.0, -0.1, 0.0));
+  const auto q0 = wholebody::reference_on(model, ee::RF, rf);
+  auto q1 = q0;
+  q1(7 + model.joint_index("RARM_JOINT0")) -= 1.2;  // the right arm raised forward
+  q1(7 + model.joint_index("RARM_JOINT3")) -= 0.6;
+  q1.head<3>() += Vec3d(0.05, 0.02, -0.03);
+  const Eigen::Quaterniond turn(Eigen::AngleAxisd(0.3, Vec3d::UnitZ()));
+  const Eigen::Quaterniond b = turn * Eigen::Quaterniond(q0(6), q0(3), q0(4), q0(5));
+  q1.segment<4>(3) << b.x(), b.y(), b.z(), b.w();
+  const int f = model.end_effector_frames[std::size_t(index(ee::RH))];
+  const auto path = wholebody::detail::posture_path(model, q0, q1, f);
+  robots::Hrp2Data<double> data(model);
+  forward_kinematics(model, data, q0);
+  const SE3d m0 = frame_placement(model, data, f);
+  forward_kinematics(model, data, q1);
+  const SE3d m1 = frame_placement(model, data, f);
+  EXPECT_LT((path(0).p - m0.p).norm(), 1e-12);
+  EXPECT_LT((path(1).p - m1.p).norm(), 1e-12);
+  EXPECT_LT(log3(Mat3d(path(1).R.transpose() * m1.R)).norm(), 1e-12);
+  EXPECT_GT((m1.p - m0.p).norm(), 0.2);  // the hand does travel
+  double longest = 0;
+  for (int k = 0; k < 100; ++k) {
+    const SE3d x = path(k / 100.0), y = path((k + 1) / 100.0);
+    longest = std::max(longest, (y.p - x.p).norm());
+    EXPECT_LT(log3(Mat3d(x.R.transpose() * y.R)).norm(), 0.05) << k;
+  }
+  EXPECT_LT(longest, 0.05 * (m1.p - m0.p).norm());
+}
+
+// A hand free before its contact reaches it along the posture path: HRP-2 stands still for 1.5 s,
+// then grasps with its right hand a placement the reference posture reaches with the arm raised. Every
+// instant is reachable, the hand is on the grasp from the contact's first instant, and the joints
+// move by less than 0.05 rad between instants (no jump onto the grasp).
+TEST(TrackPlan, AHandReachesItsFirstContactAlongThePosturePathWithoutAJump) {
+  const auto& model = robots::hrp2();
+  ContactSequence standing = standing_sequence(1.5);
+  Phase grasp = standing.phase(0);
+  grasp.duration = 0.5;
+  auto q_grasp = wholebody::reference_on(model, ee::RF, grasp.find(ee::RF)->placement);
+  q_grasp(7 + model.joint_index("RARM_JOINT0")) -= 0.7;
+  robots::Hrp2Data<double> data(model);
+  com_in_end_effectors(model, data, q_grasp);
+  Contact hand;
+  hand.ee = ee::RH;
+  hand.placement = data.end_effector_placement[std::size_t(index(ee::RH))];
+  hand.points.push_back(ContactPoint{Vec3d::Zero(), Vec3d::UnitZ()});
+  grasp.contacts.push_back(hand);
+  const ContactSequence seq({standing.phase(0), grasp});
+  const Vec3d c0 = reference_standing_com(seq);
+  const ocp::Trajectory tr = sway(seq, c0, 0.05, Vec3d::Zero());
+  for (bool by_posture : {true, false}) {
+    wholebody::TrackOptions options;
+    options.approach_by_posture = by_posture;
+    options.recovery_starts = 0;
+    const auto m = wholebody::track_plan(model, tr, seq, options);
+    std::size_t jumps = 0;
+    for (std::size_t i = 1; i < m.q.size(); ++i)
+      jumps += (m.q[i] - m.q[i - 1]).tail<robots::Hrp2Structure::nj>().cwiseAbs().maxCoeff() >= 0.05;
+    if (by_posture) {
+      EXPECT_EQ(m.summary.reachable, m.summary.instants);
+      EXPECT_EQ(jumps, 0u);
+    }
+    for (std::size_t i = 0; i < m.t.size(); ++i)
+      if (m.t[i] >= 1.5 + 1e-9 && m.reports[i].reachable) {
+        com_in_end_effectors(model, data, m.q[i]);
+        EXPECT_LT((data.end_effector_placement[std::size_t(index(ee::RH))].p - hand.placement.p).norm(),
+                  1e-3);
+      }
+    std::printf("approach by %s: %d of %d reachable, %zu joint steps >= 0.05 rad\n",
+                by_posture ? "posture" : "Cartesian path", m.summary.reachable, m.summary.instants, jumps);
+  }
 }
 
 TEST(TrackPlanAccelerations, FollowsASwayingPlanWithinAMillimetre) {

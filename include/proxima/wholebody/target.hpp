@@ -53,12 +53,13 @@ struct IkReport {
   int closest_pair = -1;            ///< the pair reaching it
 };
 
-/// The reference posture placed so that end-effector `anchor`'s frame lies on `placement`.
+/// Posture q (its joint angles; its free flyer is ignored) placed so that end-effector `anchor`'s frame
+/// lies on `placement`.
 template <class St>
-typename TreeModel<double, St>::ConfigVector reference_on(const TreeModel<double, St>& model,
-                                                          EndEffector anchor, const SE3d& placement) {
+typename TreeModel<double, St>::ConfigVector posture_on(const TreeModel<double, St>& model,
+                                                        typename TreeModel<double, St>::ConfigVector q,
+                                                        EndEffector anchor, const SE3d& placement) {
   TreeData<double, St> data(model);
-  typename TreeModel<double, St>::ConfigVector q = model.reference;
   q.template head<3>().setZero();
   q.template segment<4>(3) << 0, 0, 0, 1;
   forward_kinematics(model, data, q);
@@ -75,6 +76,13 @@ typename TreeModel<double, St>::ConfigVector reference_on(const TreeModel<double
   q(5) = quat.z();
   q(6) = quat.w();
   return q;
+}
+
+/// The reference posture placed so that end-effector `anchor`'s frame lies on `placement`.
+template <class St>
+typename TreeModel<double, St>::ConfigVector reference_on(const TreeModel<double, St>& model,
+                                                          EndEffector anchor, const SE3d& placement) {
+  return posture_on(model, model.reference, anchor, placement);
 }
 
 /// The measures of configuration q against the target into r (IkReport's fields but t, evaluations,

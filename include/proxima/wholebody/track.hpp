@@ -8,26 +8,32 @@
 //   end-effectors  ContactSequence::end_effector_motion: the contact placement, or the swing spline;
 //               free end-effectors (no contact yet or any more) have no target
 //   approach    an end-effector free before a contact (a gripper before its first grasp) reaches it
-//               over the last approach_time seconds before the contact: from its placement at the
-//               approach's start to the contact's, position and rotation vector blended by the
-//               minimum-jerk profile of the swings (contact/swing.hpp), so that the joint trajectory
-//               has no jump where the contact begins
+//               over the last approach_time seconds before the contact, so that the joint trajectory
+//               has no jump where the contact begins. By default its path is that of the straight
+//               joint-space motion from the posture at the approach's start to a posture solved for
+//               the contact's first instant (posture_path); without one, the straight Cartesian path
+//               (position and rotation vector blended by the swings' minimum-jerk profile)
 //   first instant  the reference posture placed on the first foot in contact (reference_on), then
 //               solved until reachable or first_instant_solves runs
 //   recovery    an instant the warm start cannot reach is solved again from the reference posture on
-//               each foot in contact (TrackOptions::recovery_solves runs each; after a failed recovery
-//               none for recovery_interval instants): the local IK can lose its way where the plan is
-//               reachable (docs/wholebody.md#recovery). A recovered instant starts a new posture: the
-//               joint trajectory jumps there, as it does at an instant that stays unreachable.
+//               each foot in contact, then from recovery_starts postures drawn around it
+//               (TrackOptions::recovery_solves runs each; after a failed recovery none for
+//               recovery_interval instants, doubled by each failure): the local IK can lose its way
+//               where the plan is reachable (docs/wholebody.md#recovery). A recovered instant starts
+//               a new posture: the joint trajectory jumps there, as it does at an instant that stays
+//               unreachable.
 //
 // The outputs (wholebody.csv, reachability.csv and the report's "ik" object) are wholebody/outputs.hpp's.
 #pragma once
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "proxima/contact/sequence.hpp"
+#include "proxima/core/random.hpp"
 #include "proxima/ocp/trajectory.hpp"
 #include "proxima/wholebody/ik.hpp"
 
@@ -35,16 +41,28 @@ namespace proxima {
 namespace wholebody {
 
 struct TrackOptions {
-  double rate_hz = 100;          ///< IK instants per second
-  double approach_time = 1.0;    ///< s an end-effector free before a contact takes to reach it
+  double rate_hz = 100;        ///< IK instants per second
+  double approach_time = 1.0;  ///< s an end-effector free before a contact takes to reach it
+  /// The approach follows the straight joint-space path from the posture at its start to a posture
+  /// solved for the contact's first instant (docs/wholebody.md#approach); false, or if that posture
+  /// is out of reach: the straight Cartesian path.
+  bool approach_by_posture = true;
   int first_instant_solves = 8;  ///< SLSQP runs allowed to bring the reference posture onto the first target
   /// An instant the warm start cannot reach is solved again from the reference posture placed on each
-  /// foot in contact, at most recovery_solves SLSQP runs each (0: never); the first reachable solution
-  /// replaces the warm-started one (IkSummary::recovered counts them). After a failed recovery the
-  /// next is tried recovery_interval instants later, so that a stretch the robot cannot reach costs a
-  /// bounded number of runs.
+  /// foot in contact, at most recovery_solves SLSQP runs each (0: never), then from the drawn postures
+  /// below; the first reachable solution replaces the warm-started one (IkSummary::recovered counts
+  /// them). After a failed recovery the next is tried recovery_interval instants later, a wait doubled
+  /// by each failure up to recovery_interval_max and reset at a reachable instant, so that a stretch
+  /// the robot cannot reach costs a number of runs logarithmic in its length.
   int recovery_solves = 4;
-  int recovery_interval = 25;
+  int recovery_interval = 5;
+  int recovery_interval_max = 20;
+  /// After the reference posture, a recovery tries recovery_starts postures drawn around it: each
+  /// joint uniform within +-recovery_spread rad of the reference, clipped to its limits, from the
+  /// stream (recovery_seed, instant index) of core/random.hpp, so that a check is the same run to run.
+  int recovery_starts = 8;
+  double recovery_spread = 0.6;
+  std::uint64_t recovery_seed = 1;
   IkOptions ik;
 };
 
@@ -54,7 +72,7 @@ struct IkSummary {
   int reachable = 0;
   double reachable_fraction = 0;
   int com_relaxed = 0;  ///< instants where the CoM had to be moved into the objective
-  int recovered = 0;    ///< instants reached from the reference posture after the warm start failed
+  int recovered = 0;    ///< instants reached from a fresh posture (recovery) after the warm start failed
   double max_com_error = 0, max_position_error = 0, max_orientation_error = 0;
   double min_joint_limit_margin = 0, min_capsule_distance = 0;
   long evaluations = 0;
@@ -155,7 +173,9 @@ class Approaches {
       for (std::size_t k = i + 1; k < t_.size() && t_[k] - t_[i] <= approach_time_ + 1e-9; ++k)
         if (targets_[k].placement[ie]) {
           a.active = true;
+          a.start = i;
           a.contact = k;
+          a.path = nullptr;
           a.from = current(e);
           a.t0 = t_[i - 1];
           a.t1 = t_[k];
@@ -165,12 +185,30 @@ class Approaches {
     }
   }
 
+  /// True if end-effector e's approach began at the last update (instant i); contact(e) is then the
+  /// instant its contact begins.
+  bool started(std::size_t i, EndEffector e) const {
+    const State& a = state_[std::size_t(index(e))];
+    return a.active && a.start == i;
+  }
+  std::size_t contact(EndEffector e) const { return state_[std::size_t(index(e))].contact; }
+
+  /// Replaces end-effector e's active approach by path(x), x in [0, 1] the minimum-jerk profile of
+  /// time: path(0) must be where e is at the approach's start and path(1) its contact placement.
+  void set_path(EndEffector e, std::function<SE3d(double)> path) {
+    state_[std::size_t(index(e))].path = std::move(path);
+  }
+
   /// Adds the active approaches' placements at target.t to target.
   void apply(IkTarget& target) const {
     for (std::size_t ie = 0; ie < state_.size(); ++ie) {
       const State& a = state_[ie];
       if (!a.active || target.placement[ie]) continue;
       const double x = proxima::detail::blend((target.t - a.t0) / (a.t1 - a.t0))(0);
+      if (a.path) {
+        target.placement[ie] = a.path(x);
+        continue;
+      }
       SE3d m;
       m.p = a.from.p + x * (a.to.p - a.from.p);
       m.R = a.from.R * exp3(Vec3d(x * log3(Mat3d(a.from.R.transpose() * a.to.R))));
@@ -181,7 +219,8 @@ class Approaches {
  private:
   struct State {
     bool active = false;
-    std::size_t contact = 0;
+    std::size_t start = 0, contact = 0;
+    std::function<SE3d(double)> path;  ///< the posture path's placement, if any (track_plan)
     double t0 = 0, t1 = 0;
     SE3d from, to;
   };
@@ -222,26 +261,70 @@ IkReport solve_first_instant(InverseKinematics<St>& ik, const IkTarget& first,
 }
 
 /// An unreachable instant solved again from the reference posture on each foot with a target (right
-/// first), at most `solves` runs each: true, with q and report replaced, if one is reachable.
+/// first), at most options.recovery_solves runs each, then from options.recovery_starts postures drawn
+/// around the reference (TrackOptions) on the first of those feet: true, with q and report replaced,
+/// if one is reachable. `instant` names the random stream, so the draws do not depend on the history.
 template <class St>
 bool recover(const TreeModel<double, St>& model, InverseKinematics<St>& ik, const IkTarget& target,
-             int solves, typename TreeModel<double, St>::ConfigVector& q, IkReport& report) {
+             const TrackOptions& options, std::size_t instant,
+             typename TreeModel<double, St>::ConfigVector& q, IkReport& report) {
+  using Config = typename TreeModel<double, St>::ConfigVector;
   int evaluations = report.evaluations;
+  auto attempt = [&](Config qr) {
+    IkReport r = solve_first_instant(ik, target, qr, options.recovery_solves);
+    evaluations += r.evaluations;
+    if (!r.reachable) return false;
+    q = qr;
+    report = r;
+    return true;
+  };
+  const SE3d* anchor = nullptr;
+  EndEffector anchor_foot = ee::RF;
+  bool found = false;
   for (EndEffector foot : {ee::RF, ee::LF}) {
     const auto& placement = target.placement[std::size_t(index(foot))];
     if (!placement) continue;
-    auto qr = reference_on(model, foot, *placement);
-    IkReport r = solve_first_instant(ik, target, qr, solves);
-    evaluations += r.evaluations;
-    if (r.reachable) {
-      q = qr;
-      report = r;
-      report.evaluations = evaluations;
-      return true;
+    if (!anchor) {
+      anchor = &*placement;
+      anchor_foot = foot;
+    }
+    if ((found = attempt(reference_on(model, foot, *placement)))) break;
+  }
+  if (anchor) {
+    Rng rng(options.recovery_seed, instant);
+    Config posture = model.reference;
+    for (int s = 0; s < options.recovery_starts && !found; ++s) {
+      for (int j = 0; j < St::nj; ++j) {
+        const auto& J = model.joints[std::size_t(j)];
+        const double x =
+            model.reference(7 + j) + rng.uniform(-options.recovery_spread, options.recovery_spread);
+        posture(7 + j) = std::clamp(x, J.lower, J.upper);
+      }
+      found = attempt(posture_on(model, posture, anchor_foot, *anchor));
     }
   }
   report.evaluations = evaluations;
-  return false;
+  return found;
+}
+
+/// The placement of frame f along the straight path from q0 to q1 (base position and joints linear,
+/// base orientation by slerp), x in [0, 1]: an approach that follows a motion of the whole body.
+template <class St>
+std::function<SE3d(double)> posture_path(const TreeModel<double, St>& model,
+                                         const typename TreeModel<double, St>::ConfigVector& q0,
+                                         const typename TreeModel<double, St>::ConfigVector& q1, int f) {
+  auto data = std::make_shared<TreeData<double, St>>(model);
+  return [&model, q0, q1, f, data](double x) {
+    typename TreeModel<double, St>::ConfigVector q = q0 + x * (q1 - q0);
+    const Eigen::Quaterniond a(q0(6), q0(3), q0(4), q0(5)), b(q1(6), q1(3), q1(4), q1(5));
+    const Eigen::Quaterniond c = a.slerp(x, b).normalized();
+    q(3) = c.x();
+    q(4) = c.y();
+    q(5) = c.z();
+    q(6) = c.w();
+    forward_kinematics(model, *data, q);
+    return frame_placement(model, *data, f);
+  };
 }
 
 /// The summary of every instant's report; the largest joint acceleration by second differences of q.
@@ -299,23 +382,37 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
   // first-order prediction of the motion); the objective still measures the distance to the last q
   typename TreeModel<double, St>::TangentVector step = TreeModel<double, St>::TangentVector::Zero();
   std::size_t next_recovery = 1;  // the first instant a recovery may be tried at
+  std::size_t wait = std::size_t(std::max(1, options.recovery_interval));  // doubled by each failure
   for (std::size_t i = 1; i < out.t.size(); ++i) {
     const double h = out.t[i] - out.t[i - 1], h_last = i >= 2 ? out.t[i - 1] - out.t[i - 2] : 0.0;
     const auto start = (h_last > 0 ? (h / h_last) * step : step).eval();
     IkTarget& target = targets[i];
     approaches.update(
         i, [&](EndEffector e) { return placement_now(model.end_effector_frames[std::size_t(index(e))]); });
+    if (options.approach_by_posture)
+      for (EndEffector e : ee::all)
+        if (approaches.started(i, e)) {
+          // the posture at the contact's first instant, solved from q (or recovered)
+          const IkTarget& at_contact = targets[approaches.contact(e)];
+          auto q1 = q;
+          IkReport r1 = detail::solve_first_instant(ik, at_contact, q1, options.first_instant_solves);
+          if (r1.reachable || detail::recover(model, ik, at_contact, options, approaches.contact(e), q1, r1))
+            approaches.set_path(
+                e, detail::posture_path(model, q, q1, model.end_effector_frames[std::size_t(index(e))]));
+        }
     approaches.apply(target);
     IkReport report = ik.solve(target, q, &start);
     step = ik.last_step();
     if (!report.reachable && options.recovery_solves > 0 && i >= next_recovery) {
-      if (detail::recover(model, ik, target, options.recovery_solves, q, report)) {
+      if (detail::recover(model, ik, target, options, i, q, report)) {
         step.setZero();  // no motion to predict from: the posture is a new one
         ++out.summary.recovered;
       } else {
-        next_recovery = i + std::size_t(std::max(1, options.recovery_interval));
+        next_recovery = i + wait;
+        wait = std::min(2 * wait, std::size_t(std::max(1, options.recovery_interval_max)));
       }
     }
+    if (report.reachable) wait = std::size_t(std::max(1, options.recovery_interval));
     out.reports.push_back(report);
     out.q.push_back(q);
   }
