@@ -22,10 +22,15 @@ foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   endforeach()
 endforeach()
 # Determinism: experiment 2's plan again with 1 and with 2 threads for OpenMP and OpenBLAS (CHOLMOD and
-# the BLAS it calls), compared by test_solution_files with the default run above, bit for bit.
+# the BLAS it calls), compared by test_solution_files with the default run above, bit for bit; the
+# 1-thread run with its whole-body check (whose recoveries draw postures), compared byte for byte.
 foreach(_threads 1 2)
+  set(_ik)
+  if(_threads EQUAL 2)
+    set(_ik --no-ik)
+  endif()
   add_test(NAME e2e.stairs_hrp2_handrail.threads${_threads}
-           COMMAND stairs_hrp2_handrail --quiet --no-ik --out ${_e2e_out}/determinism/threads${_threads})
+           COMMAND stairs_hrp2_handrail --quiet ${_ik} --out ${_e2e_out}/determinism/threads${_threads})
   set_tests_properties(e2e.stairs_hrp2_handrail.threads${_threads} PROPERTIES
                        FIXTURES_SETUP e2e_runs TIMEOUT 300
                        ENVIRONMENT "OMP_NUM_THREADS=${_threads};OPENBLAS_NUM_THREADS=${_threads}")

@@ -323,16 +323,22 @@ std::string file_text(const std::string& path) {
   return ss.str();
 }
 
-// Experiment 1 with its whole-body check, from the default run and from a 1-thread run: the same plan
-// and, byte for byte, the same joint trajectory and reachability report.
+// Experiments 1 and 2 with their whole-body checks, from the default run and from a 1-thread run: the
+// same plan and, byte for byte, the same joint trajectory and reachability report (experiment 2's check
+// recovers instants from drawn postures and approaches the rail along a posture path).
 TEST(Determinism, TheWholeBodyTrajectoryDoesNotDependOnTheRunOrTheThreads) {
   const std::string e2e = PROXIMA_E2E_DIR;
-  const std::string a = e2e + "/stairs_hrp2/gmm/", b = e2e + "/determinism/stairs_hrp2_threads1/";
-  EXPECT_TRUE(without_times(read_json(a + "solution.json")) == without_times(read_json(b + "solution.json")));
-  for (const char* f : {"wholebody.csv", "reachability.csv"}) {
-    const std::string ta = file_text(a + f), tb = file_text(b + f);
-    EXPECT_GT(ta.size(), 1000u) << f;
-    EXPECT_TRUE(ta == tb) << f << " differs between the two runs";
+  for (const auto& [a, b] : {std::pair<std::string, std::string>{e2e + "/stairs_hrp2/gmm/",
+                                                                 e2e + "/determinism/stairs_hrp2_threads1/"},
+                             {e2e + "/stairs_hrp2_handrail/gmm/", e2e + "/determinism/threads1/"}}) {
+    EXPECT_TRUE(without_times(read_json(a + "solution.json")) ==
+                without_times(read_json(b + "solution.json")))
+        << b;
+    for (const char* f : {"wholebody.csv", "reachability.csv"}) {
+      const std::string ta = file_text(a + f), tb = file_text(b + f);
+      EXPECT_GT(ta.size(), 1000u) << a << f;
+      EXPECT_TRUE(ta == tb) << f << " differs between " << a << " and " << b;
+    }
   }
 }
 
