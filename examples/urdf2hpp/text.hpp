@@ -3,11 +3,11 @@
 #pragma once
 
 #include <cstddef>
-#include <fstream>
-#include <sstream>
 #include <string>
+#include <utility>
 
 #include "proxima/core/exception.hpp"
+#include "proxima/core/file.hpp"
 
 namespace urdf2hpp {
 
@@ -16,11 +16,9 @@ using proxima::ParseError;
 
 /// A file's whole text; IoError naming it (and `what` it is: "URDF", "SRDF") when it cannot be read.
 inline std::string read_file_text(const std::string& file, const char* what) {
-  std::ifstream in(file, std::ios::binary);
-  PROXIMA_CHECK(in.good(), IoError, "cannot read " << what << " '" << file << "': cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+  auto text = proxima::read_file(file);
+  PROXIMA_CHECK(text, IoError, "cannot read " << what << " '" << file << "': cannot open the file");
+  return std::move(*text);
 }
 
 /// ParseError naming `what` ("URDF"), the file and the byte unless `text` is valid UTF-8. urdfdom's XML

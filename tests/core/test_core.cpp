@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "proxima/core/exception.hpp"
+#include "proxima/core/file.hpp"
 #include "proxima/core/fwd.hpp"
 #include "proxima/core/log_sum_exp.hpp"
 #include "proxima/core/numdiff.hpp"
@@ -27,6 +30,27 @@ TEST(Exception, MessageNamesTypeFileAndLine) {
   }
   EXPECT_NO_THROW(PROXIMA_CHECK(true, ValueError, "never"));
   EXPECT_THROW(PROXIMA_THROW(ParseError, "x"), Error);
+}
+
+// read_file: a file's bytes as they are (a NUL, CR LF, a byte above 0x7f, no final newline), an empty
+// file as an empty text, and nothing for a path that cannot be opened.
+TEST(ReadFile, GivesTheBytesAsTheyAreOrNothing) {
+  const std::string path = ::testing::TempDir() + "proxima_read_file.bin";
+  const std::string bytes("a\0b\r\n\xff{", 7);
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << bytes;
+  }
+  const auto text = read_file(path);
+  ASSERT_TRUE(text.has_value());
+  EXPECT_EQ(*text, bytes);
+  { std::ofstream f(path, std::ios::binary | std::ios::trunc); }
+  const auto empty = read_file(path);
+  ASSERT_TRUE(empty.has_value());
+  EXPECT_TRUE(empty->empty());
+  std::remove(path.c_str());
+  EXPECT_FALSE(read_file(path).has_value());
+  EXPECT_FALSE(read_file(::testing::TempDir() + "no/such/dir/file.json").has_value());
 }
 
 TEST(Status, EveryStatusHasAName) {

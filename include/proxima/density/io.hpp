@@ -20,11 +20,11 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "proxima/core/exception.hpp"
+#include "proxima/core/file.hpp"
 #include "proxima/core/json.hpp"
 #include "proxima/density/gmm.hpp"
 
@@ -211,11 +211,9 @@ GmmFile<D> parse_gmm_json(const std::string& text, const std::string& source = "
 /// the field if it is invalid.
 template <int D = 3>
 GmmFile<D> read_gmm_json(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  PROXIMA_CHECK(f.good(), IoError, "read_gmm_json: cannot open '" << path << "'");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_gmm_json<D>(ss.str(), path);
+  const auto text = read_file(path);
+  PROXIMA_CHECK(text, IoError, "read_gmm_json: cannot open '" << path << "'");
+  return parse_gmm_json<D>(*text, path);
 }
 
 }  // namespace proxima

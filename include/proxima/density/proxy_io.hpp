@@ -12,9 +12,10 @@
 #pragma once
 
 #include <fstream>
-#include <sstream>
 #include <string>
+#include <utility>
 
+#include "proxima/core/file.hpp"
 #include "proxima/core/json.hpp"
 #include "proxima/density/box.hpp"
 #include "proxima/density/hull.hpp"
@@ -51,11 +52,9 @@ inline void read_proxy_header(const JsonCursor& c, GmmFileInfo& info) {
 }
 
 inline std::string read_text(const std::string& path, const char* who) {
-  std::ifstream f(path, std::ios::binary);
-  PROXIMA_CHECK(f.good(), IoError, who << ": cannot open '" << path << "'");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  auto text = read_file(path);
+  PROXIMA_CHECK(text, IoError, who << ": cannot open '" << path << "'");
+  return std::move(*text);
 }
 
 inline void write_text(const std::string& path, const std::string& text, const char* who) {

@@ -20,11 +20,10 @@
 
 #include <charconv>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
+#include "proxima/core/file.hpp"
 #include "proxima/core/json.hpp"
 #include "proxima/kinematics/se3.hpp"
 #include "proxima/robots/end_effectors.hpp"
@@ -261,11 +260,9 @@ inline SolutionFile parse_solution_json(const std::string& text, const std::stri
 
 /// Reads solution.json; IoError if it cannot be read, ParseError naming the file and the field.
 inline SolutionFile read_solution_json(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  PROXIMA_CHECK(f.good(), IoError, "read_solution_json: cannot open '" << path << "'");
-  std::ostringstream ss;
-  ss << f.rdbuf();
-  return parse_solution_json(ss.str(), path);
+  const auto text = read_file(path);
+  PROXIMA_CHECK(text, IoError, "read_solution_json: cannot open '" << path << "'");
+  return parse_solution_json(*text, path);
 }
 
 /// max over the intervals of |x_{k+1} - Phi(x_k, f_k)|_inf, Phi the exact flow of the centroidal

@@ -13,7 +13,6 @@
 #include <array>
 #include <fstream>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <variant>
 #include <vector>
@@ -23,6 +22,7 @@
 #include "proxima/contact/sequence.hpp"
 #include "proxima/contact/swing.hpp"
 #include "proxima/core/exception.hpp"
+#include "proxima/core/file.hpp"
 #include "proxima/core/json.hpp"
 #include "proxima/scenarios/handrail.hpp"
 #include "proxima/scenarios/scenario.hpp"
@@ -366,11 +366,9 @@ inline std::string scenario_to_json(const Scenario& s) {
 }
 
 inline Scenario read_scenario(const std::string& path) {
-  std::ifstream in(path);
-  PROXIMA_CHECK(in.good(), IoError, "scenario '" << path << "': cannot open the file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return scenario_from_json(ss.str(), path);
+  const auto text = read_file(path);
+  PROXIMA_CHECK(text, IoError, "scenario '" << path << "': cannot open the file");
+  return scenario_from_json(*text, path);
 }
 
 inline void write_scenario(const Scenario& s, const std::string& path) {
