@@ -173,6 +173,22 @@ TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
     EXPECT_LT((m.q[i] - m.q[i - 1]).cwiseAbs().maxCoeff(), 0.05) << i;
 }
 
+/// HRP-2's CoM and feet in a posture just off the reference one (each joint moved by 0.02 sin(1 + j)),
+/// the right foot at (0.3, -0.1, 0.15): a target the reference posture reaches.
+wholebody::IkTarget near_reference_target() {
+  const auto& model = robots::hrp2();
+  const SE3d rf(Mat3d::Identity(), Vec3d(0.3, -0.1, 0.15));
+  auto q_true = wholebody::reference_on(model, ee::RF, rf);
+  for (int j = 0; j < robots::Hrp2Structure::nj; ++j) q_true(7 + j) += 0.02 * std::sin(1.0 + j);
+  robots::Hrp2Data<double> data(model);
+  com_in_end_effectors(model, data, q_true);
+  wholebody::IkTarget target;
+  target.com = data.com;
+  for (EndEffector e : {ee::RF, ee::LF})
+    target.placement[std::size_t(index(e))] = data.end_effector_placement[std::size_t(index(e))];
+  return target;
+}
+
 // The recovery of an instant the warm start missed (detail::recover): from a warm start a metre away
 // and turned half a turn, a target made by forward kinematics near the reference posture is reached
 // from the reference posture on the right foot, q and the report replaced, the evaluations of both
@@ -181,15 +197,8 @@ TEST(TrackPlan, RecoveryReachesFromTheReferencePostureOrLeavesTheWarmSolution) {
   const auto& model = robots::hrp2();
   using St = robots::Hrp2Structure;
   wholebody::InverseKinematics<St> ik(model);
-  const SE3d rf(Mat3d::Identity(), Vec3d(0.3, -0.1, 0.15));
-  auto q_true = wholebody::reference_on(model, ee::RF, rf);
-  for (int j = 0; j < St::nj; ++j) q_true(7 + j) += 0.02 * std::sin(1.0 + j);  // off the reference
+  wholebody::IkTarget target = near_reference_target();
   robots::Hrp2Data<double> data(model);
-  com_in_end_effectors(model, data, q_true);
-  wholebody::IkTarget target;
-  target.com = data.com;
-  for (EndEffector e : {ee::RF, ee::LF})
-    target.placement[std::size_t(index(e))] = data.end_effector_placement[std::size_t(index(e))];
   auto q = model.reference;
   q.head<3>() = Vec3d(1.3, 0.8, 0.9);
   q.segment<4>(3) << 0, 0, 1, 0;  // half a turn about z
@@ -231,15 +240,7 @@ TEST(TrackPlan, RecoveryDrawsItsPosturesFromTheInstantsStreamOnlyAfterTheReferen
   const auto& model = robots::hrp2();
   using St = robots::Hrp2Structure;
   wholebody::InverseKinematics<St> ik(model);
-  const SE3d rf(Mat3d::Identity(), Vec3d(0.3, -0.1, 0.15));
-  auto q_true = wholebody::reference_on(model, ee::RF, rf);
-  for (int j = 0; j < St::nj; ++j) q_true(7 + j) += 0.02 * std::sin(1.0 + j);
-  robots::Hrp2Data<double> data(model);
-  com_in_end_effectors(model, data, q_true);
-  wholebody::IkTarget target;
-  target.com = data.com;
-  for (EndEffector e : {ee::RF, ee::LF})
-    target.placement[std::size_t(index(e))] = data.end_effector_placement[std::size_t(index(e))];
+  wholebody::IkTarget target = near_reference_target();
   auto q_far = model.reference;
   q_far.head<3>() = Vec3d(1.3, 0.8, 0.9);
   auto run = [&](const wholebody::TrackOptions& o, std::size_t instant, bool& found) {
