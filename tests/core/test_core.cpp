@@ -33,7 +33,7 @@ TEST(Exception, MessageNamesTypeFileAndLine) {
 }
 
 // read_file: a file's bytes as they are (a NUL, CR LF, a byte above 0x7f, no final newline), an empty
-// file as an empty text, and nothing for a path that cannot be opened.
+// file as an empty text, and nothing for a path that cannot be opened or names a directory.
 TEST(ReadFile, GivesTheBytesAsTheyAreOrNothing) {
   const std::string path = ::testing::TempDir() + "proxima_read_file.bin";
   const std::string bytes("a\0b\r\n\xff{", 7);
@@ -51,6 +51,7 @@ TEST(ReadFile, GivesTheBytesAsTheyAreOrNothing) {
   std::remove(path.c_str());
   EXPECT_FALSE(read_file(path).has_value());
   EXPECT_FALSE(read_file(::testing::TempDir() + "no/such/dir/file.json").has_value());
+  EXPECT_FALSE(read_file(::testing::TempDir()).has_value());  // a directory
 }
 
 TEST(Status, EveryStatusHasAName) {

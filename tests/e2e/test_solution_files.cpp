@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "proxima/core/file.hpp"
 #include "proxima/density/io.hpp"
 #include "proxima/ocp/trajectory.hpp"
 #include "proxima/robots/end_effectors.hpp"
@@ -316,11 +317,9 @@ TEST(Campaign, EveryRunEndsWithAStatusWithinItsTimeAndTolerances) {
 }
 
 std::string file_text(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f.good()) ADD_FAILURE() << "cannot open " << path;
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
+  const auto text = read_file(path);
+  if (!text) ADD_FAILURE() << "cannot open " << path;
+  return text.value_or("");
 }
 
 // Experiments 1 and 2 with their whole-body checks, from the default run and from a 1-thread run: the

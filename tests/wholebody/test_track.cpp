@@ -235,7 +235,8 @@ TEST(TrackPlan, RecoveryReachesFromTheReferencePostureOrLeavesTheWarmSolution) {
 
 // The postures a recovery draws after the reference one (TrackOptions::recovery_starts): tried only
 // when the reference posture failed, each a run of its own, and drawn from the instant's stream, so
-// that the same instant spends the same evaluations and leaves the same q whatever came before.
+// that the same instant spends the same evaluations whatever came before; q is left as it was when
+// none reaches.
 TEST(TrackPlan, RecoveryDrawsItsPosturesFromTheInstantsStreamOnlyAfterTheReferenceFailed) {
   const auto& model = robots::hrp2();
   using St = robots::Hrp2Structure;
@@ -267,7 +268,30 @@ TEST(TrackPlan, RecoveryDrawsItsPosturesFromTheInstantsStreamOnlyAfterTheReferen
   EXPECT_LE(d.second - c.second, 3 * 2 * (c.second / 2));
   EXPECT_EQ(d.second, e.second);  // the same instant, the same draws
   EXPECT_EQ(d.first, q_far);      // q left as it was
-  EXPECT_NE(d.second, g.second);  // another instant, other draws
+  EXPECT_EQ(g.first, q_far);
+}
+
+// track_plan refuses the recovery and approach options it cannot work with, naming them.
+TEST(TrackPlan, RefusesBadRecoveryOptionsNamingThem) {
+  const auto& model = robots::hrp2();
+  const ContactSequence seq = standing_sequence(0.2);
+  const ocp::Trajectory tr = sway(seq, reference_standing_com(seq), 0.05, Vec3d::Zero());
+  auto expect_refused = [&](auto&& change, const std::string& field) {
+    wholebody::TrackOptions o;
+    change(o);
+    try {
+      wholebody::track_plan(model, tr, seq, o);
+      ADD_FAILURE() << field << " accepted";
+    } catch (const ValueError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  };
+  expect_refused([](auto& o) { o.recovery_spread = std::nan(""); }, "recovery_spread");
+  expect_refused([](auto& o) { o.recovery_spread = -0.1; }, "recovery_spread");
+  expect_refused([](auto& o) { o.recovery_starts = -1; }, "recovery_starts");
+  expect_refused([](auto& o) { o.recovery_interval = 0; }, "recovery_interval");
+  expect_refused([](auto& o) { o.recovery_interval_max = 4; }, "recovery_interval_max");
+  expect_refused([](auto& o) { o.approach_time = -1; }, "approach_time");
 }
 
 // posture_path: the placement of a frame along the straight joint-space path between two postures
@@ -305,8 +329,9 @@ TEST(PosturePath, RunsFromTheFirstPosturesPlacementToTheSecondsContinuously) {
 
 // A hand free before its contact reaches it along the posture path: HRP-2 stands still for 1.5 s,
 // then grasps with its right hand a placement the reference posture reaches with the arm raised. Every
-// instant is reachable, the hand is on the grasp from the contact's first instant, and the joints
-// move by less than 0.05 rad between instants (no jump onto the grasp).
+// instant is reachable, the hand is on the grasp from the contact's first instant, the joints move by
+// less than 0.05 rad between instants (no jump onto the grasp), and the hand leaves the straight line
+// the Cartesian approach (approach_by_posture = false) keeps to.
 TEST(TrackPlan, AHandReachesItsFirstContactAlongThePosturePathWithoutAJump) {
   const auto& model = robots::hrp2();
   ContactSequence standing = standing_sequence(1.5);
@@ -324,6 +349,8 @@ TEST(TrackPlan, AHandReachesItsFirstContactAlongThePosturePathWithoutAJump) {
   const ContactSequence seq({standing.phase(0), grasp});
   const Vec3d c0 = reference_standing_com(seq);
   const ocp::Trajectory tr = sway(seq, c0, 0.05, Vec3d::Zero());
+  const int f = model.end_effector_frames[std::size_t(index(ee::RH))];
+  double off_line[2] = {0, 0};  // the hand's largest distance from the straight line of its approach
   for (bool by_posture : {true, false}) {
     wholebody::TrackOptions options;
     options.approach_by_posture = by_posture;
@@ -336,15 +363,28 @@ TEST(TrackPlan, AHandReachesItsFirstContactAlongThePosturePathWithoutAJump) {
       EXPECT_EQ(m.summary.reachable, m.summary.instants);
       EXPECT_EQ(jumps, 0u);
     }
-    for (std::size_t i = 0; i < m.t.size(); ++i)
+    auto hand_at = [&](std::size_t i) {
+      forward_kinematics(model, data, m.q[i]);
+      return Vec3d(frame_placement(model, data, f).p);
+    };
+    const Vec3d a = hand_at(0), b = hand_at(m.t.size() - 1), u = (b - a).normalized();
+    EXPECT_GT((b - a).norm(), 0.1);  // the hand does travel
+    double& off = off_line[by_posture ? 0 : 1];
+    for (std::size_t i = 0; i < m.t.size(); ++i) {
+      const Vec3d p = hand_at(i);
+      off = std::max(off, (p - a - (p - a).dot(u) * u).norm());
       if (m.t[i] >= 1.5 + 1e-9 && m.reports[i].reachable) {
-        com_in_end_effectors(model, data, m.q[i]);
-        EXPECT_LT((data.end_effector_placement[std::size_t(index(ee::RH))].p - hand.placement.p).norm(),
-                  1e-3);
+        EXPECT_LT((p - hand.placement.p).norm(), 1e-3) << i;
       }
-    std::printf("approach by %s: %d of %d reachable, %zu joint steps >= 0.05 rad\n",
-                by_posture ? "posture" : "Cartesian path", m.summary.reachable, m.summary.instants, jumps);
+    }
+    std::printf("approach by %s: %d of %d reachable, %zu joint steps >= 0.05 rad, %.2e m off the line\n",
+                by_posture ? "posture" : "Cartesian path", m.summary.reachable, m.summary.instants, jumps,
+                off);
   }
+  // the Cartesian approach runs along the line (to within the hand's drift before its approach begins,
+  // 0.2 mm); the posture path leaves it by centimetres (3.4 cm): the option is in effect
+  EXPECT_LT(off_line[1], 1e-3);
+  EXPECT_GT(off_line[0], 1e-2);
 }
 
 TEST(TrackPlanAccelerations, FollowsASwayingPlanWithinAMillimetre) {

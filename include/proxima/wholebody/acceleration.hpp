@@ -10,7 +10,8 @@
 //
 // Tasks: the CoM (J = com_jacobian) and every end-effector with a target (frame_jacobian, world axes;
 // orientation error R log3(R^T R*)). The target's velocity and acceleration come from central
-// differences in time of the same targets the IK tracks (plan_target, with the approaches); Jdot v by
+// differences in time of the targets the IK tracks (plan_target, with the approaches along their
+// Cartesian paths: track_plan's posture paths and recoveries are not used here); Jdot v by
 // a forward difference of J v along v. The equality-constrained least squares is solved in closed form,
 // a = a_post + J^T (J J^T + damping I)^{-1} (b - J a_post). Joint limits are enforced by clamping (the
 // velocity of a clamped joint is zeroed); self-collision is measured, not enforced. The first instant is
@@ -71,7 +72,8 @@ struct TaskKinematics {
 
 }  // namespace detail
 
-/// The second-order tracking of a plan over the instants of track_plan, with the same targets.
+/// The second-order tracking of a plan over the instants of track_plan, with its targets (the
+/// approaches along their Cartesian paths; TrackOptions' recovery and approach_by_posture unused).
 template <class St>
 WholeBodyMotion<St> track_plan_accelerations(const TreeModel<double, St>& model, const ocp::Trajectory& tr,
                                              const ContactSequence& seq, const TrackOptions& options = {},

@@ -27,8 +27,8 @@
 #pragma once
 
 #include <chrono>
+#include <cmath>
 #include <functional>
-#include <memory>
 #include <string>
 #include <vector>
 
@@ -52,8 +52,9 @@ struct TrackOptions {
   /// foot in contact, at most recovery_solves SLSQP runs each (0: never), then from the drawn postures
   /// below; the first reachable solution replaces the warm-started one (IkSummary::recovered counts
   /// them). After a failed recovery the next is tried recovery_interval instants later, a wait doubled
-  /// by each failure up to recovery_interval_max and reset at a reachable instant, so that a stretch
-  /// the robot cannot reach costs a number of runs logarithmic in its length.
+  /// by each failure up to recovery_interval_max; a reachable instant resets it, and its next miss is
+  /// recovered at once. A stretch the robot cannot reach of L instants costs about
+  /// L / recovery_interval_max recoveries.
   int recovery_solves = 4;
   int recovery_interval = 5;
   int recovery_interval_max = 20;
@@ -194,7 +195,8 @@ class Approaches {
   std::size_t contact(EndEffector e) const { return state_[std::size_t(index(e))].contact; }
 
   /// Replaces end-effector e's active approach by path(x), x in [0, 1] the minimum-jerk profile of
-  /// time: path(0) must be where e is at the approach's start and path(1) its contact placement.
+  /// time: path(0) should be where e is at the approach's start and path(1) its contact placement
+  /// (posture_path's meets it within the IK's tolerances).
   void set_path(EndEffector e, std::function<SE3d(double)> path) {
     state_[std::size_t(index(e))].path = std::move(path);
   }
@@ -307,14 +309,28 @@ bool recover(const TreeModel<double, St>& model, InverseKinematics<St>& ik, cons
   return found;
 }
 
+/// ValueError naming the first TrackOptions field track_plan cannot work with.
+inline void check_track_options(const TrackOptions& o) {
+  PROXIMA_CHECK(std::isfinite(o.approach_time) && o.approach_time >= 0, ValueError,
+                "track_plan: approach_time: expected a finite value >= 0 (s), got " << o.approach_time);
+  PROXIMA_CHECK(o.recovery_solves >= 0 && o.recovery_starts >= 0, ValueError,
+                "track_plan: recovery_solves and recovery_starts: expected >= 0, got "
+                    << o.recovery_solves << " and " << o.recovery_starts);
+  PROXIMA_CHECK(std::isfinite(o.recovery_spread) && o.recovery_spread >= 0, ValueError,
+                "track_plan: recovery_spread: expected a finite value >= 0 (rad), got " << o.recovery_spread);
+  PROXIMA_CHECK(o.recovery_interval >= 1 && o.recovery_interval_max >= o.recovery_interval, ValueError,
+                "track_plan: recovery_interval and recovery_interval_max: expected 1 <= interval <= max, got "
+                    << o.recovery_interval << " and " << o.recovery_interval_max);
+}
+
 /// The placement of frame f along the straight path from q0 to q1 (base position and joints linear,
 /// base orientation by slerp), x in [0, 1]: an approach that follows a motion of the whole body.
 template <class St>
 std::function<SE3d(double)> posture_path(const TreeModel<double, St>& model,
                                          const typename TreeModel<double, St>::ConfigVector& q0,
                                          const typename TreeModel<double, St>::ConfigVector& q1, int f) {
-  auto data = std::make_shared<TreeData<double, St>>(model);
-  return [&model, q0, q1, f, data](double x) {
+  // each copy of the function owns its workspace; the model must outlive it
+  return [&model, q0, q1, f, data = TreeData<double, St>(model)](double x) mutable {
     typename TreeModel<double, St>::ConfigVector q = q0 + x * (q1 - q0);
     const Eigen::Quaterniond a(q0(6), q0(3), q0(4), q0(5)), b(q1(6), q1(3), q1(4), q1(5));
     const Eigen::Quaterniond c = a.slerp(x, b).normalized();
@@ -322,8 +338,8 @@ std::function<SE3d(double)> posture_path(const TreeModel<double, St>& model,
     q(4) = c.y();
     q(5) = c.z();
     q(6) = c.w();
-    forward_kinematics(model, *data, q);
-    return frame_placement(model, *data, f);
+    forward_kinematics(model, data, q);
+    return frame_placement(model, data, f);
   };
 }
 
@@ -362,6 +378,7 @@ template <class St>
 WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Trajectory& tr,
                                const ContactSequence& seq, const TrackOptions& options = {}) {
   const auto t0 = std::chrono::steady_clock::now();
+  detail::check_track_options(options);
   WholeBodyMotion<St> out;
   out.t = tracking_instants(tr, options.rate_hz);
   InverseKinematics<St> ik(model, options.ik);
@@ -389,6 +406,7 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
     IkTarget& target = targets[i];
     approaches.update(
         i, [&](EndEffector e) { return placement_now(model.end_effector_frames[std::size_t(index(e))]); });
+    int approach_evaluations = 0;  // counted with this instant's
     if (options.approach_by_posture)
       for (EndEffector e : ee::all)
         if (approaches.started(i, e)) {
@@ -396,12 +414,17 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
           const IkTarget& at_contact = targets[approaches.contact(e)];
           auto q1 = q;
           IkReport r1 = detail::solve_first_instant(ik, at_contact, q1, options.first_instant_solves);
-          if (r1.reachable || detail::recover(model, ik, at_contact, options, approaches.contact(e), q1, r1))
+          const bool found = r1.reachable ||
+                             (options.recovery_solves > 0 &&
+                              detail::recover(model, ik, at_contact, options, approaches.contact(e), q1, r1));
+          approach_evaluations += r1.evaluations;
+          if (found)
             approaches.set_path(
                 e, detail::posture_path(model, q, q1, model.end_effector_frames[std::size_t(index(e))]));
         }
     approaches.apply(target);
     IkReport report = ik.solve(target, q, &start);
+    report.evaluations += approach_evaluations;
     step = ik.last_step();
     if (!report.reachable && options.recovery_solves > 0 && i >= next_recovery) {
       if (detail::recover(model, ik, target, options, i, q, report)) {
@@ -412,7 +435,10 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
         wait = std::min(2 * wait, std::size_t(std::max(1, options.recovery_interval_max)));
       }
     }
-    if (report.reachable) wait = std::size_t(std::max(1, options.recovery_interval));
+    if (report.reachable) {  // back on the plan: the next miss is recovered at once
+      wait = std::size_t(std::max(1, options.recovery_interval));
+      next_recovery = i + 1;
+    }
     out.reports.push_back(report);
     out.q.push_back(q);
   }
