@@ -95,8 +95,8 @@ class InverseKinematics {
   /// iterations start at integrate(q, start) when `start` is given (a predicted displacement, e.g. the
   /// last instant's); the objective's "previous q" is q either way.
   IkReport solve(const IkTarget& target, ConfigVector& q, const TangentVector* start = nullptr) {
-    detail::check_configuration_size(model_, q, "InverseKinematics::solve");
-    detail::check_configuration_values(model_, q, "InverseKinematics::solve");
+    proxima::detail::check_configuration_size(model_, q, "InverseKinematics::solve");
+    proxima::detail::check_configuration_values(model_, q, "InverseKinematics::solve");
     PROXIMA_CHECK(target.com.allFinite(), ValueError,
                   "InverseKinematics::solve: the CoM target at t = " << target.t << " is not finite");
     target_ = &target;
