@@ -143,14 +143,15 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     if (check) {
       const auto& s = check->summary;
       std::printf(
-          "  whole body: %d of %d instants reachable (%.1f %%, %d recovered from a fresh posture) at "
+          "  whole body: %d of %d instants reachable (%.1f %%, %d recovered from a fresh posture, %d by "
+          "the backward pass) at "
           "%.0f Hz; largest CoM error %.2e m, "
           "end-effector "
           "errors %.2e m and %.2e rad; smallest joint-limit margin %.2e rad, capsule distance %.2e m; %.2f "
           "s\n",
-          s.reachable, s.instants, 100.0 * s.reachable_fraction, s.recovered, s.rate_hz, s.max_com_error,
-          s.max_position_error, s.max_orientation_error, s.min_joint_limit_margin, s.min_capsule_distance,
-          s.time_s);
+          s.reachable, s.instants, 100.0 * s.reachable_fraction, s.recovered, s.back_filled, s.rate_hz,
+          s.max_com_error, s.max_position_error, s.max_orientation_error, s.min_joint_limit_margin,
+          s.min_capsule_distance, s.time_s);
       std::printf("  wrote %s/{solution,report}.json and %s/{wholebody,reachability}.csv\n", out.c_str(),
                   out.c_str());
     } else {

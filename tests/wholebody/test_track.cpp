@@ -1,7 +1,8 @@
 // Tracking a plan (wholebody/track.hpp): the instants hold every node time, the CoM target is the
 // plan's exact flow, a swaying plan is tracked to the last instant, and wholebody.csv replayed through
 // the library's forward kinematics gives back the plan's CoM; an instant the warm start missed is
-// recovered from the reference posture or from postures drawn around it; a hand reaches its first
+// recovered from the reference posture or from postures drawn around it, and a stretch the forward
+// pass missed is reached backward from the instant after it; a hand reaches its first
 // contact along the straight joint-space path of posture_path; solution.json reads back what was
 // written.
 #include <gtest/gtest.h>
@@ -269,6 +270,57 @@ TEST(TrackPlan, RecoveryDrawsItsPosturesFromTheInstantsStreamOnlyAfterTheReferen
   EXPECT_EQ(d.second, e.second);  // the same instant, the same draws
   EXPECT_EQ(d.first, q_far);      // q left as it was
   EXPECT_EQ(g.first, q_far);
+}
+
+// The backward pass (detail::fill_backward) on ten instants of a slow sway near the reference posture,
+// each first solved forward and reachable. Instants 2-6, 8 and 9 are then spoiled (q a metre away,
+// marked unreachable) and instant 3's CoM is raised out of reach. The pass reaches 6, 5 and 4 from the
+// instant after each, tries 3 and fails, and leaves 2, 8 and 9 as they were: it starts only from a
+// reachable instant.
+TEST(TrackPlan, BackwardPassReachesAStretchFromTheReachableInstantAfterIt) {
+  const auto& model = robots::hrp2();
+  using St = robots::Hrp2Structure;
+  wholebody::InverseKinematics<St> ik(model);
+  const int n = 10;
+  std::vector<wholebody::IkTarget> targets(n, near_reference_target());
+  wholebody::WholeBodyMotion<St> out;
+  auto q = wholebody::reference_on(model, ee::RF, *targets[0].placement[std::size_t(index(ee::RF))]);
+  for (int i = 0; i < n; ++i) {
+    targets[std::size_t(i)].com += Vec3d(0.0, 0.002 * i, -0.001 * i);
+    wholebody::IkReport r;
+    for (int k = 0; k < 8 && !r.reachable; ++k) r = ik.solve(targets[std::size_t(i)], q);
+    ASSERT_TRUE(r.reachable) << "instant " << i;
+    out.t.push_back(0.01 * i);
+    out.q.push_back(q);
+    out.reports.push_back(r);
+  }
+  auto q_far = model.reference;
+  q_far.head<3>() = Vec3d(1.3, 0.8, 0.9);
+  for (int i : {2, 3, 4, 5, 6, 8, 9}) {
+    out.q[std::size_t(i)] = q_far;
+    out.reports[std::size_t(i)] = wholebody::IkReport{};
+    out.reports[std::size_t(i)].evaluations = 5;
+  }
+  targets[3].com.z() += 0.5;
+  EXPECT_EQ(wholebody::detail::fill_backward(ik, targets, out), 3);
+  robots::Hrp2Data<double> data(model);
+  for (int i : {4, 5, 6}) {
+    const auto& r = out.reports[std::size_t(i)];
+    EXPECT_TRUE(r.reachable) << "instant " << i;
+    EXPECT_GT(r.evaluations, 5) << "instant " << i;  // the spoiled report's evaluations kept
+    com_in_end_effectors(model, data, out.q[std::size_t(i)]);
+    EXPECT_LT((data.com - targets[std::size_t(i)].com).norm(), 1e-3) << "instant " << i;
+    // warm-started from the instant after: the posture stays near it, a metre from q_far
+    EXPECT_LT((out.q[std::size_t(i)] - out.q[std::size_t(i + 1)]).norm(), 0.1) << "instant " << i;
+  }
+  EXPECT_FALSE(out.reports[3].reachable);
+  EXPECT_GT(out.reports[3].evaluations, 5);  // tried
+  EXPECT_EQ(out.q[3], q_far);
+  for (int i : {2, 8, 9}) {  // not tried
+    EXPECT_FALSE(out.reports[std::size_t(i)].reachable) << "instant " << i;
+    EXPECT_EQ(out.reports[std::size_t(i)].evaluations, 5) << "instant " << i;
+    EXPECT_EQ(out.q[std::size_t(i)], q_far) << "instant " << i;
+  }
 }
 
 // track_plan refuses the recovery and approach options it cannot work with, naming them.

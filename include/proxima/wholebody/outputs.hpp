@@ -64,6 +64,7 @@ inline nlohmann::ordered_json ik_summary_json(const IkSummary& s) {
   j["rate_hz"] = s.rate_hz;
   j["com_relaxed_instants"] = s.com_relaxed;
   j["recovered_instants"] = s.recovered;
+  j["back_filled_instants"] = s.back_filled;
   j["max_com_error"] = num(s.max_com_error);
   j["max_position_error"] = num(s.max_position_error);
   j["max_orientation_error"] = num(s.max_orientation_error);

@@ -65,6 +65,10 @@ struct TrackOptions {
   int recovery_starts = 8;
   double recovery_spread = 0.6;
   std::uint64_t recovery_seed = 1;
+  /// After the forward pass, each stretch of unreachable instants that ends on a reachable one is
+  /// tracked backward from it, warm-started from the instant after, while the instants it solves are
+  /// reachable (IkSummary::back_filled counts them).
+  bool backward_fill = true;
   IkOptions ik;
 };
 
@@ -75,6 +79,7 @@ struct IkSummary {
   double reachable_fraction = 0;
   int com_relaxed = 0;  ///< instants where the CoM had to be moved into the objective
   int recovered = 0;    ///< instants reached from a fresh posture (recovery) after the warm start failed
+  int back_filled = 0;  ///< unreachable instants reached by the backward pass (TrackOptions::backward_fill)
   double max_com_error = 0, max_position_error = 0, max_orientation_error = 0;
   double min_joint_limit_margin = 0, min_capsule_distance = 0;
   long evaluations = 0;
@@ -224,6 +229,27 @@ bool recover(const TreeModel<double, St>& model, InverseKinematics<St>& ik, cons
   return found;
 }
 
+/// The backward pass (TrackOptions::backward_fill): from the last instant to the first, an unreachable
+/// instant followed by a reachable one is solved from that one's q; if reachable, its q and report are
+/// replaced, so that the pass goes on backward through the stretch. Its evaluations are added to the
+/// instant's. Returns the number of instants it reached.
+template <class St>
+int fill_backward(InverseKinematics<St>& ik, const std::vector<IkTarget>& targets, WholeBodyMotion<St>& out) {
+  int filled = 0;
+  for (std::size_t i = out.q.size() - 1; i-- > 0;) {
+    if (out.reports[i].reachable || !out.reports[i + 1].reachable) continue;
+    auto q = out.q[i + 1];
+    IkReport r = ik.solve(targets[i], q);
+    out.reports[i].evaluations += r.evaluations;
+    if (!r.reachable) continue;
+    r.evaluations = out.reports[i].evaluations;
+    out.reports[i] = r;
+    out.q[i] = q;
+    ++filled;
+  }
+  return filled;
+}
+
 /// ValueError naming the first TrackOptions field track_plan cannot work with.
 inline void check_track_options(const TrackOptions& o) {
   PROXIMA_CHECK(std::isfinite(o.approach_time) && o.approach_time >= 0, ValueError,
@@ -338,6 +364,7 @@ WholeBodyMotion<St> track_plan(const TreeModel<double, St>& model, const ocp::Tr
     out.reports.push_back(report);
     out.q.push_back(q);
   }
+  if (options.backward_fill) out.summary.back_filled = detail::fill_backward(ik, targets, out);
   detail::summarize(out, options.rate_hz, t0);
   return out;
 }
