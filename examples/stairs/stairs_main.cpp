@@ -57,6 +57,10 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--wi", req.ocp.wi, "weight of the internal-force regularisation |P f / (m g)|^2")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--wh", req.ocp.wh,
+                 "weight of a gripper's -log p(c) in the cost (a foot's: 1; 1 is the paper's cost)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--min-normal-force", req.ocp.min_normal_force, "lower bound on every normal force, N")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

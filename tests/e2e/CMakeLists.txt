@@ -7,11 +7,11 @@ endif()
 set(_e2e_out "${CMAKE_BINARY_DIR}/e2e")
 foreach(_example stairs_hrp2 stairs_hrp2_handrail stairs_talos_handrail)
   foreach(_proxy gmm none box hull)
-    # the whole-body check runs on the two HRP-2 gmm plans (test_solution_files replays them): the other
-    # plans leave the CoM out of reach at many instants, each costing the IK its relaxed runs (experiment
-    # 3's gmm plan: 27 s of the suite's 20-minute budget; tests/wholebody covers the IK itself)
+    # the whole-body check runs on the three gmm plans (test_solution_files replays them): the other
+    # plans leave the CoM out of reach at many instants, each costing the IK its relaxed runs (26-54 s
+    # each on the Zen 5 host, against the suite's 20-minute budget; tests/wholebody covers the IK itself)
     set(_ik)
-    if(NOT _proxy STREQUAL "gmm" OR _example STREQUAL "stairs_talos_handrail")
+    if(NOT _proxy STREQUAL "gmm")
       set(_ik --no-ik)
     endif()
     add_test(NAME e2e.${_example}.${_proxy}
@@ -46,11 +46,14 @@ if(TARGET stairs_campaign)
                                     --out ${_e2e_out}/campaign)
   set_tests_properties(e2e.stairs_campaign PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 900)
 endif()
-# and experiment 1 with its whole-body check again, with 1 thread: the same plan and joint trajectory
-add_test(NAME e2e.stairs_hrp2.threads1
-         COMMAND stairs_hrp2 --quiet --out ${_e2e_out}/determinism/stairs_hrp2_threads1)
-set_tests_properties(e2e.stairs_hrp2.threads1 PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 300
-                     ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")
+# and experiments 1 and 3 with their whole-body checks again, with 1 thread: the same plans and joint
+# trajectories
+foreach(_example stairs_hrp2 stairs_talos_handrail)
+  add_test(NAME e2e.${_example}.threads1
+           COMMAND ${_example} --quiet --out ${_e2e_out}/determinism/${_example}_threads1)
+  set_tests_properties(e2e.${_example}.threads1 PROPERTIES FIXTURES_SETUP e2e_runs TIMEOUT 300
+                       ENVIRONMENT "OMP_NUM_THREADS=1;OPENBLAS_NUM_THREADS=1")
+endforeach()
 add_executable(test_solution_files test_solution_files.cpp)
 target_link_libraries(test_solution_files PRIVATE proxima::proxima proxima_warnings GTest::gtest GTest::gtest_main)
 target_include_directories(test_solution_files PRIVATE "${PROJECT_SOURCE_DIR}/tests")

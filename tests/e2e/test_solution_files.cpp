@@ -16,6 +16,7 @@
 #include "proxima/ocp/trajectory.hpp"
 #include "proxima/robots/end_effectors.hpp"
 #include "proxima/robots/hrp2.hpp"
+#include "proxima/robots/talos.hpp"
 #include "proxima/wholebody/track.hpp"
 
 namespace proxima {
@@ -144,12 +145,13 @@ TEST_P(SolutionFiles, WithTheGmmTheComStaysAboveTheFifthPercentile) {
   std::printf("%s %s: %d contact nodes, %d below the 5th percentile, lowest percentile %.2f\n",
               GetParam().example.c_str(), GetParam().proxy.c_str(), checked, below, worst_percentile);
   if (GetParam().proxy == "gmm" && GetParam().example == "stairs_hrp2_handrail") {
-    // Issue #12's goal (none below) is not met here: 18 of the right hand's 384 contact nodes lie
-    // between its 1.9th and 5th percentiles, at the grasps' starts, where the feet hold the CoM that
-    // the rail cannot carry without squeezing it (docs/ocp.md#internal-forces). This bounds the known
-    // shortfall so that it cannot grow unnoticed.
-    EXPECT_LE(below, 20);
-    EXPECT_GE(worst_percentile, 1.5);
+    // Issue #12's goal (none below) is not met here: 9 of the right hand's 384 contact nodes lie
+    // between its 3.2th and 5th percentiles, at the grasps' starts, where the feet hold the CoM that
+    // the rail cannot carry without squeezing it (docs/ocp.md#internal-forces; 18 from the 1.9th with
+    // the paper's equal weights, docs/ocp.md#gripper-weight). This bounds the known shortfall so that
+    // it cannot grow unnoticed.
+    EXPECT_LE(below, 11);
+    EXPECT_GE(worst_percentile, 2.5);
   } else if (GetParam().proxy == "gmm") {
     EXPECT_EQ(below, 0);
   }
@@ -187,7 +189,7 @@ std::vector<std::vector<double>> read_csv(const std::string& path, std::vector<s
 /// wholebody.csv (the gmm runs, which run the whole-body check) replayed through the library's
 /// forward kinematics: the CoM of every row against the plan's (solution.json's exact flow), equal to
 /// the error reachability.csv reports for the instant; within 1 mm at every reachable instant, every
-/// instant of experiment 1 reachable and 99 % of experiment 2's.
+/// instant of experiment 1 reachable and 99 % of experiments 2 and 3's.
 template <class Model>
 void replay(const Model& model, const std::string& dir, const std::string& example) {
   const ocp::SolutionFile sol = ocp::read_solution_json(dir + "/solution.json");
@@ -230,7 +232,7 @@ void replay(const Model& model, const std::string& dir, const std::string& examp
   if (example == "stairs_hrp2") {
     EXPECT_EQ(reachable, rows.size());
   }
-  if (example == "stairs_hrp2_handrail") {
+  if (example != "stairs_hrp2") {
     // every instant on the Zen 5 host of 2026-12-23 (docs/results.md); the IK is a local method whose
     // outcome moves with the host's rounding, hence the margin of 28 instants
     EXPECT_GE(double(reachable), 0.99 * double(rows.size()));
@@ -322,14 +324,16 @@ std::string file_text(const std::string& path) {
   return text.value_or("");
 }
 
-// Experiments 1 and 2 with their whole-body checks, from the default run and from a 1-thread run: the
-// same plan and, byte for byte, the same joint trajectory and reachability report (experiment 2's check
-// recovers instants from drawn postures and approaches the rail along a posture path).
+// The three experiments with their whole-body checks, from the default run and from a 1-thread run:
+// the same plan and, byte for byte, the same joint trajectory and reachability report (the handrail
+// plans' checks recover instants from drawn postures and approach the rail along a posture path).
 TEST(Determinism, TheWholeBodyTrajectoryDoesNotDependOnTheRunOrTheThreads) {
   const std::string e2e = PROXIMA_E2E_DIR;
-  for (const auto& [a, b] : {std::pair<std::string, std::string>{e2e + "/stairs_hrp2/gmm/",
-                                                                 e2e + "/determinism/stairs_hrp2_threads1/"},
-                             {e2e + "/stairs_hrp2_handrail/gmm/", e2e + "/determinism/threads1/"}}) {
+  for (const auto& [a, b] :
+       {std::pair<std::string, std::string>{e2e + "/stairs_hrp2/gmm/",
+                                            e2e + "/determinism/stairs_hrp2_threads1/"},
+        {e2e + "/stairs_hrp2_handrail/gmm/", e2e + "/determinism/threads1/"},
+        {e2e + "/stairs_talos_handrail/gmm/", e2e + "/determinism/stairs_talos_handrail_threads1/"}}) {
     EXPECT_TRUE(without_times(read_json(a + "solution.json")) ==
                 without_times(read_json(b + "solution.json")))
         << b;
@@ -345,10 +349,14 @@ class WholeBodyFiles : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(WholeBodyFiles, ReplayThePlansComThroughForwardKinematics) {
   const std::string dir = std::string(PROXIMA_E2E_DIR) + "/" + GetParam() + "/gmm";
-  replay(robots::hrp2(), dir, GetParam());
+  if (GetParam() == "stairs_talos_handrail")
+    replay(robots::talos(), dir, GetParam());
+  else
+    replay(robots::hrp2(), dir, GetParam());
 }
 
-INSTANTIATE_TEST_SUITE_P(Examples, WholeBodyFiles, ::testing::Values("stairs_hrp2", "stairs_hrp2_handrail"),
+INSTANTIATE_TEST_SUITE_P(Examples, WholeBodyFiles,
+                         ::testing::Values("stairs_hrp2", "stairs_hrp2_handrail", "stairs_talos_handrail"),
                          [](const ::testing::TestParamInfo<std::string>& i) { return i.param; });
 
 INSTANTIATE_TEST_SUITE_P(Examples, SolutionFiles, ::testing::ValuesIn(cases()),

@@ -77,6 +77,52 @@ TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
   }
 }
 
+// OcpOptions::wh weighs a gripper's -log p_i and nothing else: at the same random point of experiment
+// 2, the objective with wh = 3 exceeds the one with wh = 1 by twice the grippers' rectangle-rule sum
+// h_k (-log p_i(R_i^T (c_k - p_i))), evaluated here from the mixtures directly; on experiment 1 (feet
+// only) the two objectives are equal.
+TEST(CentroidalOcp, GripperWeightScalesOnlyTheGrippersLogDensities) {
+  Rng rng(8);
+  for (int e : {0, 1}) {
+    const auto& ex = test::kExperiments[std::size_t(e)];
+    const ContactSequence seq = test::sequence_of(ex);
+    auto make = [&](double wh) {
+      ocp::OcpOptions opt;
+      opt.dt = 0.6;
+      opt.wh = wh;
+      return ocp::CentroidalOcp(seq, test::geometry_of(ex.robot).mass,
+                                test::proxy_of(ex.robot, ProxyKind::Gmm), test::boundary_of(ex, seq), opt);
+    };
+    ocp::CentroidalOcp p1 = make(1), p3 = make(3);
+    const solver::Vec w = random_point(p1, rng);
+    double f1 = 0, f3 = 0;
+    ASSERT_TRUE(p1.objective(w, f1));
+    ASSERT_TRUE(p3.objective(w, f3));
+    double grippers = 0;
+    int terms = 0;
+    for (Index k = 0; k < p1.num_intervals(); ++k) {
+      const auto& s = p1.stage(k);
+      const Vec3d c = w.segment<3>(p1.layout().x_offset(k));
+      for (const auto& f : s.frames) {
+        if (is_foot(f.ee)) continue;
+        const GmmModel<double, 3>& g = *p1.proxy().gmm(f.ee);
+        GmmData<double, 3> gd(g);
+        grippers += s.h * -log_pdf(g, gd, Vec3d(f.R.transpose() * (c - f.p)));
+        ++terms;
+      }
+    }
+    SCOPED_TRACE(ex.scenario);
+    if (e == 0) {
+      EXPECT_EQ(terms, 0);
+      EXPECT_EQ(f3, f1);
+    } else {
+      EXPECT_GT(terms, 0);
+      EXPECT_GT(std::abs(grippers), 1e-3);
+      EXPECT_NEAR(f3 - f1, 2 * grippers, 1e-10 * (1 + std::abs(f1)));
+    }
+  }
+}
+
 // The gmm proxy with its floor rows log p_i(c_i) - tau_i >= 0 (tau_i each file's 50th percentile, so
 // that some rows are violated and some not at a random point near the initial guess): the rows' values
 // against the mixture evaluated independently, their Jacobian and curvature against central differences.

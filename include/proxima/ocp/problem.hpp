@@ -53,6 +53,11 @@ struct OcpOptions {
   /// ((N m)^2, m^2 times larger) experiment 1 took 60 iterations and dipped below the GMM's 5th
   /// percentile at 2 nodes; normalised, 24-27 iterations and above its 30th (docs/ocp.md#results).
   double wl = 1;
+  /// Weight of a gripper's term -log p_i(c_i) in the cost (the feet's weigh 1; 1 everywhere is the
+  /// paper's cost). With 1, TALOS's handrail plan lets the CoM drift to the gripper's 29th-32nd
+  /// percentile while a foot swings, where the whole body cannot follow; 1.5-3 keeps every instant of
+  /// both handrail plans reachable, and above 3 HRP-2's right foot pays for it (docs/ocp.md#gripper-weight).
+  double wh = 2.5;
   /// N; the NLP's controls are the forces divided by it (0: the robot's weight m |g|), so that they
   /// are O(1) like the states (the inertia correction delta_w I is not invariant to variable scaling).
   double force_scale = 0;

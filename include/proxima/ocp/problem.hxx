@@ -21,6 +21,8 @@ inline CentroidalOcp::CentroidalOcp(const ContactSequence& seq, double mass, Pro
                 "CentroidalOcp: wu: expected a finite value >= 0, got " << opt.wu);
   PROXIMA_CHECK(std::isfinite(opt.wi) && opt.wi >= 0, ValueError,
                 "CentroidalOcp: wi: expected a finite value >= 0, got " << opt.wi);
+  PROXIMA_CHECK(std::isfinite(opt.wh) && opt.wh >= 0, ValueError,
+                "CentroidalOcp: wh: expected a finite value >= 0, got " << opt.wh);
   PROXIMA_CHECK(opt.rk4_substeps >= 1, ValueError,
                 "CentroidalOcp: rk4_substeps: expected >= 1, got " << opt.rk4_substeps);
   PROXIMA_CHECK(bc.c_initial.allFinite() && bc.c_final.allFinite(), ValueError,
@@ -71,6 +73,7 @@ inline void CentroidalOcp::build_stages() {
     m.wu = opt_.wu / (weight * weight);  // |f / (m |g|)|^2 (OcpOptions::wu)
     m.wi = opt_.wi / (weight * weight);
     m.wl = opt_.wl / (mass_ * mass_);  // |Ldot / m|^2 (OcpOptions::wl)
+    m.wh = opt_.wh;
     m.substeps = opt_.rk4_substeps;
     m.dynamics = Dynamics(mass_, phase_points[std::size_t(iv.phase)], opt_.gravity);
     if (m.wi > 0) {

@@ -109,6 +109,7 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
   o["wx"] = p.options().wx;
   o["wu"] = p.options().wu;
   o["wi"] = p.options().wi;
+  o["wh"] = p.options().wh;
   o["rk4_substeps"] = p.options().rk4_substeps;
   o["hessian"] = p.options().hessian == HessianMode::Exact      ? "exact"
                  : p.options().hessian == HessianMode::CostOnly ? "cost_only"

@@ -47,6 +47,7 @@ struct StageModel {
   double wu = 0;   ///< weight of |f|^2, the forces in N (OcpOptions::wu / (m |g|)^2)
   double wl = 1;   ///< weight of |Ldot|^2 in |xdot|^2 (OcpOptions::wl / m^2)
   double wi = 0;   ///< weight of |P f|^2, the internal forces (OcpOptions::wi / (m |g|)^2)
+  double wh = 1;   ///< weight of a gripper's -log p_i (OcpOptions::wh; a foot's: 1)
   std::shared_ptr<const MatXd> internal;  ///< P (3n square), internal_force_projector of the points; with wi
   int substeps = 1;                       ///< RK4 sub-steps
   double force_scale = 1;                 ///< N: the controls are the forces divided by this (u = f / s_f)
@@ -62,6 +63,8 @@ struct StageModel {
   Index nu() const { return dynamics.nu(); }
   Index num_points() const { return dynamics.num_points(); }
   int num_ineq() const { return num_cone_rows + num_proxy_rows; }
+  /// The weight of frame f's -log p_i in the cost.
+  double log_density_weight(const ContactFrame& f) const { return is_foot(f.ee) ? 1.0 : wh; }
 };
 
 struct StageData {
@@ -153,9 +156,11 @@ inline double stage_cost(const StageModel& m, StageData& d, const Proxy& proxy,
     const auto* gm = proxy.gmm(f.ee);
     if (!gm) continue;
     Vec3d grad;
-    l += neg_log_density(*gm, d.gmm[g], f, c, dl_dx ? &grad : nullptr, store ? &d.gmm_hessians[g] : nullptr);
+    const double wf = m.log_density_weight(f);
+    l += wf *
+         neg_log_density(*gm, d.gmm[g], f, c, dl_dx ? &grad : nullptr, store ? &d.gmm_hessians[g] : nullptr);
     ++g;
-    if (dl_dx) dl_dx->head<3>() += m.h * grad;
+    if (dl_dx) dl_dx->head<3>() += (wf * m.h) * grad;
   }
   return m.h * l;
 }
@@ -196,8 +201,11 @@ void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy,
   }
   if (m.wu > 0) H.diagonal().tail(3 * n).array() += 2 * m.wu * m.h * sigma;
   if (m.wi > 0) H.bottomRightCorner(3 * n, 3 * n) += (2 * m.wi * m.h * sigma) * *m.internal;
-  if (stored_gmm_hessians && !gmm_convex) {
-    for (const Mat3d& hc : d.gmm_hessians) H.template block<3, 3>(0, 0) += (sigma * m.h) * hc;
+  if (stored_gmm_hessians && !gmm_convex) {  // d.gmm_hessians: one per frame with a mixture, in order
+    std::size_t g = 0;
+    for (const auto& f : m.frames)
+      if (proxy.gmm(f.ee))
+        H.template block<3, 3>(0, 0) += (sigma * m.h * m.log_density_weight(f)) * d.gmm_hessians[g++];
     return;
   }
   std::size_t g = 0;
@@ -215,7 +223,7 @@ void stage_cost_hessian(const StageModel& m, StageData& d, const Proxy& proxy,
     } else {
       neg_log_density(*gm, d.gmm[g++], f, c, &grad, &hc);
     }
-    H.template block<3, 3>(0, 0) += (sigma * m.h) * hc;
+    H.template block<3, 3>(0, 0) += (sigma * m.h * m.log_density_weight(f)) * hc;
   }
 }
 
