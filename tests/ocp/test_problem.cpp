@@ -80,7 +80,7 @@ TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
 // OcpOptions::wh weighs a gripper's -log p_i and nothing else: at the same random point of experiment
 // 2, the objective with wh = 3 exceeds the one with wh = 1 by twice the grippers' rectangle-rule sum
 // h_k (-log p_i(R_i^T (c_k - p_i))), evaluated here from the mixtures directly; on experiment 1 (feet
-// only) the two objectives are equal.
+// only) the two objectives are equal. A negative or non-finite weight is refused, naming wh.
 TEST(CentroidalOcp, GripperWeightScalesOnlyTheGrippersLogDensities) {
   Rng rng(8);
   for (int e : {0, 1}) {
@@ -119,6 +119,19 @@ TEST(CentroidalOcp, GripperWeightScalesOnlyTheGrippersLogDensities) {
       EXPECT_GT(terms, 0);
       EXPECT_GT(std::abs(grippers), 1e-3);
       EXPECT_NEAR(f3 - f1, 2 * grippers, 1e-10 * (1 + std::abs(f1)));
+    }
+  }
+  for (double bad : {-1.0, std::nan(""), HUGE_VAL}) {
+    const auto& ex = test::kExperiments[1];
+    const ContactSequence seq = test::sequence_of(ex);
+    ocp::OcpOptions opt;
+    opt.wh = bad;
+    try {
+      ocp::CentroidalOcp p(seq, test::geometry_of(ex.robot).mass, test::proxy_of(ex.robot, ProxyKind::Gmm),
+                           test::boundary_of(ex, seq), opt);
+      ADD_FAILURE() << "wh = " << bad << " accepted";
+    } catch (const ValueError& e) {
+      EXPECT_NE(std::string(e.what()).find("wh"), std::string::npos) << e.what();
     }
   }
 }

@@ -172,6 +172,18 @@ TEST(TrackPlan, ReachesASwayingPlanAndItsCsvReplaysThePlansCom) {
   // the feet never left their placements and the motion is continuous
   for (std::size_t i = 1; i < m.q.size(); ++i)
     EXPECT_LT((m.q[i] - m.q[i - 1]).cwiseAbs().maxCoeff(), 0.05) << i;
+
+  // every instant reached forward: the backward pass has nothing to fill and changes nothing
+  EXPECT_EQ(m.summary.back_filled, 0);
+  EXPECT_EQ(wholebody::ik_summary_json(m.summary)["back_filled_instants"].get<int>(), 0);
+  wholebody::TrackOptions forward_only;
+  forward_only.backward_fill = false;
+  const auto f = wholebody::track_plan(model, tr, seq, forward_only);
+  ASSERT_EQ(f.q.size(), m.q.size());
+  for (std::size_t i = 0; i < m.q.size(); ++i) {
+    EXPECT_EQ(f.q[i], m.q[i]) << i;
+    EXPECT_EQ(f.reports[i].evaluations, m.reports[i].evaluations) << i;
+  }
 }
 
 /// HRP-2's CoM and feet in a posture just off the reference one (each joint moved by 0.02 sin(1 + j)),
@@ -296,29 +308,33 @@ TEST(TrackPlan, BackwardPassReachesAStretchFromTheReachableInstantAfterIt) {
   }
   auto q_far = model.reference;
   q_far.head<3>() = Vec3d(1.3, 0.8, 0.9);
+  // 1000 spoiled evaluations: more than any one solve spends (at most a few runs of max_evaluations)
+  const int spoiled = 1000;
   for (int i : {2, 3, 4, 5, 6, 8, 9}) {
     out.q[std::size_t(i)] = q_far;
     out.reports[std::size_t(i)] = wholebody::IkReport{};
-    out.reports[std::size_t(i)].evaluations = 5;
+    out.reports[std::size_t(i)].evaluations = spoiled;
   }
   targets[3].com.z() += 0.5;
   EXPECT_EQ(wholebody::detail::fill_backward(ik, targets, out), 3);
+  const std::vector<wholebody::IkTarget> fewer(targets.begin(), targets.end() - 1);
+  EXPECT_THROW(wholebody::detail::fill_backward(ik, fewer, out), DimensionError);
   robots::Hrp2Data<double> data(model);
   for (int i : {4, 5, 6}) {
     const auto& r = out.reports[std::size_t(i)];
     EXPECT_TRUE(r.reachable) << "instant " << i;
-    EXPECT_GT(r.evaluations, 5) << "instant " << i;  // the spoiled report's evaluations kept
+    EXPECT_GT(r.evaluations, spoiled) << "instant " << i;  // the spoiled report's evaluations kept
     com_in_end_effectors(model, data, out.q[std::size_t(i)]);
     EXPECT_LT((data.com - targets[std::size_t(i)].com).norm(), 1e-3) << "instant " << i;
     // warm-started from the instant after: the posture stays near it, a metre from q_far
     EXPECT_LT((out.q[std::size_t(i)] - out.q[std::size_t(i + 1)]).norm(), 0.1) << "instant " << i;
   }
   EXPECT_FALSE(out.reports[3].reachable);
-  EXPECT_GT(out.reports[3].evaluations, 5);  // tried
+  EXPECT_GT(out.reports[3].evaluations, spoiled);  // tried
   EXPECT_EQ(out.q[3], q_far);
   for (int i : {2, 8, 9}) {  // not tried
     EXPECT_FALSE(out.reports[std::size_t(i)].reachable) << "instant " << i;
-    EXPECT_EQ(out.reports[std::size_t(i)].evaluations, 5) << "instant " << i;
+    EXPECT_EQ(out.reports[std::size_t(i)].evaluations, spoiled) << "instant " << i;
     EXPECT_EQ(out.q[std::size_t(i)], q_far) << "instant " << i;
   }
 }

@@ -45,7 +45,7 @@ struct OcpOptions {
   /// forces that exert no net wrench (ocp/stage.hpp, internal_force_projector): the squeeze between
   /// contacts, which the dynamics and the rest of the cost cannot see. Unlike wu, it leaves the sharing
   /// of the load between the contacts, and so the CoM, to the rest of the cost. Without it the handrail
-  /// plans squeezed the rail with up to 13 000 body weights; 2 keeps every contact within 1.1 (the scan
+  /// plans squeezed the rail with up to 13 000 body weights; 2 keeps every contact within 1.2 (the scan
   /// of docs/ocp.md#internal-forces).
   double wi = 2;
   /// Relative weight of the angular term: |xdot|^2 = |cdot|^2 + |cddot|^2 + wl |Ldot / m|^2 (Ldot / m,
@@ -54,9 +54,9 @@ struct OcpOptions {
   /// percentile at 2 nodes; normalised, 24-27 iterations and above its 30th (docs/ocp.md#results).
   double wl = 1;
   /// Weight of a gripper's term -log p_i(c_i) in the cost (the feet's weigh 1; 1 everywhere is the
-  /// paper's cost). With 1, TALOS's handrail plan lets the CoM drift to the gripper's 29th-32nd
-  /// percentile while a foot swings, where the whole body cannot follow; 1.5-3 keeps every instant of
-  /// both handrail plans reachable, and above 3 HRP-2's right foot pays for it (docs/ocp.md#gripper-weight).
+  /// paper's cost). With 1, 94 instants of TALOS's handrail plan, around a foot's swing, are out of the
+  /// whole body's reach; from 1.5 to 3 every instant of both handrail plans is reachable, and above 3
+  /// HRP-2's right foot pays for its gripper. Chosen by the scan of docs/ocp.md#gripper-weight.
   double wh = 2.5;
   /// N; the NLP's controls are the forces divided by it (0: the robot's weight m |g|), so that they
   /// are O(1) like the states (the inertia correction delta_w I is not invariant to variable scaling).

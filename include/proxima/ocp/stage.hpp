@@ -5,9 +5,10 @@
 // x = (c, cdot, L), u = (f_1, ..., f_n) (world forces, constant on the interval).
 //
 // Cost (the paper's eq. 5 by the rectangle rule: the integrand at the start of the interval, weight h):
-//   l_k = h [ w_x |e|^2 - sum_i log p_i(R_i^T (c - p_i)) + w_u |f|^2 + w_i f^T P f ],
+//   l_k = h [ w_x |e|^2 - sum_i eta_i log p_i(R_i^T (c - p_i)) + w_u |f|^2 + w_i f^T P f ],
 //   e = xdot = f(x, u) = (cdot, F/m + g, tau - c x F)
-// with F = sum f_j, tau = sum p_j x f_j (the log-density only with the gmm proxy). With r_j = p_j - c,
+// with F = sum f_j, tau = sum p_j x f_j (the log-density only with the gmm proxy; eta_i = 1 for a
+// foot, w_h for a gripper, StageModel::log_density_weight). With r_j = p_j - c,
 // J = de/dz and [a]x the cross-product matrix, the exact Hessian of w_x |e|^2 is 2 w_x (J^T J + S) with
 //   (c, c): [F]x^T [F]x   (cdot, cdot): I   (c, f_j): [F]x^T [r_j]x + [e_L]x
 //   (f_i, f_j): I/m^2 + [r_i]x^T [r_j]x

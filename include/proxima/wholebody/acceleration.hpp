@@ -73,7 +73,8 @@ struct TaskKinematics {
 }  // namespace detail
 
 /// The second-order tracking of a plan over the instants of track_plan, with its targets (the
-/// approaches along their Cartesian paths; TrackOptions' recovery and approach_by_posture unused).
+/// approaches along their Cartesian paths; TrackOptions' recovery, approach_by_posture and backward_fill
+/// unused).
 template <class St>
 WholeBodyMotion<St> track_plan_accelerations(const TreeModel<double, St>& model, const ocp::Trajectory& tr,
                                              const ContactSequence& seq, const TrackOptions& options = {},

@@ -235,7 +235,11 @@ bool recover(const TreeModel<double, St>& model, InverseKinematics<St>& ik, cons
 /// instant's. Returns the number of instants it reached.
 template <class St>
 int fill_backward(InverseKinematics<St>& ik, const std::vector<IkTarget>& targets, WholeBodyMotion<St>& out) {
+  PROXIMA_CHECK(targets.size() == out.q.size() && out.reports.size() == out.q.size(), DimensionError,
+                "fill_backward: " << targets.size() << " targets, " << out.q.size() << " configurations and "
+                                  << out.reports.size() << " reports; expected one of each per instant");
   int filled = 0;
+  if (out.q.size() < 2) return filled;
   for (std::size_t i = out.q.size() - 1; i-- > 0;) {
     if (out.reports[i].reachable || !out.reports[i + 1].reachable) continue;
     auto q = out.q[i + 1];
