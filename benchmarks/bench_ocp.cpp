@@ -63,11 +63,18 @@ void BM_OcpIteration(benchmark::State& st) {
   label(st);
 }
 
+// The solve as solve_plan runs it (with gmm: the floor's check, and where a node goes below its floor,
+// the rows added and the warm start, ocp/floor.hpp), without the read and the first set-up.
 void BM_OcpSolve(benchmark::State& st) {
-  ocp::Plan p = ocp::prepare_plan(request(st));
+  const auto r = request(st);
+  ocp::Plan p;
   int iterations = 0;
   for (auto _ : st) {
-    p.result = p.solver->solve();
+    st.PauseTiming();
+    p.solver.reset();  // before the problem it refers to
+    p = ocp::prepare_plan(r);
+    st.ResumeTiming();
+    ocp::solve_plan(p);
     iterations = p.result.stats.iterations;
   }
   st.counters["iterations"] = iterations;
@@ -91,9 +98,12 @@ void BM_OcpPlan(benchmark::State& st) {
 }
 
 #ifdef PROXIMA_HAVE_IPOPT
-// IPOPT on the NLP of the same plan (its own set-up: the TNLP, the patterns, MUMPS's analysis, inside).
+// IPOPT on the NLP the plan ends with (its own set-up: the TNLP, the patterns, MUMPS's analysis,
+// inside), from that NLP's initial guess: with gmm, its floor rows where the plan added them (told in
+// advance where they are needed, which the SQP had to find out), and none where it added none.
 void BM_OcpIpopt(benchmark::State& st) {
   ocp::Plan p = ocp::prepare_plan(request(st));
+  ocp::solve_plan(p);  // for its final NLP
   solver::IpoptOptions io;
   io.max_iter = 3000;
   int iterations = 0;

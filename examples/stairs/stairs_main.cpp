@@ -6,7 +6,8 @@
 //   build/examples/<example> [--scenario FILE] [--proxy gmm|none|box|hull] [--dt S] [--wx W]
 //       [--min-normal-force N]
 //       [--out DIR] [--data DIR] [--cone scenario|quadratic|pyramid] [--hessian exact|cost_only]
-//       [--log-density-floor PERCENTILE] [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration]
+//       [--log-density-floor PERCENTILE | --no-log-density-floor] [--floor-placement adaptive|everywhere]
+//       [--no-ik] [--ik-rate HZ] [--ik-scheme position|acceleration]
 //       [--default-heap] [--quiet]
 //
 // Unless --default-heap, the process's heap is first prepared for the plan (core/heap.hpp: no
@@ -21,6 +22,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -73,11 +75,21 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
   app.add_option("--hessian", hessian, "exact (with the constraints' curvature) or cost_only")
       ->check(CLI::IsMember({"exact", "cost_only"}))
       ->capture_default_str();
-  double floor = -1;
-  app.add_option("--log-density-floor", floor,
-                 "with gmm: keep log p_i(c_i) at or above this percentile (0-100) of the training samples' "
-                 "log-densities at every contact node (default: no floor, the paper's cost alone)")
-      ->check(CLI::Range(0.0, 100.0));
+  double floor = req.log_density_floor;
+  bool no_floor = false;
+  std::string placement = ocp::to_string(req.floor.placement);
+  auto* floor_opt =
+      app.add_option("--log-density-floor", floor,
+                     "with gmm: keep log p_i(c_i) at or above this percentile (0-100) of the training "
+                     "samples' log-densities at every contact node")
+          ->check(CLI::Range(0.0, 100.0))
+          ->capture_default_str();
+  app.add_flag("--no-log-density-floor", no_floor, "no floor: the cost alone (the paper's formulation)")
+      ->excludes(floor_opt);
+  app.add_option("--floor-placement", placement,
+                 "floor rows where the plan needs them (adaptive) or at every contact node (everywhere)")
+      ->check(CLI::IsMember({"adaptive", "everywhere"}))
+      ->capture_default_str();
   app.add_flag("--no-ik", no_ik, "skip the whole-body check (inverse kinematics along the plan)");
   app.add_option("--ik-rate", ik.rate_hz, "instants per second of the whole-body check")
       ->check(CLI::PositiveNumber)
@@ -95,7 +107,14 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     if (!quiet && !h.note.empty()) std::printf("%s: heap left as it is: %s\n", name.c_str(), h.note.c_str());
   }
   req.proxy = ocp::proxy_kind_from_string(proxy);
-  if (app.count("--log-density-floor")) req.log_density_floor = floor;
+  if (app.count("--log-density-floor") && req.proxy != ocp::ProxyKind::Gmm) {
+    std::fprintf(stderr,
+                 "%s: --log-density-floor: a floor on the gmm proxy's log-density; the %s proxy has none\n",
+                 name.c_str(), proxy.c_str());
+    return 2;
+  }
+  req.log_density_floor = no_floor ? std::numeric_limits<double>::quiet_NaN() : floor;
+  req.floor.placement = ocp::floor_placement_from_string(placement);
   if (cone != "scenario")
     req.cone = ConeSpec{cone == "quadratic" ? ConeModel::Quadratic : ConeModel::Pyramid, 4};
   req.ocp.hessian = hessian == "exact" ? ocp::HessianMode::Exact : ocp::HessianMode::CostOnly;
@@ -135,6 +154,9 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
         1e3 * plan.times.solve / std::max(1, st.iterations), 1e3 * plan.times.write);
     std::printf("  largest dynamics defect %.2e, largest cone violation %.2e N\n", r.max_dynamics_defect,
                 r.max_cone_violation);
+    for (const ocp::AddedFloor& a : plan.floor_log.added)
+      std::printf("  floor: %s's rows added in phase %ld (%d nodes below its floor at iteration %d)\n",
+                  to_string(a.ee), long(a.phase), a.nodes_below, a.iteration);
     for (EndEffector e : ee::all) {
       const auto& er = r.end_effectors[std::size_t(index(e))];
       if (er.contact_nodes == 0) continue;

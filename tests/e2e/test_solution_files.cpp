@@ -118,6 +118,7 @@ TEST_P(SolutionFiles, ContactForcesStayWithinThreeBodyWeights) {
 }
 
 TEST_P(SolutionFiles, WithTheGmmTheComStaysAboveTheFifthPercentile) {
+  constexpr double kOnTheFloor = 1e-7;  // the floor rows hold to the solver's tolerance (1e-8, scaled)
   const Json s = read_json(dir() + "/solution.json");
   const std::string robot = s["robot"];
   int checked = 0, below = 0;
@@ -137,23 +138,36 @@ TEST_P(SolutionFiles, WithTheGmmTheComStaysAboveTheFifthPercentile) {
         const Vec3d com(n["x"][0].get<double>(), n["x"][1].get<double>(), n["x"][2].get<double>());
         const double lp = log_pdf(file.model, data, Vec3d(R.transpose() * (com - p)));
         ++checked;
-        below += !(lp > file.info.log_density_percentiles[5]);
+        below += !(lp >= file.info.log_density_percentiles[5] - kOnTheFloor);
         worst_percentile = std::min(worst_percentile, log_density_percentile(file.info, lp));
       }
   }
   EXPECT_GT(checked, 0);
   std::printf("%s %s: %d contact nodes, %d below the 5th percentile, lowest percentile %.2f\n",
               GetParam().example.c_str(), GetParam().proxy.c_str(), checked, below, worst_percentile);
-  if (GetParam().proxy == "gmm" && GetParam().example == "stairs_hrp2_handrail") {
-    // Issue #12's goal (none below) is not met here: 9 of the right hand's 384 contact nodes lie
-    // between its 3.2th and 5th percentiles, at the grasps' starts, where the feet hold the CoM that
-    // the rail cannot carry without squeezing it (docs/ocp.md#internal-forces; 18 from the 1.9th with
-    // the paper's equal weights, docs/ocp.md#gripper-weight). This bounds the known shortfall so that
-    // it cannot grow unnoticed.
-    EXPECT_LE(below, 11);
-    EXPECT_GE(worst_percentile, 2.5);
-  } else if (GetParam().proxy == "gmm") {
+  // With the gmm proxy the examples keep a floor at the 5th percentile (docs/ocp.md#log-density-floor):
+  // at or above it at every node, a node on the floor within the solver's tolerance counting as on it.
+  // Without the floor, 9 of experiment 2's right-hand nodes lay below it, the lowest at the 3.2th.
+  if (GetParam().proxy == "gmm") {
     EXPECT_EQ(below, 0);
+  }
+  // report.json says where the floor is: with gmm at the 5th percentile, its rows added where a node
+  // went below (ocp/floor.hpp); none for the other proxies
+  const Json report = read_json(dir() + "/report.json");
+  if (GetParam().proxy != "gmm") {
+    EXPECT_TRUE(report["log_density_floor"].is_null());
+    return;
+  }
+  const Json& fl = report["log_density_floor"];
+  EXPECT_EQ(fl["percentile"].get<double>(), 5.0);
+  EXPECT_EQ(fl["placement"], "adaptive");
+  EXPECT_GT(fl["check_iteration"].get<int>(), 0);
+  EXPECT_LE(fl["check_iteration"].get<int>(), report["iterations"].get<int>());
+  EXPECT_EQ(fl["restarts"].get<int>() > 0, !fl["added"].empty());
+  for (const auto& a : fl["added"]) {
+    EXPECT_GT(a["nodes_below"].get<int>(), 0);
+    EXPECT_TRUE(s["nodes"].size() > 0 &&
+                report["end_effectors"].contains(a["end_effector"].get<std::string>()));
   }
 }
 

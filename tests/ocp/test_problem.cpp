@@ -315,10 +315,11 @@ TEST(CentroidalOcp, SolvesACoarseExperimentOne) {
   EXPECT_LT((F / tr.mass + tr.gravity).norm(), 1e-7);
 }
 
-// The planner's floor at the 5th percentile: on a coarse experiment 2 (the one whose gmm plan dips below
-// it without the floor, docs/ocp.md#log-density-floor), the solve converges with every contact node's
-// log p_i(c_i) at or above the 5th percentile of end-effector i's training samples; a percentile outside
-// [0, 100], or a floor on another proxy, is refused.
+// The planner's floor at the 5th percentile, placed where needed (the default) and everywhere: on a
+// coarse experiment 2 (whose gmm plan without the floor has nodes below it, docs/ocp.md#log-density-floor),
+// each solve converges with every contact node's log p_i(c_i) at or above the 5th percentile of
+// end-effector i's training samples; a percentile outside [0, 100] is refused; the proxies without a
+// log-density ignore the floor.
 TEST(Planner, LogDensityFloorHoldsAtEveryContactNode) {
   ocp::PlanRequest req;
   req.scenario_path = test::source_path("examples/scenarios/hrp2_handrail_15cm.json");
@@ -333,25 +334,31 @@ TEST(Planner, LogDensityFloorHoldsAtEveryContactNode) {
   }
   req.log_density_floor = 5;
   req.proxy = ProxyKind::Box;
-  EXPECT_THROW(ocp::prepare_plan(req), ValueError);  // a floor on a proxy without a density
+  const ocp::Plan box = ocp::prepare_plan(req);
+  EXPECT_TRUE(std::isnan(box.log_density_floor));
+  for (EndEffector e : ee::all) EXPECT_EQ(box.problem->proxy().gmm_floor(e), nullptr);
   req.proxy = ProxyKind::Gmm;
-  ocp::Plan plan = ocp::prepare_plan(req);
-  ocp::solve_plan(plan);
-  ASSERT_EQ(plan.result.status, SolveStatus::Converged);
-  int checked = 0;
-  for (const auto& node : plan.trajectory.nodes) {
-    if (node.contacts.empty() || &node == &plan.trajectory.nodes.back()) continue;
-    const Vec3d c = node.x.head<3>();
-    for (const auto& ct : node.contacts) {
-      const auto& file = *plan.gmm[std::size_t(index(ct.ee))];
-      GmmData<double, 3> d(file.model);
-      const double lp = log_pdf(file.model, d, Vec3d(ct.placement.R.transpose() * (c - ct.placement.p)));
-      EXPECT_GE(lp, log_density_at_percentile(file.info, 5) - 1e-7)
-          << to_string(ct.ee) << " at t = " << node.t;
-      ++checked;
+  for (ocp::FloorPlacement where : {ocp::FloorPlacement::Adaptive, ocp::FloorPlacement::Everywhere}) {
+    SCOPED_TRACE(ocp::to_string(where));
+    req.floor.placement = where;
+    ocp::Plan plan = ocp::prepare_plan(req);
+    ocp::solve_plan(plan);
+    ASSERT_EQ(plan.result.status, SolveStatus::Converged);
+    int checked = 0;
+    for (const auto& node : plan.trajectory.nodes) {
+      if (node.contacts.empty() || &node == &plan.trajectory.nodes.back()) continue;
+      const Vec3d c = node.x.head<3>();
+      for (const auto& ct : node.contacts) {
+        const auto& file = *plan.gmm[std::size_t(index(ct.ee))];
+        GmmData<double, 3> d(file.model);
+        const double lp = log_pdf(file.model, d, Vec3d(ct.placement.R.transpose() * (c - ct.placement.p)));
+        EXPECT_GE(lp, log_density_at_percentile(file.info, 5) - 1e-7)
+            << to_string(ct.ee) << " at t = " << node.t;
+        ++checked;
+      }
     }
+    EXPECT_GT(checked, 100);
   }
-  EXPECT_GT(checked, 100);
 }
 
 }  // namespace

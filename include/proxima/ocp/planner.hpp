@@ -21,6 +21,7 @@
 #include "proxima/density/io.hpp"
 #include "proxima/density/proxy_io.hpp"
 #include "proxima/ocp/boundary.hpp"
+#include "proxima/ocp/floor.hpp"
 #include "proxima/ocp/trajectory.hpp"
 #include "proxima/robots/hrp2.hpp"
 #include "proxima/robots/talos.hpp"
@@ -42,10 +43,12 @@ struct PlanRequest {
   ProxyKind proxy = ProxyKind::Gmm;
   std::optional<ConeSpec> cone;  ///< replaces every contact's cone model (the scenario's otherwise)
   OcpOptions ocp;
-  /// With the gmm proxy: the floor rows log p_i(c_i) >= tau_i at every contact node, tau_i the
-  /// log-density at this percentile (0 to 100) of end-effector i's training samples (its file's
-  /// log_density_percentiles); NaN: no floor, the paper's cost alone (docs/ocp.md#log-density-floor).
-  double log_density_floor = std::numeric_limits<double>::quiet_NaN();
+  /// With the gmm proxy: log p_i(c_i) >= tau_i at every contact node, tau_i the log-density at this
+  /// percentile (0 to 100) of end-effector i's training samples (its file's log_density_percentiles),
+  /// as floor rows placed by `floor` (ocp/floor.hpp); NaN: no floor, the paper's cost alone
+  /// (docs/ocp.md#log-density-floor). The other proxies have no log-density: they ignore it.
+  double log_density_floor = 5;
+  FloorSettings floor;
   /// The SQP's options; bound_relax 0 by default here: with the internal forces regularised, the grasps'
   /// friction is used to its cone, and the solver's default relaxation (1e-8 of the scaled forces)
   /// left the handrail plans' cones violated by up to 1.9e-6 N (0 with none; same iterations).
@@ -58,6 +61,10 @@ struct PlanTimes {
 };
 
 struct Plan {
+  /// The floors' percentile with the gmm proxy (NaN: none, and with the other proxies).
+  double log_density_floor = std::numeric_limits<double>::quiet_NaN();
+  FloorSettings floor;  ///< the request's
+  FloorLog floor_log;   ///< where solve_plan added floor rows (FloorPlacement::Adaptive)
   Scenario scenario;
   std::string robot;
   ContactSequence sequence;
@@ -151,10 +158,6 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
     plan.sequence = ContactSequence(std::move(phases));
     plan.sequence.set_swings(swings);
   }
-  PROXIMA_CHECK(std::isnan(req.log_density_floor) || req.proxy == ProxyKind::Gmm, ValueError,
-                "log_density_floor: " << req.log_density_floor
-                                      << " is a floor on the gmm proxy's log-density; the "
-                                      << to_string(req.proxy) << " proxy has none");
   PROXIMA_CHECK(
       std::isnan(req.log_density_floor) || (req.log_density_floor >= 0 && req.log_density_floor <= 100),
       ValueError, "log_density_floor: " << req.log_density_floor << " is not a percentile (0 to 100)");
@@ -171,7 +174,7 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
     plan.gmm[std::size_t(index(e))] = read_gmm_json<3>(gpath);
     detail::check_provenance(plan.gmm[std::size_t(index(e))]->info, gpath, plan.robot, e);
     gp.models[std::size_t(index(e))] = plan.gmm[std::size_t(index(e))]->model;
-    if (!std::isnan(req.log_density_floor)) {  // the gmm proxy's (checked above)
+    if (!std::isnan(req.log_density_floor) && req.proxy == ProxyKind::Gmm) {
       const double tau =
           log_density_at_percentile(plan.gmm[std::size_t(index(e))]->info, req.log_density_floor);
       PROXIMA_CHECK(std::isfinite(tau), ValueError,
@@ -195,6 +198,10 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
       proxy = Proxy(NoProxy{});
       break;
     case ProxyKind::Gmm:
+      if (!std::isnan(req.log_density_floor) && req.floor.placement == FloorPlacement::Adaptive)
+        gp.floor_phases.assign(std::size_t(plan.sequence.size()), std::array<bool, kNumEndEffectors>{});
+      plan.floor = req.floor;
+      plan.log_density_floor = req.log_density_floor;
       proxy = Proxy(gp);
       break;
     case ProxyKind::Box:
@@ -226,8 +233,17 @@ inline Plan prepare_plan(const PlanRequest& req) {
 /// Solves a prepared plan from the OCP's initial guess and extracts the trajectory.
 inline void solve_plan(Plan& plan) {
   const auto t = std::chrono::steady_clock::now();
-  plan.result = plan.solver->solve();
-  plan.times.solve = detail::seconds_since(t);
+  const auto* g = std::get_if<GmmProxy>(&plan.problem->proxy().variant());
+  if (g && !g->floor_phases.empty()) {
+    double rebuild = 0;
+    plan.floor_log = FloorLog();
+    plan.result = solve_with_adaptive_floor(plan.problem, plan.solver, plan.floor, plan.floor_log, rebuild);
+    plan.times.setup += rebuild;
+    plan.times.solve = detail::seconds_since(t) - rebuild;
+  } else {
+    plan.result = plan.solver->solve();
+    plan.times.solve = detail::seconds_since(t);
+  }
   plan.trajectory = extract_trajectory(*plan.problem, plan.result.w);
 }
 

@@ -44,6 +44,11 @@ inline CentroidalOcp::CentroidalOcp(const ContactSequence& seq, double mass, Pro
                                                        << "; expected a finite log-density or NaN (none)");
       has_floors_ = has_floors_ || proxy_.gmm_floor(e) != nullptr;
     }
+  if (const auto* g = std::get_if<GmmProxy>(&proxy_.variant()))
+    PROXIMA_CHECK(g->floor_phases.empty() || Index(g->floor_phases.size()) == seq.size(), DimensionError,
+                  "CentroidalOcp: the gmm proxy's floor_phases has " << g->floor_phases.size()
+                                                                     << " entries for " << seq.size()
+                                                                     << " phases (empty: every phase)");
   build_stages();
   build_patterns();
 }
@@ -97,8 +102,8 @@ inline void CentroidalOcp::build_stages() {
     for (const auto& c : ph.contacts) {
       m.frames.push_back(ContactFrame{c.ee, c.placement.R, c.placement.p});
       m.mixture.push_back(proxy_.gmm(c.ee) ? mixtures++ : -1);
-      m.proxy_rows.push_back(proxy_.rows(c.ee));
-      m.num_proxy_rows += proxy_.rows(c.ee);
+      m.proxy_rows.push_back(proxy_.rows(c.ee, iv.phase));
+      m.num_proxy_rows += m.proxy_rows.back();
     }
     nu[std::size_t(k)] = m.nu();
     stages_.push_back(std::move(m));
@@ -320,7 +325,7 @@ inline bool CentroidalOcp::jacobian_ineq(const VecCRef& w, VecRef v) {
       const int nr = m.proxy_rows[i];
       if (!nr) continue;
       auto Jr = Jrows_.topRows(nr);
-      if (proxy_.gmm_floor(m.frames[i].ee))
+      if (proxy_.gmm_floor(m.frames[i].ee, m.phase))
         Jr = stage_floor_jacobian(m, data_[std::size_t(k)], proxy_, i, Vec3d(x_of(w, k).head<3>()));
       else
         proxy_.rows_jacobian(m.frames[i], Jr);

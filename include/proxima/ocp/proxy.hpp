@@ -7,8 +7,9 @@
 // The four proxies:
 //   none  no term (the paper's Fig. 5 without the log-density);
 //   gmm   the cost -log p_i(c_i) of the learned mixture (density/gmm.hpp), with its exact Hessian, and
-//         optionally the floor rows g = log p_i(c_i) - tau_i >= 0 (GmmProxy::floors, NaN: none;
-//         docs/ocp.md#log-density-floor), evaluated by the stage (stage.hpp) with its mixture workspace;
+//         optionally the floor rows g = log p_i(c_i) - tau_i >= 0 (GmmProxy::floors, NaN: none; in
+//         the phases of GmmProxy::floor_phases, all if empty; docs/ocp.md#log-density-floor),
+//         evaluated by the stage (stage.hpp) with its mixture workspace;
 //   box   the rows g = (c_i - lower, upper - c_i) >= 0 of the samples' bounding box (density/box.hpp);
 //   hull  the rows g = b - A c_i >= 0 of the samples' convex hull (density/hull.hpp).
 // A proxy holds the models of all four end-effectors (an end-effector never in contact may have none).
@@ -20,6 +21,7 @@
 #include <optional>
 #include <string>
 #include <variant>
+#include <vector>
 
 #include "proxima/core/exception.hpp"
 #include "proxima/density/box.hpp"
@@ -61,6 +63,9 @@ struct GmmProxy {
   static constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
   /// tau_i of the floor row log p_i(c_i) - tau_i >= 0 of each end-effector in contact; NaN: no row.
   std::array<double, kNumEndEffectors> floors{kNaN, kNaN, kNaN, kNaN};
+  /// Where the floor rows are: per phase of the sequence, whether each end-effector has its row there;
+  /// empty: in every phase (the planner's adaptive floor places them where they are needed).
+  std::vector<std::array<bool, kNumEndEffectors>> floor_phases;
 };
 struct BoxProxy {
   PerEndEffector<BoxModel<3>> models;
@@ -97,9 +102,10 @@ class Proxy {
         },
         v_);
   }
-  /// Inequality rows g >= 0 for end-effector e in contact (0 for none, 1 for gmm with a floor).
-  int rows(EndEffector e) const {
-    if (gmm_floor(e)) return 1;
+  /// Inequality rows g >= 0 for end-effector e in contact in phase `phase` (0 for none, 1 for gmm with
+  /// a floor there).
+  int rows(EndEffector e, Index phase) const {
+    if (std::get_if<GmmProxy>(&v_)) return gmm_floor(e, phase) ? 1 : 0;
     if (const auto* b = std::get_if<BoxProxy>(&v_)) return b->models[std::size_t(index(e))] ? 6 : 0;
     if (const auto* h = std::get_if<HullProxy>(&v_)) {
       const auto& m = h->models[std::size_t(index(e))];
@@ -112,6 +118,16 @@ class Proxy {
     const auto* g = std::get_if<GmmProxy>(&v_);
     const auto i = std::size_t(index(e));
     return g && g->models[i] && !std::isnan(g->floors[i]) ? &g->floors[i] : nullptr;
+  }
+  /// The same, if e's floor row is in phase `phase` (GmmProxy::floor_phases).
+  const double* gmm_floor(EndEffector e, Index phase) const {
+    const double* tau = gmm_floor(e);
+    if (!tau) return nullptr;
+    const auto& where = std::get<GmmProxy>(v_).floor_phases;
+    if (where.empty()) return tau;
+    return phase >= 0 && std::size_t(phase) < where.size() && where[std::size_t(phase)][std::size_t(index(e))]
+               ? tau
+               : nullptr;
   }
   const GmmModel<double, 3>* gmm(EndEffector e) const {
     const auto* g = std::get_if<GmmProxy>(&v_);

@@ -34,6 +34,10 @@ struct PlanReport {
   std::array<EndEffectorReport, kNumEndEffectors> end_effectors;
 };
 
+/// A node within this of the 5th percentile's log-density counts as on it, not below: the floor rows
+/// (docs/ocp.md#log-density-floor) hold to the solver's tolerance.
+constexpr double kOnTheFloor = 1e-7;
+
 inline PlanReport make_report(const Plan& plan) {
   PlanReport r;
   r.max_dynamics_defect = max_dynamics_defect(plan.trajectory);
@@ -53,7 +57,7 @@ inline PlanReport make_report(const Plan& plan) {
           const double lp = log_pdf(file->model, data, ci);
           ++er.contact_nodes;
           er.min_log_density = std::min(er.min_log_density, lp);
-          if (P.size() == 101 && !(lp > P[5])) ++er.nodes_below_p5;
+          if (P.size() == 101 && !(lp >= P[5] - kOnTheFloor)) ++er.nodes_below_p5;
         }
     if (er.contact_nodes > 0)
       er.min_log_density_percentile = log_density_percentile(file->info, er.min_log_density);
@@ -117,6 +121,28 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
   o["min_normal_force"] = p.options().min_normal_force;
   o["force_scale"] = p.force_scale();
   j["options"] = o;
+  if (std::isnan(plan.log_density_floor)) {
+    j["log_density_floor"] = nullptr;
+  } else {  // docs/ocp.md#log-density-floor
+    J fl;
+    const auto* g = std::get_if<GmmProxy>(&p.proxy().variant());
+    const bool adaptive = g && !g->floor_phases.empty();
+    fl["percentile"] = plan.log_density_floor;
+    fl["placement"] = to_string(adaptive ? FloorPlacement::Adaptive : FloorPlacement::Everywhere);
+    if (adaptive) {
+      fl["check_mu"] = plan.floor.check_mu;
+      fl["check_iteration"] = plan.floor_log.check_iteration;
+      fl["restarts"] = plan.floor_log.restarts;
+      J added = J::array();
+      for (const AddedFloor& a : plan.floor_log.added)
+        added.push_back(J{{"phase", a.phase},
+                          {"end_effector", to_string(a.ee)},
+                          {"nodes_below", a.nodes_below},
+                          {"iteration", a.iteration}});
+      fl["added"] = added;
+    }
+    j["log_density_floor"] = fl;
+  }
   j["max_dynamics_defect"] = r.max_dynamics_defect;
   j["max_cone_violation"] = r.max_cone_violation;
   j["primal_infeasibility"] = plan.result.primal_infeasibility;

@@ -270,7 +270,7 @@ inline bool stage_ineq(const StageModel& m, StageData& d, const Proxy& proxy,
   const Vec3d c = x.head<3>();
   for (std::size_t i = 0; i < m.frames.size(); ++i) {
     const ContactFrame& f = m.frames[i];
-    if (const double* tau = proxy.gmm_floor(f.ee)) {
+    if (const double* tau = proxy.gmm_floor(f.ee, m.phase)) {
       g(r) = -neg_log_density(*proxy.gmm(f.ee), d.gmm[std::size_t(m.mixture[i])], f, c) - *tau;
     } else {
       auto gf = g.segment(r, m.proxy_rows[i]);
@@ -299,7 +299,7 @@ void stage_floor_hessian(const StageModel& m, StageData& d, const Proxy& proxy, 
   Index r = 0;
   for (std::size_t i = 0; i < m.frames.size(); ++i) {
     const ContactFrame& f = m.frames[i];
-    if (proxy.gmm_floor(f.ee) && y(r) != 0) {
+    if (proxy.gmm_floor(f.ee, m.phase) && y(r) != 0) {
       const auto gi = std::size_t(m.mixture[i]);
       Mat3d hc;  // d2(-log p_i)/dc2
       if (stored) {

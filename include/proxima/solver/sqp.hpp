@@ -57,6 +57,8 @@ class SqpSolver {
   SolveStatus status() const { return status_; }
   bool finished() const { return finished_; }
   int iteration() const { return ws_.iteration; }
+  /// The barrier parameter mu of the current iterate.
+  double barrier_parameter() const { return ws_.mu; }
   /// Statistics of the current solve so far (no copy of the iterate, unlike result()).
   const SqpStatistics& statistics() const { return ws_.stats; }
 
