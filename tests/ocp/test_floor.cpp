@@ -275,5 +275,23 @@ TEST(AdaptiveFloor, HoldsTheFloorWhereThePlanWithoutItDoesNot) {
   EXPECT_GT(checked, 100);
 }
 
+// The solver's iteration limit bounds the whole adaptive solve, not each of its solves: with a limit
+// a few iterations past the check, the warm start gets what is left and the solve stops there.
+TEST(AdaptiveFloor, TheIterationLimitBoundsTheWholeSolve) {
+  ocp::PlanRequest req = coarse_request(handrail_hrp2());
+  ocp::Plan full = ocp::prepare_plan(req);
+  ocp::solve_plan(full);
+  ASSERT_EQ(full.result.status, SolveStatus::Converged);
+  ASSERT_EQ(full.floor_log.restarts, 1);
+  const int limit = full.floor_log.check_iteration + 3;
+  ASSERT_LT(limit, full.result.stats.iterations);
+  req.sqp.max_iterations = limit;
+  ocp::Plan plan = ocp::prepare_plan(req);
+  ocp::solve_plan(plan);
+  EXPECT_EQ(plan.result.status, SolveStatus::IterationLimit);
+  EXPECT_EQ(plan.floor_log.restarts, 1);
+  EXPECT_EQ(plan.result.stats.iterations, limit);
+}
+
 }  // namespace
 }  // namespace proxima

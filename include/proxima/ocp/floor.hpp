@@ -178,7 +178,8 @@ inline void add_statistics(solver::SqpStatistics& total, const solver::SqpStatis
 /// iterates need them (the header comment): `problem` and `solver` are replaced by the rebuilt ones.
 /// `problem` must have the gmm proxy with its floors and floor_phases of one entry per phase. The
 /// result carries the statistics of all the solves; `rebuild_seconds` gets the wall time of the
-/// rebuilds (OCP and solver set-up), which the statistics do not count.
+/// rebuilds (OCP and solver set-up), which the statistics do not count. The solver's iteration and
+/// time limits bound the whole: a warm start gets what the solves before it left.
 inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp>& problem,
                                                    std::unique_ptr<solver::SqpSolver>& solver,
                                                    const FloorSettings& fs, FloorLog& log,
@@ -192,6 +193,7 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
                                              << "; expected > 0, > 0 and >= 0");
   FloorPhases where = g->floor_phases;
   const solver::SqpOptions opt = solver->options();
+  const auto start = std::chrono::steady_clock::now();
   std::FILE* out = opt.log ? opt.log : stdout;
   solver::SqpStatistics total;
   rebuild_seconds = 0;
@@ -208,7 +210,12 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
     std::unique_ptr<CentroidalOcp> next = with_floor_phases(*problem, where);
     const solver::WarmStart ws = map_warm_start(*problem, *next, r, mu);
     problem = std::move(next);
-    solver = std::make_unique<solver::SqpSolver>(*problem, opt);
+    solver::SqpOptions left = opt;  // the limits are the whole solve's
+    left.max_iterations = std::max(0, opt.max_iterations - total.iterations);
+    left.max_wall_time =
+        std::max(0.0, opt.max_wall_time -
+                          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    solver = std::make_unique<solver::SqpSolver>(*problem, left);
     rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     ++log.restarts;
     return solver->start(ws.w, &ws);
