@@ -188,8 +188,8 @@ int main(int argc, char** argv) {
       run["duration_s"] = plan.sequence.duration();
       run["intervals"] = plan.problem->num_intervals();
       run["iterations"] = res.stats.iterations;
-      run["floor_restarts"] = plan.floor_log.restarts;  // ocp/floor.hpp: warm starts with added rows
-      run["floor_phases_added"] = plan.floor_log.added.size();
+      run["floor_restarts"] = plan.floor_log.restarts;       // ocp/floor.hpp: warm starts with added rows
+      run["floor_additions"] = plan.floor_log.added.size();  // (phase, end-effector) pairs given rows
       run["primal_infeasibility"] = res.primal_infeasibility;
       run["dual_infeasibility"] = res.dual_infeasibility;
       run["complementarity"] = res.complementarity;

@@ -84,12 +84,14 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
                      "samples' log-densities at every contact node")
           ->check(CLI::Range(0.0, 100.0))
           ->capture_default_str();
-  app.add_flag("--no-log-density-floor", no_floor, "no floor: the cost alone (the paper's formulation)")
-      ->excludes(floor_opt);
+  auto* no_floor_opt =
+      app.add_flag("--no-log-density-floor", no_floor, "no floor: the cost alone (the paper's formulation)")
+          ->excludes(floor_opt);
   app.add_option("--floor-placement", placement,
                  "floor rows where the plan needs them (adaptive) or at every contact node (everywhere)")
       ->check(CLI::IsMember({"adaptive", "everywhere"}))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->excludes(no_floor_opt);
   app.add_flag("--no-ik", no_ik, "skip the whole-body check (inverse kinematics along the plan)");
   app.add_option("--ik-rate", ik.rate_hz, "instants per second of the whole-body check")
       ->check(CLI::PositiveNumber)
@@ -107,9 +109,11 @@ int stairs_main(int argc, char** argv, const std::string& name, const std::strin
     if (!quiet && !h.note.empty()) std::printf("%s: heap left as it is: %s\n", name.c_str(), h.note.c_str());
   }
   req.proxy = ocp::proxy_kind_from_string(proxy);
-  if (app.count("--log-density-floor") && req.proxy != ocp::ProxyKind::Gmm) {
+  if ((app.count("--log-density-floor") || app.count("--floor-placement")) &&
+      req.proxy != ocp::ProxyKind::Gmm) {
     std::fprintf(stderr,
-                 "%s: --log-density-floor: a floor on the gmm proxy's log-density; the %s proxy has none\n",
+                 "%s: --log-density-floor, --floor-placement: the floor is on the gmm proxy's log-density; "
+                 "the %s proxy has none\n",
                  name.c_str(), proxy.c_str());
     return 2;
   }

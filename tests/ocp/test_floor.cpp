@@ -238,12 +238,13 @@ TEST(AdaptiveFloor, HoldsTheFloorWhereThePlanWithoutItDoesNot) {
   ocp::solve_plan(plain);
   req.log_density_floor = 5;
   ocp::Plan plan = ocp::prepare_plan(req);
-  const int iterations_before = plan.solver->iteration();
   ocp::solve_plan(plan);
   ASSERT_EQ(plain.result.status, SolveStatus::Converged);
   ASSERT_EQ(plan.result.status, SolveStatus::Converged);
-  EXPECT_EQ(iterations_before, 0);
   ASSERT_FALSE(plan.floor_log.added.empty());
+  EXPECT_EQ(plan.floor_log.nodes_below, 0);
+  const auto& st = plan.result.stats;  // the statistics of both solves, the times too
+  EXPECT_GE(st.time_total, st.time_evaluations + st.time_linear_algebra);
   EXPECT_GE(plan.floor_log.restarts, 1);
   EXPECT_GT(plan.result.stats.iterations, plan.solver->iteration());  // the first solve's are counted too
   std::set<std::pair<Index, int>> added;
@@ -273,6 +274,35 @@ TEST(AdaptiveFloor, HoldsTheFloorWhereThePlanWithoutItDoesNot) {
   EXPECT_GT(in_added_phases, 0);
   EXPECT_LT(in_added_phases, checked);  // and added in some phases only
   EXPECT_GT(checked, 100);
+}
+
+// After convergence (the check at check_mu never reached, as with check_mu below the barrier's
+// floor): without a round left the nodes below are counted, not fixed; with one, the rows are added
+// where they are, the solver warm-started at restart_mu, and none is left below.
+TEST(AdaptiveFloor, AfterConvergenceARoundAddsTheRowsWhereNodesAreBelow) {
+  ocp::PlanRequest req = coarse_request(handrail_hrp2());
+  req.floor.check_mu = 1e-300;
+  req.floor.max_rounds = 0;
+  ocp::Plan none_left = ocp::prepare_plan(req);
+  ocp::solve_plan(none_left);
+  ASSERT_EQ(none_left.result.status, SolveStatus::Converged);
+  EXPECT_EQ(none_left.floor_log.check_iteration, -1);
+  EXPECT_EQ(none_left.floor_log.restarts, 0);
+  EXPECT_GT(none_left.floor_log.nodes_below, 0);
+  req.floor.max_rounds = 1;
+  ocp::Plan one = ocp::prepare_plan(req);
+  ocp::solve_plan(one);
+  ASSERT_EQ(one.result.status, SolveStatus::Converged);
+  EXPECT_EQ(one.floor_log.restarts, 1);
+  EXPECT_EQ(one.floor_log.nodes_below, 0);
+  ASSERT_FALSE(one.floor_log.added.empty());
+  int below = 0;
+  for (const auto& a : one.floor_log.added) {
+    EXPECT_EQ(a.iteration, none_left.result.stats.iterations);  // added at the first convergence
+    below += a.nodes_below;
+  }
+  EXPECT_EQ(below, none_left.floor_log.nodes_below);
+  EXPECT_GT(one.result.stats.iterations, none_left.result.stats.iterations);
 }
 
 // The solver's iteration limit bounds the whole adaptive solve, not each of its solves: with a limit

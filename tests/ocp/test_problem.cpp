@@ -336,7 +336,10 @@ TEST(Planner, LogDensityFloorHoldsAtEveryContactNode) {
   req.proxy = ProxyKind::Box;
   const ocp::Plan box = ocp::prepare_plan(req);
   EXPECT_TRUE(std::isnan(box.log_density_floor));
-  for (EndEffector e : ee::all) EXPECT_EQ(box.problem->proxy().gmm_floor(e), nullptr);
+  req.log_density_floor = std::numeric_limits<double>::quiet_NaN();
+  const ocp::Plan box_without = ocp::prepare_plan(req);
+  EXPECT_EQ(box.problem->dims().m_ineq, box_without.problem->dims().m_ineq);  // the same rows
+  req.log_density_floor = 5;
   req.proxy = ProxyKind::Gmm;
   for (ocp::FloorPlacement where : {ocp::FloorPlacement::Adaptive, ocp::FloorPlacement::Everywhere}) {
     SCOPED_TRACE(ocp::to_string(where));

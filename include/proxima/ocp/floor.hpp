@@ -14,9 +14,11 @@
 //   3. at convergence the check is made again; while a node lies below a floor (at most max_rounds
 //      times) the rows are added there and the solver warm-started at restart_mu.
 //
-// Where it ends converged, every node of stages 0..N-1 is at or above its floors, and the point is a
-// KKT point of the OCP with the rows in every phase (the rows it lacks are satisfied there, with zero
-// multipliers). The iterations and times of all the solves are summed.
+// Where it ends converged within max_rounds, every node of stages 0..N-1 is at or above its floors
+// (node N is the final state (c*, 0, 0), the reference posture's CoM), and the point is a KKT point of
+// the OCP with the rows in every phase (the rows it lacks are satisfied there, with zero multipliers);
+// otherwise FloorLog::nodes_below counts the nodes left below. The iterations and times of all the
+// solves are summed.
 #pragma once
 
 #include <algorithm>
@@ -27,9 +29,12 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
+#include "proxima/core/exception.hpp"
 #include "proxima/ocp/problem.hpp"
+#include "proxima/ocp/proxy.hpp"
 #include "proxima/solver/sqp.hpp"
 
 namespace proxima {
@@ -75,6 +80,9 @@ struct FloorLog {
   std::vector<AddedFloor> added;
   int check_iteration = -1;  ///< the iteration of the check at check_mu (-1: not reached)
   int restarts = 0;          ///< warm starts with added rows
+  /// Nodes left below a floor, in phases without its rows, at the end (0 when the solve converged
+  /// within max_rounds).
+  int nodes_below = 0;
 };
 
 /// Per phase, per end-effector: whether its floor rows are there (GmmProxy::floor_phases).
@@ -84,6 +92,10 @@ using FloorPhases = std::vector<std::array<bool, kNumEndEffectors>>;
 /// 0..N-1 lies below at w, appending them to `added`; returns how many it marked.
 inline int mark_floor_violations(const CentroidalOcp& ocp, const solver::VecCRef& w, FloorPhases& where,
                                  std::vector<AddedFloor>& added, int iteration) {
+  PROXIMA_CHECK(Index(where.size()) == ocp.sequence().size() && w.size() == ocp.dims().n, DimensionError,
+                "mark_floor_violations: " << where.size() << " phases and w of size " << w.size()
+                                          << " for an OCP of " << ocp.sequence().size() << " phases and "
+                                          << ocp.dims().n << " variables");
   const Proxy& proxy = ocp.proxy();
   const std::size_t first = added.size();
   std::array<std::optional<GmmData<double, 3>>, kNumEndEffectors> data;
@@ -174,16 +186,18 @@ inline void add_statistics(solver::SqpStatistics& total, const solver::SqpStatis
 }
 }  // namespace detail
 
-/// Solves `problem` from its initial guess with `solver` (built on it), adding floor rows where the
-/// iterates need them (the header comment): `problem` and `solver` are replaced by the rebuilt ones.
+/// Solves `problem` from its initial guess with `solver` (built on it with `opt`; rebuilt with `opt`
+/// if its limits differ, as a solver left by an earlier call's warm starts does), adding floor rows
+/// where the iterates need them (the header comment): `problem` and `solver` are replaced by the
+/// rebuilt ones.
 /// `problem` must have the gmm proxy with its floors and floor_phases of one entry per phase. The
 /// result carries the statistics of all the solves; `rebuild_seconds` gets the wall time of the
 /// rebuilds (OCP and solver set-up), which the statistics do not count. The solver's iteration and
 /// time limits bound the whole: a warm start gets what the solves before it left.
 inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp>& problem,
                                                    std::unique_ptr<solver::SqpSolver>& solver,
-                                                   const FloorSettings& fs, FloorLog& log,
-                                                   double& rebuild_seconds) {
+                                                   const solver::SqpOptions& opt, const FloorSettings& fs,
+                                                   FloorLog& log, double& rebuild_seconds) {
   const auto* g = std::get_if<GmmProxy>(&problem->proxy().variant());
   PROXIMA_CHECK(g && Index(g->floor_phases.size()) == problem->sequence().size(), ValueError,
                 "solve_with_adaptive_floor: expected the gmm proxy with floor_phases of one entry per phase");
@@ -192,11 +206,17 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
                                              << ", max_rounds = " << fs.max_rounds
                                              << "; expected > 0, > 0 and >= 0");
   FloorPhases where = g->floor_phases;
-  const solver::SqpOptions opt = solver->options();
   const auto start = std::chrono::steady_clock::now();
   std::FILE* out = opt.log ? opt.log : stdout;
   solver::SqpStatistics total;
+  const solver::detail::StatisticsClock clock{opt.cpu_time_statistics};
+  double segment_start = clock.now();  // a solve ended by a restart has no time_total of its own
   rebuild_seconds = 0;
+  if (solver->options().max_iterations != opt.max_iterations ||
+      solver->options().max_wall_time != opt.max_wall_time) {  // a solver left by an earlier solve
+    solver.reset();
+    solver = std::make_unique<solver::SqpSolver>(*problem, opt);
+  }
   auto restart = [&](const solver::SqpResult& r, double mu, std::size_t first_added) {
     if (opt.print_level >= 1)
       for (std::size_t i = first_added; i < log.added.size(); ++i)
@@ -205,6 +225,7 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
             "floor: %s below its floor at %d nodes of phase %ld: its rows added; warm start at mu %.1e\n",
             to_string(log.added[i].ee), log.added[i].nodes_below, long(log.added[i].phase), mu);
     detail::add_statistics(total, solver->statistics());
+    total.time_total += clock.now() - segment_start;
     const auto t = std::chrono::steady_clock::now();
     solver.reset();  // first: the new OCP and solver reuse its memory
     std::unique_ptr<CentroidalOcp> next = with_floor_phases(*problem, where);
@@ -218,6 +239,7 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
     solver = std::make_unique<solver::SqpSolver>(*problem, left);
     rebuild_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     ++log.restarts;
+    segment_start = clock.now();
     return solver->start(ws.w, &ws);
   };
   solver::Vec w0(problem->dims().n);
@@ -245,8 +267,14 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
     running = restart(r, fs.restart_mu, first);
   }
   solver::SqpResult r = solver->result();
-  detail::add_statistics(total, r.stats);
+  detail::add_statistics(total, r.stats);  // finished: its time_total is its own
   r.stats = total;
+  // what is left below a floor (after max_rounds, or a solve that did not converge)
+  FloorPhases probe = where;
+  std::vector<AddedFloor> left_below;
+  mark_floor_violations(*problem, r.w, probe, left_below, r.stats.iterations);
+  log.nodes_below = 0;
+  for (const AddedFloor& a : left_below) log.nodes_below += a.nodes_below;
   return r;
 }
 

@@ -64,7 +64,9 @@ struct Plan {
   /// The floors' percentile with the gmm proxy (NaN: none, and with the other proxies).
   double log_density_floor = std::numeric_limits<double>::quiet_NaN();
   FloorSettings floor;  ///< the request's
-  FloorLog floor_log;   ///< where solve_plan added floor rows (FloorPlacement::Adaptive)
+  solver::SqpOptions
+      sqp;             ///< the request's (the adaptive floor's warm starts get what is left of its limits)
+  FloorLog floor_log;  ///< where solve_plan added floor rows (FloorPlacement::Adaptive)
   Scenario scenario;
   std::string robot;
   ContactSequence sequence;
@@ -217,6 +219,7 @@ inline Plan prepare_plan(Scenario scenario, const PlanRequest& req, double read_
   const BoundaryConditions bc = hrp2 ? reference_boundary(robots::hrp2(), plan.sequence)
                                      : reference_boundary(robots::talos(), plan.sequence);
   plan.problem = std::make_unique<CentroidalOcp>(plan.sequence, geometry.mass, std::move(proxy), bc, req.ocp);
+  plan.sqp = req.sqp;
   plan.solver = std::make_unique<solver::SqpSolver>(*plan.problem, req.sqp);
   plan.times.setup = detail::seconds_since(t);
   return plan;
@@ -237,7 +240,8 @@ inline void solve_plan(Plan& plan) {
   if (g && !g->floor_phases.empty()) {
     double rebuild = 0;
     plan.floor_log = FloorLog();
-    plan.result = solve_with_adaptive_floor(plan.problem, plan.solver, plan.floor, plan.floor_log, rebuild);
+    plan.result =
+        solve_with_adaptive_floor(plan.problem, plan.solver, plan.sqp, plan.floor, plan.floor_log, rebuild);
     plan.times.setup += rebuild;
     plan.times.solve = detail::seconds_since(t) - rebuild;
   } else {

@@ -133,6 +133,7 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
       fl["check_mu"] = plan.floor.check_mu;
       fl["check_iteration"] = plan.floor_log.check_iteration;
       fl["restarts"] = plan.floor_log.restarts;
+      fl["nodes_below"] = plan.floor_log.nodes_below;  // left below a floor where it has no rows
       J added = J::array();
       for (const AddedFloor& a : plan.floor_log.added)
         added.push_back(J{{"phase", a.phase},
