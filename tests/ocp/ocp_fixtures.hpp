@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "proxima/core/random.hpp"
 #include "proxima/density/io.hpp"
 #include "proxima/density/proxy_io.hpp"
 #include "proxima/ocp/boundary.hpp"
@@ -10,6 +11,7 @@
 #include "proxima/robots/hrp2.hpp"
 #include "proxima/robots/talos.hpp"
 #include "proxima/scenarios/scenario_io.hpp"
+#include "proxima/solver/derivative_check.hpp"
 
 namespace proxima {
 namespace test {
@@ -65,6 +67,16 @@ inline ocp::Proxy proxy_of(const std::string& robot, ocp::ProxyKind kind) {
     default:
       return ocp::Proxy(ocp::NoProxy{});
   }
+}
+
+/// The OCP's derivatives at w against central differences (solver::check_derivatives), the Hessian at
+/// sigma = 0.8 and random multipliers: the equalities' in [-1, 1], the inequalities' in [-1, 0].
+inline solver::DerivativeErrors derivative_errors(ocp::CentroidalOcp& p, const solver::Vec& w, Rng& rng) {
+  const auto d = p.dims();
+  solver::Vec ye(d.m_eq), yi(d.m_ineq);
+  for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
+  for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
+  return solver::check_derivatives(p, w, 0.8, ye, yi);
 }
 
 }  // namespace test

@@ -94,11 +94,7 @@ TEST(FloorPhases, RowsOnlyWhereTheMaskSaysWithTheirDerivatives) {
   }
   EXPECT_GT(rows, 0);
   EXPECT_GT(absent, 0);
-  const auto d = p.dims();
-  solver::Vec ye(d.m_eq), yi(d.m_ineq);
-  for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
-  for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
-  const auto err = solver::check_derivatives(p, w, 0.8, ye, yi);
+  const auto err = test::derivative_errors(p, w, rng);
   EXPECT_LT(err.gradient, 1e-7);
   EXPECT_LT(err.jacobian_ineq, 1e-7);
   EXPECT_LT(err.hessian, 1e-6);

@@ -62,12 +62,8 @@ TEST(CentroidalOcp, DerivativesMatchFiniteDifferencesOnEveryExperiment) {
       opt.min_normal_force = 2;
       ocp::CentroidalOcp p(seq, test::geometry_of(e.robot).mass, test::proxy_of(e.robot, kind),
                            test::boundary_of(e, seq), opt);
-      const auto d = p.dims();
       const solver::Vec w = random_point(p, rng);
-      solver::Vec ye(d.m_eq), yi(d.m_ineq);
-      for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
-      for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
-      const auto err = solver::check_derivatives(p, w, 0.8, ye, yi);
+      const auto err = test::derivative_errors(p, w, rng);
       SCOPED_TRACE(std::string(e.scenario) + " proxy " + ocp::to_string(kind));
       EXPECT_LT(err.gradient, 1e-7);
       EXPECT_LT(err.jacobian_eq, 1e-7);
@@ -181,10 +177,7 @@ TEST(CentroidalOcp, LogDensityFloorRowsAndTheirDerivativesMatchFiniteDifferences
                  " floor rows violated");
     EXPECT_GT(violated, 0);  // the derivatives are checked on both sides of the floors
     EXPECT_LT(violated, rows);
-    solver::Vec ye(d.m_eq), yi(d.m_ineq);
-    for (Index i = 0; i < d.m_eq; ++i) ye(i) = rng.uniform(-1, 1);
-    for (Index i = 0; i < d.m_ineq; ++i) yi(i) = -rng.uniform(0, 1);
-    const auto err = solver::check_derivatives(p, w, 0.8, ye, yi);
+    const auto err = test::derivative_errors(p, w, rng);
     EXPECT_LT(err.gradient, 1e-7);
     EXPECT_LT(err.jacobian_ineq, 1e-7);
     EXPECT_LT(err.hessian, 1e-6);
