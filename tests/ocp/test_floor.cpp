@@ -241,6 +241,7 @@ TEST(AdaptiveFloor, HoldsTheFloorWhereThePlanWithoutItDoesNot) {
   EXPECT_EQ(plan.floor_log.nodes_below, 0);
   const auto& st = plan.result.stats;  // the statistics of both solves, the times too
   EXPECT_GE(st.time_total, st.time_evaluations + st.time_linear_algebra);
+  EXPECT_LE(st.time_total, plan.times.solve + 1e-3);
   EXPECT_GE(plan.floor_log.restarts, 1);
   EXPECT_GT(plan.result.stats.iterations, plan.solver->iteration());  // the first solve's are counted too
   std::set<std::pair<Index, int>> added;
@@ -299,6 +300,9 @@ TEST(AdaptiveFloor, AfterConvergenceARoundAddsTheRowsWhereNodesAreBelow) {
   }
   EXPECT_EQ(below, none_left.floor_log.nodes_below);
   EXPECT_GT(one.result.stats.iterations, none_left.result.stats.iterations);
+  const auto& st = one.result.stats;  // both solves' times, each counted once
+  EXPECT_GE(st.time_total, st.time_evaluations + st.time_linear_algebra);
+  EXPECT_LE(st.time_total, one.times.solve + 1e-3);
 }
 
 // The solver's iteration limit bounds the whole adaptive solve, not each of its solves: with a limit

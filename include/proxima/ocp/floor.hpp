@@ -210,7 +210,7 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
   std::FILE* out = opt.log ? opt.log : stdout;
   solver::SqpStatistics total;
   const solver::detail::StatisticsClock clock{opt.cpu_time_statistics};
-  double segment_start = clock.now();  // a solve ended by a restart has no time_total of its own
+  double segment_start = clock.now();  // a solve cut by a restart has no time_total of its own
   rebuild_seconds = 0;
   if (solver->options().max_iterations != opt.max_iterations ||
       solver->options().max_wall_time != opt.max_wall_time) {  // a solver left by an earlier solve
@@ -224,8 +224,9 @@ inline solver::SqpResult solve_with_adaptive_floor(std::unique_ptr<CentroidalOcp
             out,
             "floor: %s below its floor at %d nodes of phase %ld: its rows added; warm start at mu %.1e\n",
             to_string(log.added[i].ee), log.added[i].nodes_below, long(log.added[i].phase), mu);
+    const bool finished = solver->finished();  // a finished solve's statistics have its time_total
     detail::add_statistics(total, solver->statistics());
-    total.time_total += clock.now() - segment_start;
+    if (!finished) total.time_total += clock.now() - segment_start;
     const auto t = std::chrono::steady_clock::now();
     solver.reset();  // first: the new OCP and solver reuse its memory
     std::unique_ptr<CentroidalOcp> next = with_floor_phases(*problem, where);
