@@ -69,6 +69,17 @@ inline ocp::Proxy proxy_of(const std::string& robot, ocp::ProxyKind kind) {
   }
 }
 
+/// The shipped GMMs of a robot with every end-effector's floor at percentile P of its training samples.
+inline ocp::GmmProxy floored_gmms(const std::string& robot, double P) {
+  ocp::GmmProxy g;
+  for (EndEffector x : ee::all) {
+    const auto file = read_gmm_json<3>(source_path("data/" + robot + "/gmm_" + to_string(x) + ".json"));
+    g.models[std::size_t(index(x))] = file.model;
+    g.floors[std::size_t(index(x))] = log_density_at_percentile(file.info, P);
+  }
+  return g;
+}
+
 /// The OCP's derivatives at w against central differences (solver::check_derivatives), the Hessian at
 /// sigma = 0.8 and random multipliers: the equalities' in [-1, 1], the inequalities' in [-1, 0].
 inline solver::DerivativeErrors derivative_errors(ocp::CentroidalOcp& p, const solver::Vec& w, Rng& rng) {

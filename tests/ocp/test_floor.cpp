@@ -23,17 +23,6 @@ const test::Experiment& handrail_hrp2() {
   return test::kExperiments[1];
 }
 
-// The shipped GMMs of a robot with every end-effector's floor at percentile P of its training samples.
-ocp::GmmProxy floored_gmms(const std::string& robot, double P) {
-  ocp::GmmProxy g;
-  for (EndEffector x : ee::all) {
-    const auto file = read_gmm_json<3>(test::source_path("data/" + robot + "/gmm_" + to_string(x) + ".json"));
-    g.models[std::size_t(index(x))] = file.model;
-    g.floors[std::size_t(index(x))] = log_density_at_percentile(file.info, P);
-  }
-  return g;
-}
-
 // A mask over the phases: phase s has end-effector e's rows when (s + index(e) + parity) is even.
 ocp::FloorPhases alternate_phases(Index phases, int parity) {
   ocp::FloorPhases where(std::size_t(phases), std::array<bool, kNumEndEffectors>{});
@@ -64,7 +53,7 @@ solver::Vec moved_guess(const ocp::CentroidalOcp& p, Rng& rng) {
 TEST(FloorPhases, RowsOnlyWhereTheMaskSaysWithTheirDerivatives) {
   Rng rng(31);
   const ContactSequence seq = test::sequence_of(handrail_hrp2());
-  const ocp::GmmProxy g = floored_gmms(handrail_hrp2().robot, 50);
+  const ocp::GmmProxy g = test::floored_gmms(handrail_hrp2().robot, 50);
   const ocp::FloorPhases where = alternate_phases(seq.size(), 0);
   ocp::CentroidalOcp p = floored_ocp(seq, g, where, 0.6);
   const solver::Vec w = moved_guess(p, rng);
@@ -112,7 +101,7 @@ TEST(FloorPhases, RowsOnlyWhereTheMaskSaysWithTheirDerivatives) {
 TEST(FloorPhases, AWarmStartMovesRowForRowToTheOcpWithMoreRows) {
   Rng rng(32);
   const ContactSequence seq = test::sequence_of(handrail_hrp2());
-  const ocp::GmmProxy g = floored_gmms(handrail_hrp2().robot, 5);
+  const ocp::GmmProxy g = test::floored_gmms(handrail_hrp2().robot, 5);
   const ocp::FloorPhases fewer = alternate_phases(seq.size(), 0);
   ocp::FloorPhases more = fewer;
   for (std::size_t s = 0; s < more.size(); s += 3) more[s].fill(true);
@@ -161,7 +150,7 @@ TEST(FloorPhases, AWarmStartMovesRowForRowToTheOcpWithMoreRows) {
 
 TEST(FloorPhases, TheViolationsFoundAreThoseOfAnIndependentEvaluation) {
   const ContactSequence seq = test::sequence_of(handrail_hrp2());
-  const ocp::GmmProxy g = floored_gmms(handrail_hrp2().robot, 5);
+  const ocp::GmmProxy g = test::floored_gmms(handrail_hrp2().robot, 5);
   ocp::FloorPhases where(std::size_t(seq.size()), std::array<bool, kNumEndEffectors>{});
   where[2].fill(true);  // phase 2 has its rows already: not looked at
   const ocp::CentroidalOcp p = floored_ocp(seq, g, where, 0.2);

@@ -139,14 +139,8 @@ TEST(CentroidalOcp, LogDensityFloorRowsAndTheirDerivativesMatchFiniteDifferences
   Rng rng(22);
   for (const auto& e : test::kExperiments) {
     const ContactSequence seq = test::sequence_of(e);
-    ocp::GmmProxy g;
-    for (EndEffector x : ee::all) {
-      const auto file = read_gmm_json<3>(
-          test::source_path("data/" + std::string(e.robot) + "/gmm_" + to_string(x) + ".json"));
-      g.models[std::size_t(index(x))] = file.model;
-      g.floors[std::size_t(index(x))] = log_density_at_percentile(file.info, 50);
-      ASSERT_TRUE(std::isfinite(g.floors[std::size_t(index(x))]));
-    }
+    const ocp::GmmProxy g = test::floored_gmms(e.robot, 50);
+    for (EndEffector x : ee::all) ASSERT_TRUE(std::isfinite(g.floors[std::size_t(index(x))]));
     ocp::OcpOptions opt;
     opt.dt = 0.6;
     opt.min_normal_force = 2;

@@ -236,8 +236,7 @@ inline Plan prepare_plan(const PlanRequest& req) {
 /// Solves a prepared plan from the OCP's initial guess and extracts the trajectory.
 inline void solve_plan(Plan& plan) {
   const auto t = std::chrono::steady_clock::now();
-  const auto* g = std::get_if<GmmProxy>(&plan.problem->proxy().variant());
-  if (g && !g->floor_phases.empty()) {
+  if (plan.problem->proxy().floors_by_phase()) {
     double rebuild = 0;
     plan.floor_log = FloorLog();
     plan.result =

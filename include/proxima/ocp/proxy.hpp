@@ -129,6 +129,12 @@ class Proxy {
                ? tau
                : nullptr;
   }
+  /// Whether the gmm floor rows are placed by phase (GmmProxy::floor_phases not empty: the planner's
+  /// adaptive floor, ocp/floor.hpp).
+  bool floors_by_phase() const {
+    const auto* g = std::get_if<GmmProxy>(&v_);
+    return g && !g->floor_phases.empty();
+  }
   const GmmModel<double, 3>* gmm(EndEffector e) const {
     const auto* g = std::get_if<GmmProxy>(&v_);
     return g && g->models[std::size_t(index(e))] ? &*g->models[std::size_t(index(e))] : nullptr;

@@ -125,8 +125,7 @@ inline nlohmann::ordered_json report_to_json(const Plan& plan, const PlanReport&
     j["log_density_floor"] = nullptr;
   } else {  // docs/ocp.md#log-density-floor
     J fl;
-    const auto* g = std::get_if<GmmProxy>(&p.proxy().variant());
-    const bool adaptive = g && !g->floor_phases.empty();
+    const bool adaptive = p.proxy().floors_by_phase();
     fl["percentile"] = plan.log_density_floor;
     fl["placement"] = to_string(adaptive ? FloorPlacement::Adaptive : FloorPlacement::Everywhere);
     if (adaptive) {
